@@ -1,0 +1,14 @@
+# The executables: thin command-line layers over the libraries (ARCHITECTURE.md, "Executables").
+function(freedog_add_app name source)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} CLI11::CLI11)
+endfunction()
+
+freedog_add_app(freedog-inspect freedog_inspect.cc
+  DEPS freedog::kinematics freedog::datasets)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/freedog_sim.cc AND TARGET freedog::sim)
+  freedog_add_app(freedog-sim freedog_sim.cc
+    DEPS freedog::sim freedog::datasets freedog::kinematics)
+endif()

@@ -1,0 +1,26 @@
+# freedog::datasets — measurement types, the on-disk dataset format (dataset.h) with its
+# validating reader and atomic writer, TUM trajectories, time-ordered replay and a
+# synthetic example dataset. datasets/sim/ is a separate library (freedog::sim), added by
+# the top-level CMakeLists.txt.
+set(_datasets_sources
+  calibration.cc
+  csv_reader.cc
+  dataset_error.cc
+  dataset_reader.cc
+  dataset_writer.cc
+  example_dataset.cc
+  number_format.cc
+  replay.cc
+  tum_trajectory.cc
+  yaml_fields.cc
+  dataset_compare.cc
+)
+
+freedog_add_library(datasets
+  SOURCES ${_datasets_sources}
+  DEPS
+    Eigen3::Eigen
+    yaml-cpp
+    ${OpenCV_LIBS}
+    glog::glog
+)

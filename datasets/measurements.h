@@ -1,0 +1,78 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace freedog {
+
+// One sample per sensor reading, time-stamped in int64 nanoseconds as on disk
+// (ARCHITECTURE.md, "Dataset format"). Vectors indexed by joint or foot follow
+// Dataset::joint_names / Dataset::foot_names, which come from the CSV headers.
+
+// joints.csv: t_ns, q_<joint>... [, dq_<joint>...] [, tau_<joint>...]
+struct JointSample {
+  int64_t t_ns = 0;
+  Eigen::VectorXd q;    // joint angles [rad]
+  Eigen::VectorXd dq;   // joint velocities [rad/s]; empty when the file has no dq_ columns
+  Eigen::VectorXd tau;  // joint torques [N m]; empty when the file has no tau_ columns
+};
+
+// imu.csv: t_ns, wx, wy, wz, ax, ay, az [, qw, qx, qy, qz]
+struct ImuSample {
+  int64_t t_ns = 0;
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   // angular rate in I [rad/s]
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();  // specific force in I [m/s^2]
+  // The IMU's onboard orientation estimate q_w_i, when the unit provides one. Stored as
+  // read (not renormalised) so the file round-trips exactly.
+  std::optional<Eigen::Quaterniond> orientation;
+};
+
+// feet.csv: t_ns, f_<foot>...   (single-axis foot force [N])
+struct FootForceSample {
+  int64_t t_ns = 0;
+  Eigen::VectorXd force;
+};
+
+// mocap.csv: t_ns, object, px, py, pz, qw, qx, qy, qz
+// `object` is "body" for the robot (the pose T_w_b) and the rig's name for other tracked
+// objects (calibration boards, marker rigs).
+struct MocapSample {
+  int64_t t_ns = 0;
+  std::string object;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+};
+
+// The mocap object name of the robot's body.
+inline constexpr const char* kMocapBodyObject = "body";
+
+// cam0/frames.csv: t_ns, file
+struct CameraFrame {
+  int64_t t_ns = 0;  // camera stamp; the true exposure time is t_ns + td (calibration.yaml)
+  std::string file;  // PNG file name relative to cam0/, e.g. "000012.png"
+};
+
+// --- Simulator truth (truth/, all optional) -------------------------------------------
+
+// truth/body.csv: t_ns, px, py, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz
+struct BodyStateSample {
+  int64_t t_ns = 0;
+  Eigen::Vector3d p_w_b = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();  // body velocity in W [m/s]
+  Eigen::Vector3d w_b = Eigen::Vector3d::Zero();    // body angular velocity in B [rad/s]
+};
+
+// truth/contacts.csv: t_ns, c_<foot>... (0 or 1), slip_<foot>... [m]
+struct ContactSample {
+  int64_t t_ns = 0;
+  std::vector<bool> contact;  // per foot: in contact with the ground
+  Eigen::VectorXd slip_m;     // per foot: cumulative slip distance since the start [m]
+};
+
+}  // namespace freedog

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs the Debian packages freedog builds against. Idempotent: when every package is
+# already present it only runs dpkg-query and exits, so it is cheap to call from every script.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config
+  libeigen3-dev            # linear algebra, used everywhere
+  liburdfdom-dev           # robot model from URDF (kinematics/)
+  libyaml-cpp-dev          # dataset.yaml, calibration.yaml, options files
+  libopencv-dev            # PNG images in datasets (imgcodecs), later all of vision/
+  libgoogle-glog-dev       # logging in the libraries
+  libcli11-dev             # command lines in apps/
+  libgtest-dev libgmock-dev # unit tests
+  libbenchmark-dev         # Google Benchmark programs in tests/bench/
+  libmujoco-dev            # physics of the simulator (datasets/sim/)
+  libceres-dev             # tests push ceres::Jet through the kinematics; later the estimator
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

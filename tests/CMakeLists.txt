@@ -1,0 +1,5 @@
+add_subdirectory(kinematics)
+add_subdirectory(datasets)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt AND TARGET freedog::sim)
+  add_subdirectory(sim)
+endif()

@@ -1,0 +1,10 @@
+freedog_add_test(datasets_test
+  SOURCES
+    csv_reader_test.cc
+    dataset_compare_test.cc
+    dataset_io_test.cc
+    replay_test.cc
+    tum_trajectory_test.cc
+  DEPS
+    freedog::datasets
+)
