@@ -12,3 +12,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/freedog_sim.cc AND TARGET freedog::sim)
   freedog_add_app(freedog-sim freedog_sim.cc
     DEPS freedog::sim freedog::datasets freedog::kinematics)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/freedog_calibrate.cc AND TARGET freedog::vision)
+  freedog_add_app(freedog-calibrate freedog_calibrate.cc
+    DEPS freedog::vision freedog::datasets freedog::kinematics)
+endif()

@@ -93,11 +93,12 @@ void PrintDataset(const std::string& dir, const Dataset& d) {
   PrintStream("joints.csv", d.joints);
   PrintStream("imu.csv", d.imu);
   PrintStream("feet.csv", d.feet);
-  std::map<std::string, size_t> mocap_objects;
-  for (const MocapSample& m : d.mocap) ++mocap_objects[m.object];
-  PrintStream("mocap.csv", d.mocap);
-  for (const auto& [object, count] : mocap_objects) {
-    std::printf("    object %-10s %8zu poses\n", object.c_str(), count);
+  // Rates per tracked object: one mocap frame carries a row for each object.
+  std::map<std::string, std::vector<MocapSample>> mocap_objects;
+  for (const MocapSample& m : d.mocap) mocap_objects[m.object].push_back(m);
+  if (mocap_objects.empty()) PrintStream("mocap.csv", d.mocap);
+  for (const auto& [object, samples] : mocap_objects) {
+    PrintStream(("mocap " + object).c_str(), samples);
   }
   PrintStream("cam0/frames.csv", d.frames);
   if (d.calibration.camera) {

@@ -9,3 +9,7 @@ endfunction()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_sim.cc AND TARGET freedog::sim)
   freedog_add_benchmark(bench_sim DEPS freedog::sim freedog::datasets)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_vision.cc AND TARGET freedog::vision)
+  freedog_add_benchmark(bench_vision DEPS freedog::vision)
+endif()
