@@ -6,26 +6,15 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include "tests/kinematics/kinematics_test_util.h"
+
 #include "kinematics/robot_model.h"
 
 namespace freedog {
 namespace {
 
-// Figures recorded in the test XML (and printed) so that runs can be compared.
-std::string Sci(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.3g", value);
-  return buffer;
-}
-
-Eigen::Vector3d RandomInLimits(const LegModel& leg, std::mt19937& rng) {
-  Eigen::Vector3d q;
-  for (int i = 0; i < 3; ++i) {
-    std::uniform_real_distribution<double> u(leg.joints[i].lower, leg.joints[i].upper);
-    q(i) = u(rng);
-  }
-  return q;
-}
+using testing_util::Sci;
+using testing_util::RandomInLimits;
 
 class LegKinematicsTest : public ::testing::Test {
  protected:

@@ -7,15 +7,12 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/kinematics/kinematics_test_util.h"
+
 namespace freedog {
 namespace {
 
-// Figures recorded in the test XML (and printed) so that runs can be compared.
-std::string Sci(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.3g", value);
-  return buffer;
-}
+using testing_util::Sci;
 
 constexpr double kPi = 3.14159265358979323846;
 
