@@ -44,6 +44,7 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/datasets/sim/CMakeLists.txt)
   find_package(mujoco REQUIRED)
   add_subdirectory(datasets/sim)
 endif()
+add_subdirectory(estimation)
 add_subdirectory(apps)
 
 include(CTest)

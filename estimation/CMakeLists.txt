@@ -1,0 +1,10 @@
+# freedog::estimation — for now the trajectory metrics (ATE, RPE, drift); the factor graph
+# on Ceres joins it later.
+freedog_add_library(estimation
+  SOURCES
+    trajectory_metrics.cc
+  DEPS
+    freedog::kinematics
+    freedog::datasets
+    Eigen3::Eigen
+)

@@ -1,0 +1,3 @@
+freedog_add_test(estimation_metrics_test
+  SOURCES trajectory_metrics_test.cc
+  DEPS freedog::estimation)
