@@ -2,9 +2,11 @@
 # on Ceres joins it later.
 freedog_add_library(estimation
   SOURCES
+    line_plot.cc
     trajectory_metrics.cc
   DEPS
     freedog::kinematics
     freedog::datasets
     Eigen3::Eigen
+    ${OpenCV_LIBS}
 )
