@@ -2,6 +2,8 @@
 # on Ceres joins it later.
 freedog_add_library(estimation
   SOURCES
+    benchmark_report.cc
+    benchmark_run.cc
     line_plot.cc
     trajectory_metrics.cc
   DEPS

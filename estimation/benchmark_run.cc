@@ -1,0 +1,111 @@
+#include "estimation/benchmark_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace freedog {
+
+bool BenchmarkOptions::IsValid(std::string* error) const {
+  if (!association.IsValid(error)) return false;
+  if (!(rpe_distance_m > 0.0) || !std::isfinite(rpe_distance_m)) {
+    if (error) *error = "rpe_distance_m must be positive and finite";
+    return false;
+  }
+  return true;
+}
+
+std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string* source) {
+  std::vector<StampedPose> reference;
+  for (const MocapSample& m : dataset.mocap) {
+    if (m.object == kMocapBodyObject) reference.push_back({m.t_ns, m.p, m.q});
+  }
+  if (!reference.empty()) {
+    if (source) *source = "mocap";
+    return reference;
+  }
+  for (const BodyStateSample& b : dataset.truth.body) reference.push_back({b.t_ns, b.p_w_b, b.q_w_b});
+  if (!reference.empty()) {
+    if (source) *source = "truth";
+    return reference;
+  }
+  throw std::invalid_argument("dataset has no reference trajectory (no mocap object '" +
+                              std::string(kMocapBodyObject) + "' and no truth/body.csv)");
+}
+
+BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_name,
+                          const RobotModel& robot, const std::string& estimator_name,
+                          Estimator& estimator, const BenchmarkOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("BenchmarkOptions: " + error);
+  if (dataset.joints.empty()) {
+    throw std::invalid_argument("dataset " + dataset_name + " has no joint samples");
+  }
+  BenchmarkRun run;
+  BenchmarkRecord& r = run.record;
+  r.dataset = dataset_name;
+  r.scenario = dataset.info.scenario;
+  r.seed = dataset.info.seed;
+  r.estimator = estimator_name;
+  const std::vector<StampedPose> reference = ReferenceTrajectory(dataset, &r.reference);
+
+  // The known start: the reference interpolated at the first joint sample.
+  StampedPose first_joint_time;
+  first_joint_time.t_ns = dataset.joints.front().t_ns;
+  const std::vector<PosePair> start =
+      AssociatePoses({first_joint_time}, reference, options.association);
+  if (start.empty()) {
+    throw std::invalid_argument("dataset " + dataset_name +
+                                ": the reference does not cover the first joint sample");
+  }
+  EstimatorSetup setup;
+  setup.robot = &robot;
+  setup.calibration = dataset.calibration;
+  setup.joint_names = dataset.joint_names;
+  setup.foot_names = dataset.foot_names;
+  setup.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
+
+  const auto wall_start = std::chrono::steady_clock::now();
+  estimator.Initialize(setup);
+  DatasetReplay replay(dataset);
+  Measurement m;
+  while (replay.Next(&m)) estimator.Add(m);
+  estimator.Finish();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  run.trajectory = estimator.trajectory();
+  r.health = estimator.health();
+  const std::vector<PosePair> pairs =
+      AssociatePoses(run.trajectory, reference, options.association);
+  if (pairs.size() < 3) {
+    throw std::invalid_argument("estimator " + estimator_name + " on " + dataset_name +
+                                ": fewer than 3 estimated poses overlap the reference");
+  }
+  r.poses = pairs.size();
+  const DriftSummary drift = ComputeDrift(pairs);
+  r.distance_m = drift.distance_m;
+  r.duration_s = drift.duration_s;
+  r.final_error_m = drift.final_error_m;
+  r.max_error_m = drift.max_error_m;
+  r.drift_pct = drift.drift_pct;
+  r.yaw_drift_rad = drift.final_yaw_error_rad;
+  r.ate_rmse_m = ComputeAbsoluteError(pairs, Alignment::kSE3).translation.rmse;
+  if (drift.distance_m > options.rpe_distance_m) {
+    r.rpe_trans_pct =
+        ComputeRelativeError(pairs, RelativeDelta::kDistance, options.rpe_distance_m).translation_pct;
+  } else {
+    r.rpe_trans_pct = std::nan("");  // too short a path for this separation
+  }
+  const double data_span_s =
+      1e-9 * static_cast<double>(dataset.joints.back().t_ns - dataset.joints.front().t_ns);
+  r.realtime_factor = r.wall_s > 0.0 ? data_span_s / r.wall_s : 0.0;
+
+  const int64_t t0 = reference.front().t_ns;
+  for (const PosePair& pair : pairs) {
+    run.error_time_s.push_back(1e-9 * static_cast<double>(pair.t_ns - t0));
+    run.error_m.push_back((pair.reference.t - pair.estimate.t).norm());
+  }
+  return run;
+}
+
+}  // namespace freedog

@@ -1,0 +1,65 @@
+// Runs one estimator over one dataset and scores it against the dataset's reference
+// trajectory: what freedog-bench does for every (dataset, estimator) pair.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "datasets/dataset.h"
+#include "estimation/estimator.h"
+#include "estimation/trajectory_metrics.h"
+#include "kinematics/robot_model.h"
+
+namespace freedog {
+
+struct BenchmarkOptions {
+  AssociationOptions association;
+  // RPE separation along the reference path [m]. 0.2 m is 2.5 steps of the thesis's 8 cm
+  // crawl: long enough to average over the gait cycle, short against the 0.8 m trial.
+  double rpe_distance_m = 0.2;
+  bool IsValid(std::string* error) const;
+};
+
+// One row of results.json.
+struct BenchmarkRecord {
+  std::string dataset;    // dataset folder name
+  std::string scenario;   // dataset.yaml
+  uint64_t seed = 0;      // dataset.yaml
+  std::string estimator;
+  std::string reference;  // "mocap" or "truth"
+  size_t poses = 0;       // associated pose pairs
+  double distance_m = 0.0;
+  double duration_s = 0.0;
+  double final_error_m = 0.0;
+  double max_error_m = 0.0;
+  double drift_pct = 0.0;
+  double yaw_drift_rad = 0.0;
+  double ate_rmse_m = 0.0;     // after SE(3) alignment (TUM ATE)
+  double rpe_trans_pct = 0.0;  // per rpe_distance_m of travel
+  double wall_s = 0.0;         // estimator time only (Initialize … Finish)
+  double realtime_factor = 0.0;  // dataset duration / wall_s
+  EstimatorHealth health;
+};
+
+// The result of one run, with the series needed for plots.
+struct BenchmarkRun {
+  BenchmarkRecord record;
+  std::vector<StampedPose> trajectory;  // the estimate, for the TUM file
+  std::vector<double> error_time_s;     // time since the start of the reference
+  std::vector<double> error_m;          // unaligned position error (the thesis's plot)
+};
+
+// The reference T_w_b trajectory of a dataset: mocap poses of object "body" if there are
+// any, else truth/body.csv. Sets *source to "mocap" or "truth". Throws std::invalid_argument
+// naming the dataset when it has neither.
+std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string* source);
+
+// Runs `estimator` (fresh, not yet initialised) on every measurement of `dataset` in time
+// order, starting from the reference pose at the first joint sample, and scores it.
+// `dataset_name` labels the record. Throws std::invalid_argument for a dataset without
+// joints or reference, or an estimator that produces no pose overlapping the reference.
+BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_name,
+                          const RobotModel& robot, const std::string& estimator_name,
+                          Estimator& estimator, const BenchmarkOptions& options = {});
+
+}  // namespace freedog

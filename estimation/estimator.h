@@ -1,0 +1,61 @@
+// The interface every pose estimator implements so that freedog-bench (and later the
+// online process) can run it on any dataset: measurements go in one at a time in time
+// order, exactly as a robot would deliver them, and a T_w_b trajectory comes out.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "datasets/calibration.h"
+#include "datasets/replay.h"
+#include "datasets/tum_trajectory.h"
+#include "kinematics/robot_model.h"
+
+namespace freedog {
+
+// What an estimator is told before the first measurement.
+struct EstimatorSetup {
+  const RobotModel* robot = nullptr;
+  // Nominal calibration as the dataset states it (never the simulator's truth).
+  Calibration calibration;
+  // Joint and foot column names of the dataset; the estimator maps them to the robot's.
+  std::vector<std::string> joint_names;
+  std::vector<std::string> foot_names;
+  // The known start (§4.4: every odometry model starts from a known pose): T_w_b at
+  // initial_pose.t_ns, taken from the reference trajectory.
+  StampedPose initial_pose;
+};
+
+// Counts of what an estimator met along the way, for the report.
+struct EstimatorHealth {
+  size_t measurements = 0;  // passed to Add
+  size_t rejected = 0;      // ignored as invalid (NaN, out of order, duplicate, …)
+  size_t degraded = 0;      // ticks where the estimator ran with reduced information
+  std::vector<std::string> notes;  // the first few reasons, human-readable
+
+  // Records a note, keeping at most kMaxNotes so that a long faulty run stays readable.
+  static constexpr size_t kMaxNotes = 20;
+  void Note(const std::string& note) {
+    if (notes.size() < kMaxNotes) notes.push_back(note);
+  }
+};
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+
+  // Prepares for a run. Throws std::invalid_argument when the setup cannot be used
+  // (e.g. joint names that do not match the robot), naming the problem.
+  virtual void Initialize(const EstimatorSetup& setup) = 0;
+  // One measurement, in time order as DatasetReplay yields them. Invalid measurements are
+  // counted in health() and skipped, never fatal.
+  virtual void Add(const Measurement& measurement) = 0;
+  // Called once after the last measurement (batch estimators solve here).
+  virtual void Finish() {}
+  // The estimated T_w_b trajectory so far.
+  virtual const std::vector<StampedPose>& trajectory() const = 0;
+  virtual const EstimatorHealth& health() const = 0;
+};
+
+}  // namespace freedog
