@@ -15,6 +15,7 @@ PACKAGES=(
   libbenchmark-dev         # Google Benchmark programs in tests/bench/
   libmujoco-dev            # physics of the simulator (datasets/sim/)
   libceres-dev             # tests push ceres::Jet through the kinematics; later the estimator
+  libapriltag-dev          # AprilTag detection (vision/)
 )
 
 missing=()

@@ -1,0 +1,19 @@
+find_package(Ceres REQUIRED)
+
+freedog_add_test(vision_camera_model_test
+  SOURCES camera_model_test.cc
+  DEPS freedog::vision Ceres::ceres)
+
+freedog_add_test(vision_intrinsic_calibration_test
+  SOURCES intrinsic_calibration_test.cc
+  DEPS freedog::vision)
+
+# Runs the built freedog-calibrate on synthetic images (bad input, exit codes, output file).
+if(TARGET freedog-calibrate)
+  freedog_add_test(vision_freedog_calibrate_test
+    SOURCES freedog_calibrate_test.cc
+    DEPS freedog::vision)
+  target_compile_definitions(vision_freedog_calibrate_test PRIVATE
+    FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
+  add_dependencies(vision_freedog_calibrate_test freedog-calibrate)
+endif()
