@@ -1,0 +1,136 @@
+// freedog-sim: generate a dataset from a named scenario (MuJoCo physics, sensor models).
+//
+//   freedog-sim SCENARIO --out DIR [--seed N] [--camera none] [--set key=value ...] [--force]
+//   freedog-sim --list [SCENARIO]        scenarios, and every --set key with its value
+//
+// Scenarios: walk_straight (the thesis §4.4 trial: 40 crawl steps of 8 cm, ~55 s), sway
+// (body swayed side to side on planted feet, §5.2.3), wiggle (six-axis body motion for
+// IMU / extrinsic calibration), stand (standing still).
+//
+// The dataset is written atomically (nothing is left behind on failure). A non-empty DIR is
+// refused unless --force. Bad options are reported before anything is simulated or written.
+// Progress and the run's summary go to stderr.
+//
+// Exit status: 0 on success, 1 on bad input or failure.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <glog/logging.h>
+
+#include "datasets/dataset.h"
+#include "datasets/sim/simulation.h"
+#include "kinematics/robot_model.h"
+
+namespace fs = std::filesystem;
+using namespace freedog;
+
+namespace {
+
+void PrintList(const SimScenarioOptions& options) {
+  std::printf("scenarios:\n");
+  for (const std::string& name : ScenarioNames()) std::printf("  %s\n", name.c_str());
+  std::printf("\noptions of %s (--set key=value):\n", options.scenario.c_str());
+  for (const ScenarioOptionKey& key : ScenarioOptionKeys(options)) {
+    std::printf("  %-36s %-12s %s\n", key.key.c_str(), key.value.c_str(), key.help.c_str());
+  }
+}
+
+bool IsNonEmptyDirectory(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return false;
+  if (!fs::is_directory(dir, ec)) return true;  // a file in the way counts as occupied
+  return fs::directory_iterator(dir, ec) != fs::directory_iterator();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_WARNING;
+
+  CLI::App app{"freedog-sim: simulate the LittleDog in MuJoCo and write a freedog dataset"};
+  std::string scenario;
+  std::string out;
+  uint64_t seed = 0;
+  std::string camera = "none";
+  std::vector<std::string> sets;
+  bool list = false;
+  bool force = false;
+  bool quiet = false;
+  std::string urdf;
+  app.add_option("scenario", scenario, "scenario name (--list shows them)");
+  app.add_option("--out,-o", out, "output dataset folder");
+  app.add_option("--seed", seed, "random seed of the sensor noise (default 0)");
+  app.add_option("--camera", camera, "camera renderer: none (the only one so far)");
+  app.add_option("--set", sets, "override an option, key=value (repeatable; --list shows keys)")
+      ->allow_extra_args(false);  // one value per --set: a scenario after it stays positional
+  app.add_flag("--list", list, "list scenarios and options, then exit");
+  app.add_flag("--force", force, "replace a non-empty output folder");
+  app.add_flag("--quiet,-q", quiet, "no progress output");
+  app.add_option("--urdf", urdf, "robot description (default: the shipped LittleDog)");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    SimScenarioOptions options = ScenarioPreset(scenario.empty() ? "walk_straight" : scenario);
+    options.camera = camera;
+    for (const std::string& set : sets) {
+      const size_t eq = set.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        std::cerr << "freedog-sim: --set expects key=value, got '" << set << "'\n";
+        return 1;
+      }
+      std::string error;
+      if (!SetScenarioOption(&options, set.substr(0, eq), set.substr(eq + 1), &error)) {
+        std::cerr << "freedog-sim: " << error << "\n";
+        return 1;
+      }
+    }
+    if (list) {
+      PrintList(options);
+      return 0;
+    }
+    if (scenario.empty()) {
+      std::cerr << "freedog-sim: name a scenario (--list shows them)\n";
+      return 1;
+    }
+    if (out.empty()) {
+      std::cerr << "freedog-sim: --out DIR is required\n";
+      return 1;
+    }
+    std::string error;
+    if (!options.IsValid(&error)) {
+      std::cerr << "freedog-sim: " << error << "\n";
+      return 1;
+    }
+    if (!force && IsNonEmptyDirectory(out)) {
+      std::cerr << "freedog-sim: " << out << " exists and is not empty (use --force to replace it)\n";
+      return 1;
+    }
+
+    const RobotModel robot = urdf.empty() ? RobotModel::LittleDog() : RobotModel::FromUrdfFile(urdf);
+    SimProgressCallback progress;
+    if (!quiet) {
+      progress = [&scenario](double t, double total) {
+        std::fprintf(stderr, "\r[%s] %6.1f / %.1f s simulated", scenario.c_str(), t, total);
+        if (t >= total) std::fprintf(stderr, "\n");
+        std::fflush(stderr);
+      };
+    }
+    const SimResult result = RunSimulation(robot, options, seed, progress);
+    WriteOptions write_options;
+    write_options.overwrite = force;
+    WriteDataset(result.dataset, out, write_options);
+    if (!quiet) std::fprintf(stderr, "%s\n", result.summary.BriefReport().c_str());
+    std::printf("wrote %s (%s, seed %llu)\n", out.c_str(), options.scenario.c_str(),
+                static_cast<unsigned long long>(seed));
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "freedog-sim: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,42 @@
+# freedog::sim — the MuJoCo LittleDog simulator: MJCF generated from the robot model,
+# the crawl controller, sensor models and the scenarios that write datasets.
+find_package(mujoco REQUIRED)
+
+# Debian's libmujoco-dev 2.2.2 exports /usr/include/libqhull_r/ as an include directory of
+# mujoco::mujoco although only libqhull-dev provides it, and CMake refuses a target with a
+# missing include path. MuJoCo's public headers do not include qhull, so drop such entries.
+get_target_property(_mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+set(_mujoco_existing_includes "")
+foreach(_dir IN LISTS _mujoco_includes)
+  if(EXISTS "${_dir}")
+    list(APPEND _mujoco_existing_includes "${_dir}")
+  endif()
+endforeach()
+set_target_properties(mujoco::mujoco PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${_mujoco_existing_includes}")
+
+freedog_add_library(sim
+  SOURCES
+    sim_random.cc
+    joint_encoder_model.cc
+    imu_model.cc
+    foot_force_model.cc
+    mocap_model.cc
+    mjcf_builder.cc
+    mujoco_robot.cc
+    contact_truth.cc
+    body_motion.cc
+    body_oscillation.cc
+    crawl_gait.cc
+    sim_scenario_options.cc
+    simulation.cc
+  DEPS
+    freedog::kinematics
+    freedog::datasets
+    mujoco::mujoco
+    Eigen3::Eigen
+    glog::glog
+)
+
+# The camera renderer (no MuJoCo needed) adds its sources here.
+include(${CMAKE_CURRENT_SOURCE_DIR}/camera_renderer.cmake OPTIONAL)

@@ -1,0 +1,102 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "datasets/sim/body_motion.h"
+#include "kinematics/robot_model.h"
+
+namespace freedog {
+
+// A statically stable crawl: one foot at a time, the body first shifted so that the centre
+// of mass lies inside the triangle of the three supporting feet, then the foot lifted and
+// placed one step ahead (thesis §4.4 trial: 40 crawl steps of 8 cm in about 55 s). The plan
+// is kinematic and open loop, as a host program sending joint targets would be: body and
+// feet trajectories in W, turned into joint targets by leg IK from the planned body pose.
+struct CrawlGaitOptions {
+  // Number of single-foot steps. 40 steps = 10 gait cycles (thesis Fig. 4.5).
+  int steps = 40;
+  // Forward step of each foot [m]; the body advances the same per gait cycle.
+  double step_length_m = 0.08;
+  // Peak foot lift above the ground during a swing [m].
+  double step_height_m = 0.03;
+  // Duration of one single-foot step [s]: 40 steps in 55 s.
+  double step_duration_s = 1.375;
+  // Fraction of a step spent shifting the body (all four feet down) before the lift.
+  double shift_fraction = 0.36;
+  // Fraction of a step spent swinging the foot; the rest is spent standing after touchdown.
+  double swing_fraction = 0.52;
+  // Smallest distance kept between the centre of mass (projected on the ground) and the
+  // edges of the support triangle [m]. The body only moves as far toward the triangle's
+  // incentre as this requires (the triangles of this stance have inradii of about 4 cm).
+  double stability_margin_m = 0.02;
+  // Standing time before the first step and after the last [s], so that the robot settles
+  // on its feet and the dataset starts and ends at rest (after the last step the body
+  // recentres over the four feet during this time).
+  double settle_s = 0.5;
+  // Depth of the foot centres below the body origin [m] (RobotModel's nominal stance).
+  double foot_depth_m = RobotModel::kNominalFootDepth;
+  // Order in which the legs step (by foot name): a lateral-sequence crawl, each hind foot
+  // followed by the front foot on the same side.
+  std::vector<std::string> leg_order = {"hr", "fr", "hl", "fl"};
+
+  bool IsValid(std::string* error) const;
+};
+
+// The body stays level with yaw 0 throughout.
+class CrawlGait : public BodyMotion {
+ public:
+  // com_offset_b: centre of mass relative to the body origin, in B, at the nominal stance
+  // (the camera boom and camera move it back; the gait compensates by shifting the body).
+  // Throws std::invalid_argument for invalid options or an unknown leg in leg_order.
+  CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
+            const Eigen::Vector3d& com_offset_b);
+
+  // Total duration: settle + steps * step_duration + settle [s].
+  double duration_s() const override;
+  // Body position at t = 0 (feet on the ground at the nominal stance).
+  Eigen::Vector3d initial_body_position() const override;
+  // The plan at time t (clamped to [0, duration]).
+  MotionPlan PlanAt(double t_s) const override;
+  // Steps whose time is over at t.
+  int StepsCompletedAt(double t_s) const override;
+  int steps_planned() const override { return options_.steps; }
+  // JointTargetsForPlan(PlanAt(t)).
+  Eigen::VectorXd JointTargetsAt(double t_s, const Eigen::VectorXd& q_seed,
+                                 int* ik_failures = nullptr) const;
+
+ private:
+  struct Step {
+    int leg = 0;
+    Eigen::Vector2d body_from = Eigen::Vector2d::Zero();
+    Eigen::Vector2d body_to = Eigen::Vector2d::Zero();
+    Eigen::Vector3d foot_from = Eigen::Vector3d::Zero();
+    Eigen::Vector3d foot_to = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> feet_before;  // all feet at the start of the step
+  };
+
+  RobotModel robot_;
+  CrawlGaitOptions options_;
+  Eigen::Vector3d com_offset_b_;
+  double body_height_ = 0.0;
+  std::vector<Eigen::Vector3d> stance_b_;  // nominal foot centres in B
+  std::vector<Step> steps_;
+  std::vector<Eigen::Vector3d> final_feet_;
+  Eigen::Vector2d final_body_ = Eigen::Vector2d::Zero();    // body after the last step
+  Eigen::Vector2d centred_body_ = Eigen::Vector2d::Zero();  // body recentred at the end
+};
+
+// Point that keeps at least `margin` from every edge of triangle (a, b, c), as close to
+// `preferred` as a move toward the incentre allows (the incentre itself if the triangle's
+// inradius is smaller than the margin). Exposed for testing.
+Eigen::Vector2d StableComTarget(const Eigen::Vector2d& preferred, const Eigen::Vector2d& a,
+                                const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                                double margin);
+
+// Signed distance of p from the nearest edge of triangle (a, b, c): positive inside.
+double SupportMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                     const Eigen::Vector2d& b, const Eigen::Vector2d& c);
+
+}  // namespace freedog

@@ -1,0 +1,57 @@
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "kinematics/robot_model.h"
+
+namespace freedog {
+
+// Physics parameters of the generated MuJoCo model. Everything geometric and inertial comes
+// from the RobotModel (and so from the URDF) instead: the simulator and the kinematics the
+// estimators use cannot disagree.
+struct MjcfOptions {
+  // Physics timestep [s]. 1 ms: the onboard joint PD loops run at 1 kHz (LITTLEDOG.md,
+  // "Control and sensing"), and the PD below is applied every physics step.
+  double timestep_s = 0.001;
+  // Sliding friction coefficient of the feet on the ground. 0.8 walked the crawl with a few
+  // mm of slip per step; 0.3 slips more (LITTLEDOG.md, "MuJoCo 2.2.2 facts").
+  double friction = 0.8;
+  // Position-servo stiffness of every joint [N m/rad], about that of the robot's joint PD.
+  double kp = 20.0;
+  // Joint damping [N m s/rad], the D term of the joint PD. With the leg inertias of the URDF
+  // (about 1e-4 kg m^2 about the hip including armature) 0.3 damps the servo well; MuJoCo
+  // integrates joint damping implicitly, so this is stable at 1 ms.
+  double damping = 0.3;
+  // Rotor inertia reflected through the gearbox [kg m^2] added to every joint. Not in the
+  // sources; a small geared motor has a few 1e-5, and it keeps the light lower legs from
+  // ringing at 1 ms steps.
+  double armature = 5e-5;
+  // Actuator torque limit [N m] (the URDF's effort figure).
+  double torque_limit_nm = 5.0;
+  // Contact stiffness as MuJoCo's solref time constant [s]: 5 ms (>= 2 timesteps, as MuJoCo
+  // requires) keeps the foot penetration under a millimetre at stance loads.
+  double contact_time_constant_s = 0.005;
+  // MuJoCo's impratio: ratio of frictional to normal contact impedance. MuJoCo's soft
+  // contacts let a loaded foot creep by a few mm/s; raising this stiffens friction and
+  // roughly halves that creep (10 -> about half the slip). 1 is MuJoCo's default.
+  double impratio = 1.0;
+  // Half-extents of the body's collision box [m] (the URDF's 0.24 x 0.08 x 0.05 m box). It
+  // exists only so that a fall shows up as a body-ground contact.
+  Eigen::Vector3d body_box_half_size = Eigen::Vector3d(0.12, 0.04, 0.025);
+
+  bool IsValid(std::string* error) const;
+};
+
+// The MJCF text of `robot` standing on a ground plane: a free-floating body, one hinge and
+// one position actuator per revolute joint (named as the joints), a sphere geom named after
+// each foot link at its foot centre, welded child bodies for the links fixed to the body
+// (camera boom and camera: the payload the gait carries), a site "imu" with gyro and
+// accelerometer sensors "imu_gyro" / "imu_accel". The robot starts at the origin with all
+// joints at 0 (the caller sets the initial state). Throws std::invalid_argument for invalid
+// options and RobotModelError if a link's mass cannot be placed on the tree (so that no
+// mass is dropped silently).
+std::string BuildMjcf(const RobotModel& robot, const MjcfOptions& options = {});
+
+}  // namespace freedog

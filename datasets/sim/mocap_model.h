@@ -1,0 +1,40 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "datasets/measurements.h"
+#include "datasets/sim/sim_random.h"
+
+namespace freedog {
+
+// Motion capture of the body: object poses at about 120 Hz with sub-millimetre accuracy
+// (LITTLEDOG.md, "Control and sensing"). Each sample is the true T_w_b perturbed by
+// independent white noise in position and orientation (right-multiplied rotation error).
+struct MocapOptions {
+  // Output rate [Hz].
+  double rate_hz = 120.0;
+  // Position noise per axis [m]: "sub-millimetre".
+  double position_sigma_m = 3e-4;
+  // Orientation noise per axis [rad] (about 0.06 degree: markers ~0.2 m apart at 0.2 mm).
+  double orientation_sigma_rad = 1e-3;
+
+  bool IsValid(std::string* error) const;
+};
+
+class MocapModel {
+ public:
+  MocapModel(const MocapOptions& options, uint64_t seed);
+
+  MocapSample Measure(int64_t t_ns, const Eigen::Vector3d& p_w_b,
+                      const Eigen::Quaterniond& q_w_b);
+
+ private:
+  MocapOptions options_;
+  SimRandom rng_;
+};
+
+}  // namespace freedog

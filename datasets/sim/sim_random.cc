@@ -1,0 +1,46 @@
+#include "datasets/sim/sim_random.h"
+
+namespace freedog {
+namespace {
+
+// SplitMix64 finaliser: spreads nearby seeds and name hashes over the whole state space.
+uint64_t Mix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// FNV-1a: a fixed, platform-independent string hash (std::hash is not guaranteed stable).
+uint64_t HashName(const std::string& name) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : name) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+SimRandom::SimRandom(uint64_t seed, const std::string& stream_name)
+    : engine_(Mix(seed ^ Mix(HashName(stream_name)))) {}
+
+double SimRandom::Gaussian(double sigma) {
+  if (sigma == 0.0) return 0.0;
+  return sigma * normal_(engine_);
+}
+
+double SimRandom::Uniform(double lo, double hi) {
+  // Built from raw engine output rather than std::uniform_real_distribution so that the
+  // sequence does not depend on the standard library's implementation.
+  const double u = static_cast<double>(engine_() >> 11) * (1.0 / 9007199254740992.0);
+  return lo + (hi - lo) * u;
+}
+
+bool SimRandom::Bernoulli(double p) {
+  if (p <= 0.0) return false;
+  return Uniform(0.0, 1.0) < p;
+}
+
+}  // namespace freedog

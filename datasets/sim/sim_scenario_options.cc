@@ -1,0 +1,318 @@
+#include "datasets/sim/sim_scenario_options.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Core>
+
+namespace freedog {
+namespace {
+
+std::string Format(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.10g", v);
+  return buffer;
+}
+
+bool ParseDouble(const std::string& text, double* value) {
+  if (text.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v)) return false;
+  *value = v;
+  return true;
+}
+
+bool ParseInt(const std::string& text, int* value) {
+  if (text.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (errno != 0 || end != text.c_str() + text.size() || v < -1000000 || v > 1000000) return false;
+  *value = static_cast<int>(v);
+  return true;
+}
+
+bool ParseBool(const std::string& text, bool* value) {
+  if (text == "true" || text == "1" || text == "yes" || text == "on") {
+    *value = true;
+    return true;
+  }
+  if (text == "false" || text == "0" || text == "no" || text == "off") {
+    *value = false;
+    return true;
+  }
+  return false;
+}
+
+// One entry of the key table: how to show and how to set a field of `options`.
+struct Field {
+  std::string key;
+  std::string help;
+  std::function<std::string(const SimScenarioOptions&)> get;
+  std::function<bool(SimScenarioOptions*, const std::string&)> set;
+};
+
+template <typename Group>
+Field DoubleField(const std::string& key, Group SimScenarioOptions::*group, double Group::*member,
+                  const std::string& help) {
+  return {key, help, [group, member](const SimScenarioOptions& o) { return Format(o.*group.*member); },
+          [group, member](SimScenarioOptions* o, const std::string& text) {
+            double v;
+            if (!ParseDouble(text, &v)) return false;
+            (o->*group).*member = v;
+            return true;
+          }};
+}
+
+template <typename Group>
+Field IntField(const std::string& key, Group SimScenarioOptions::*group, int Group::*member,
+               const std::string& help) {
+  return {key, help, [group, member](const SimScenarioOptions& o) { return std::to_string(o.*group.*member); },
+          [group, member](SimScenarioOptions* o, const std::string& text) {
+            int v;
+            if (!ParseInt(text, &v)) return false;
+            (o->*group).*member = v;
+            return true;
+          }};
+}
+
+template <typename Group>
+Field BoolField(const std::string& key, Group SimScenarioOptions::*group, bool Group::*member,
+                const std::string& help) {
+  return {key, help,
+          [group, member](const SimScenarioOptions& o) { return std::string(o.*group.*member ? "true" : "false"); },
+          [group, member](SimScenarioOptions* o, const std::string& text) {
+            bool v;
+            if (!ParseBool(text, &v)) return false;
+            (o->*group).*member = v;
+            return true;
+          }};
+}
+
+Field VectorComponentField(const std::string& key,
+                           Eigen::Vector3d BodyOscillationOptions::*member, int index,
+                           const std::string& help) {
+  return {key, help,
+          [member, index](const SimScenarioOptions& o) { return Format((o.oscillation.*member)[index]); },
+          [member, index](SimScenarioOptions* o, const std::string& text) {
+            double v;
+            if (!ParseDouble(text, &v)) return false;
+            (o->oscillation.*member)[index] = v;
+            return true;
+          }};
+}
+
+Field TopString(const std::string& key, std::string SimScenarioOptions::*member,
+                const std::string& help) {
+  return {key, help, [member](const SimScenarioOptions& o) { return o.*member; },
+          [member](SimScenarioOptions* o, const std::string& text) {
+            if (text.empty()) return false;
+            o->*member = text;
+            return true;
+          }};
+}
+
+Field TopDouble(const std::string& key, double SimScenarioOptions::*member, const std::string& help) {
+  return {key, help, [member](const SimScenarioOptions& o) { return Format(o.*member); },
+          [member](SimScenarioOptions* o, const std::string& text) {
+            double v;
+            if (!ParseDouble(text, &v)) return false;
+            o->*member = v;
+            return true;
+          }};
+}
+
+const std::vector<Field>& Fields() {
+  using O = SimScenarioOptions;
+  static const std::vector<Field> fields = {
+      // Short aliases for the figures most often varied.
+      DoubleField("friction", &O::physics, &MjcfOptions::friction, "foot-ground friction coefficient"),
+      IntField("steps", &O::gait, &CrawlGaitOptions::steps, "number of single-foot crawl steps"),
+      DoubleField("step_length", &O::gait, &CrawlGaitOptions::step_length_m, "forward step of each foot [m]"),
+      DoubleField("step_height", &O::gait, &CrawlGaitOptions::step_height_m, "foot lift [m]"),
+      DoubleField("step_duration", &O::gait, &CrawlGaitOptions::step_duration_s, "duration of one step [s]"),
+      DoubleField("backlash", &O::encoders, &JointEncoderOptions::backlash_rad, "total gear backlash per joint [rad]"),
+      // Physics.
+      DoubleField("physics.kp", &O::physics, &MjcfOptions::kp, "joint servo stiffness [N m/rad]"),
+      DoubleField("physics.damping", &O::physics, &MjcfOptions::damping, "joint damping [N m s/rad]"),
+      DoubleField("physics.armature", &O::physics, &MjcfOptions::armature, "reflected rotor inertia [kg m^2]"),
+      DoubleField("physics.torque_limit", &O::physics, &MjcfOptions::torque_limit_nm, "actuator torque limit [N m]"),
+      DoubleField("physics.impratio", &O::physics, &MjcfOptions::impratio, "frictional/normal contact impedance ratio"),
+      DoubleField("physics.contact_time_constant", &O::physics, &MjcfOptions::contact_time_constant_s, "contact solref time constant [s]"),
+      // Gait.
+      DoubleField("gait.shift_fraction", &O::gait, &CrawlGaitOptions::shift_fraction, "fraction of a step shifting the body"),
+      DoubleField("gait.swing_fraction", &O::gait, &CrawlGaitOptions::swing_fraction, "fraction of a step swinging the foot"),
+      DoubleField("gait.stability_margin", &O::gait, &CrawlGaitOptions::stability_margin_m, "centre of mass to support-edge margin [m]"),
+      DoubleField("gait.settle", &O::gait, &CrawlGaitOptions::settle_s, "standing time before and after walking [s]"),
+      DoubleField("gait.foot_depth", &O::gait, &CrawlGaitOptions::foot_depth_m, "foot centres below the body origin [m]"),
+      // Standing body oscillation (sway, wiggle, stand).
+      TopString("motion", &O::motion, "crawl or oscillation"),
+      DoubleField("oscillation.duration", &O::oscillation, &BodyOscillationOptions::duration_s, "oscillation time [s]"),
+      DoubleField("oscillation.settle", &O::oscillation, &BodyOscillationOptions::settle_s, "standing time before and after [s]"),
+      DoubleField("oscillation.ramp", &O::oscillation, &BodyOscillationOptions::ramp_s, "amplitude fade in/out time [s]"),
+      VectorComponentField("oscillation.amplitude_x", &BodyOscillationOptions::amplitude_m, 0, "[m]"),
+      VectorComponentField("oscillation.amplitude_y", &BodyOscillationOptions::amplitude_m, 1, "[m]"),
+      VectorComponentField("oscillation.amplitude_z", &BodyOscillationOptions::amplitude_m, 2, "[m]"),
+      VectorComponentField("oscillation.period_x", &BodyOscillationOptions::period_s, 0, "[s]"),
+      VectorComponentField("oscillation.period_y", &BodyOscillationOptions::period_s, 1, "[s]"),
+      VectorComponentField("oscillation.period_z", &BodyOscillationOptions::period_s, 2, "[s]"),
+      VectorComponentField("oscillation.amplitude_roll", &BodyOscillationOptions::amplitude_rad, 0, "[rad]"),
+      VectorComponentField("oscillation.amplitude_pitch", &BodyOscillationOptions::amplitude_rad, 1, "[rad]"),
+      VectorComponentField("oscillation.amplitude_yaw", &BodyOscillationOptions::amplitude_rad, 2, "[rad]"),
+      VectorComponentField("oscillation.period_roll", &BodyOscillationOptions::angular_period_s, 0, "[s]"),
+      VectorComponentField("oscillation.period_pitch", &BodyOscillationOptions::angular_period_s, 1, "[s]"),
+      VectorComponentField("oscillation.period_yaw", &BodyOscillationOptions::angular_period_s, 2, "[s]"),
+      // Encoders.
+      DoubleField("encoders.backlash_spread", &O::encoders, &JointEncoderOptions::backlash_spread, "per-joint backlash variation (fraction)"),
+      DoubleField("encoders.backlash_switch_torque", &O::encoders, &JointEncoderOptions::backlash_switch_torque_nm, "torque that flips the backlash side [N m]"),
+      DoubleField("encoders.resolution", &O::encoders, &JointEncoderOptions::resolution_rad, "encoder resolution at the joint [rad]"),
+      DoubleField("encoders.missed_count_rate", &O::encoders, &JointEncoderOptions::missed_count_rate_hz, "missed-count events per joint [1/s]"),
+      IntField("encoders.missed_count_max", &O::encoders, &JointEncoderOptions::missed_count_max, "largest missed-count jump [counts]"),
+      // IMU.
+      DoubleField("imu.rate", &O::imu, &ImuOptions::rate_hz, "IMU rate [Hz]"),
+      DoubleField("imu.gyro_noise_density", &O::imu, &ImuOptions::gyro_noise_density, "[rad/s/sqrt(Hz)]"),
+      DoubleField("imu.gyro_bias_random_walk", &O::imu, &ImuOptions::gyro_bias_random_walk, "[rad/s^2/sqrt(Hz)]"),
+      DoubleField("imu.gyro_bias_sigma", &O::imu, &ImuOptions::gyro_bias_sigma, "initial gyro bias sigma [rad/s]"),
+      DoubleField("imu.accel_noise_density", &O::imu, &ImuOptions::accel_noise_density, "[m/s^2/sqrt(Hz)]"),
+      DoubleField("imu.accel_bias_random_walk", &O::imu, &ImuOptions::accel_bias_random_walk, "[m/s^3/sqrt(Hz)]"),
+      DoubleField("imu.accel_bias_sigma", &O::imu, &ImuOptions::accel_bias_sigma, "initial accelerometer bias sigma [m/s^2]"),
+      BoolField("imu.orientation", &O::imu, &ImuOptions::orientation, "write the onboard orientation estimate"),
+      DoubleField("imu.orientation_yaw_random_walk", &O::imu, &ImuOptions::orientation_yaw_random_walk, "yaw drift [rad/sqrt(s)]"),
+      DoubleField("imu.orientation_tilt_sigma", &O::imu, &ImuOptions::orientation_tilt_sigma, "roll/pitch error sigma [rad]"),
+      DoubleField("imu.orientation_tilt_time_constant", &O::imu, &ImuOptions::orientation_tilt_time_constant_s, "roll/pitch error correlation time [s]"),
+      // Foot force.
+      DoubleField("feet.noise", &O::foot_force, &FootForceOptions::noise_sigma_n, "foot force white noise [N]"),
+      DoubleField("feet.offset_sigma", &O::foot_force, &FootForceOptions::offset_sigma_n, "initial offset sigma [N]"),
+      DoubleField("feet.drift_random_walk", &O::foot_force, &FootForceOptions::drift_random_walk, "offset drift [N/sqrt(s)]"),
+      DoubleField("feet.gain_sigma", &O::foot_force, &FootForceOptions::gain_sigma, "per-foot gain error sigma"),
+      // Mocap.
+      DoubleField("mocap.rate", &O::mocap, &MocapOptions::rate_hz, "mocap rate [Hz]"),
+      DoubleField("mocap.position_sigma", &O::mocap, &MocapOptions::position_sigma_m, "position noise [m]"),
+      DoubleField("mocap.orientation_sigma", &O::mocap, &MocapOptions::orientation_sigma_rad, "orientation noise [rad]"),
+      // Rates.
+      TopDouble("command_rate", &O::command_rate_hz, "joint targets and joints.csv rate [Hz]"),
+      TopDouble("truth_rate", &O::truth_rate_hz, "truth/ rate [Hz]"),
+  };
+  return fields;
+}
+
+// True if rate divides the physics rate 1 / timestep into a whole number of steps.
+bool DividesPhysicsRate(double rate_hz, double timestep_s) {
+  if (!std::isfinite(rate_hz) || rate_hz <= 0.0) return false;
+  const double steps = 1.0 / (rate_hz * timestep_s);
+  return steps >= 1.0 - 1e-9 && std::abs(steps - std::round(steps)) < 1e-9;
+}
+
+}  // namespace
+
+bool SimScenarioOptions::IsValid(std::string* error) const {
+  if (scenario.empty()) {
+    if (error) *error = "SimScenarioOptions: scenario must be named";
+    return false;
+  }
+  if (motion != "crawl" && motion != "oscillation") {
+    if (error) *error = "SimScenarioOptions: motion must be 'crawl' or 'oscillation', not '" + motion + "'";
+    return false;
+  }
+  if (!physics.IsValid(error) || !gait.IsValid(error) || !oscillation.IsValid(error) ||
+      !encoders.IsValid(error) ||
+      !imu.IsValid(error) || !foot_force.IsValid(error) || !mocap.IsValid(error)) {
+    return false;
+  }
+  if (!DividesPhysicsRate(command_rate_hz, physics.timestep_s)) {
+    if (error) *error = "SimScenarioOptions: command_rate must divide the physics rate (1 / timestep)";
+    return false;
+  }
+  if (!DividesPhysicsRate(truth_rate_hz, physics.timestep_s)) {
+    if (error) *error = "SimScenarioOptions: truth_rate must divide the physics rate (1 / timestep)";
+    return false;
+  }
+  if (!DividesPhysicsRate(imu.rate_hz, physics.timestep_s)) {
+    if (error) *error = "SimScenarioOptions: imu.rate must divide the physics rate (1 / timestep)";
+    return false;
+  }
+  if (camera != "none") {
+    if (error) *error = "SimScenarioOptions: camera '" + camera + "' is not available (only 'none' is)";
+    return false;
+  }
+  return true;
+}
+
+std::vector<std::string> ScenarioNames() { return {"walk_straight", "sway", "wiggle", "stand"}; }
+
+SimScenarioOptions ScenarioPreset(const std::string& name) {
+  SimScenarioOptions options;
+  options.scenario = name;
+  if (name == "walk_straight") {
+    // Thesis §4.4 odometry trial: 40 crawl steps of 8 cm in a straight line, ~55 s.
+    return options;
+  }
+  if (name == "sway") {
+    // §5.2.3 latency calibration: the robot sways its body side to side while its feet
+    // stay put, so that the image motion can be matched to the motion of the foot centroid.
+    options.motion = "oscillation";
+    options.oscillation.duration_s = 20.0;
+    options.oscillation.amplitude_m = Eigen::Vector3d(0.0, 0.02, 0.0);
+    options.oscillation.period_s = Eigen::Vector3d(2.0, 2.0, 2.0);
+    return options;
+  }
+  if (name == "wiggle") {
+    // Excites all six body axes (incommensurate periods) for IMU and camera-extrinsic
+    // calibration; amplitudes well inside the legs' reach.
+    options.motion = "oscillation";
+    options.oscillation.duration_s = 30.0;
+    options.oscillation.amplitude_m = Eigen::Vector3d(0.01, 0.01, 0.01);
+    options.oscillation.period_s = Eigen::Vector3d(2.9, 3.7, 1.9);
+    options.oscillation.amplitude_rad = Eigen::Vector3d(0.12, 0.12, 0.15);
+    options.oscillation.angular_period_s = Eigen::Vector3d(2.3, 3.1, 4.1);
+    return options;
+  }
+  if (name == "stand") {
+    // Standing still: IMU biases and sensor noise with nothing else going on.
+    options.motion = "oscillation";
+    options.oscillation.duration_s = 10.0;
+    options.oscillation.ramp_s = 0.0;
+    return options;
+  }
+  std::string known;
+  for (const std::string& n : ScenarioNames()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown scenario '" + name + "' (known: " + known + ")");
+}
+
+std::vector<ScenarioOptionKey> ScenarioOptionKeys(const SimScenarioOptions& options) {
+  std::vector<ScenarioOptionKey> keys;
+  for (const Field& f : Fields()) keys.push_back({f.key, f.get(options), f.help});
+  return keys;
+}
+
+bool SetScenarioOption(SimScenarioOptions* options, const std::string& key,
+                       const std::string& value, std::string* error) {
+  for (const Field& f : Fields()) {
+    if (f.key != key) continue;
+    SimScenarioOptions copy = *options;
+    if (!f.set(&copy, value)) {
+      if (error) *error = "option '" + key + "': cannot read '" + value + "' as its value";
+      return false;
+    }
+    *options = copy;
+    return true;
+  }
+  if (error) *error = "unknown option '" + key + "' (--list shows the keys)";
+  return false;
+}
+
+std::string DescribeScenarioOptions(const SimScenarioOptions& options) {
+  std::ostringstream out;
+  out << "scenario=" << options.scenario << " camera=" << options.camera;
+  for (const Field& f : Fields()) out << " " << f.key << "=" << f.get(options);
+  return out.str();
+}
+
+}  // namespace freedog

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "datasets/sim/body_oscillation.h"
+#include "datasets/sim/crawl_gait.h"
+#include "datasets/sim/foot_force_model.h"
+#include "datasets/sim/imu_model.h"
+#include "datasets/sim/joint_encoder_model.h"
+#include "datasets/sim/mjcf_builder.h"
+#include "datasets/sim/mocap_model.h"
+
+namespace freedog {
+
+// Everything that defines a simulated dataset besides the seed. A named scenario is a
+// preset of these options (ScenarioPreset); freedog-sim's --set key=value edits single
+// fields by the keys listed by ScenarioOptionKeys.
+struct SimScenarioOptions {
+  // Scenario name written to dataset.yaml.
+  std::string scenario = "walk_straight";
+  MjcfOptions physics;
+  // What the robot does: "crawl" (the crawl gait, options in `gait`) or "oscillation" (stands
+  // and moves its body, options in `oscillation`).
+  std::string motion = "crawl";
+  CrawlGaitOptions gait;
+  BodyOscillationOptions oscillation;
+  JointEncoderOptions encoders;
+  ImuOptions imu;
+  FootForceOptions foot_force;
+  MocapOptions mocap;
+  // Rate of the high-level commands (joint targets) and of joints.csv / feet.csv [Hz]: the
+  // host talks to LittleDog at 100 Hz (LITTLEDOG.md). Must divide the physics rate.
+  double command_rate_hz = 100.0;
+  // Rate of truth/body.csv and truth/contacts.csv [Hz]; must divide the physics rate.
+  // 1 kHz is the physics rate itself.
+  double truth_rate_hz = 1000.0;
+  // Camera renderer; only "none" exists so far.
+  std::string camera = "none";
+
+  bool IsValid(std::string* error) const;
+};
+
+// Names of the scenarios ScenarioPreset knows.
+std::vector<std::string> ScenarioNames();
+// The options of a named scenario. Throws std::invalid_argument for an unknown name (the
+// message lists the known ones).
+SimScenarioOptions ScenarioPreset(const std::string& name);
+
+// One settable option: its key (e.g. "friction", "imu.gyro_noise_density"), its current
+// value as text and what it does.
+struct ScenarioOptionKey {
+  std::string key;
+  std::string value;
+  std::string help;
+};
+std::vector<ScenarioOptionKey> ScenarioOptionKeys(const SimScenarioOptions& options);
+
+// Sets one option from text. Returns false with a message naming the key (unknown key,
+// malformed number) and leaves `options` unchanged; range checks are IsValid's job.
+bool SetScenarioOption(SimScenarioOptions* options, const std::string& key,
+                       const std::string& value, std::string* error);
+
+// "key=value key=value ...": the effective options, for dataset.yaml's notes.
+std::string DescribeScenarioOptions(const SimScenarioOptions& options);
+
+}  // namespace freedog

@@ -1,0 +1,290 @@
+#include "datasets/sim/simulation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include <glog/logging.h>
+
+#include "datasets/sim/contact_truth.h"
+#include "datasets/sim/body_oscillation.h"
+#include "datasets/sim/crawl_gait.h"
+#include "datasets/sim/foot_force_model.h"
+#include "datasets/sim/imu_model.h"
+#include "datasets/sim/joint_encoder_model.h"
+#include "datasets/sim/mocap_model.h"
+#include "datasets/sim/mujoco_robot.h"
+
+namespace freedog {
+namespace {
+
+int StepsPer(double rate_hz, double timestep_s) {
+  return static_cast<int>(std::lround(1.0 / (rate_hz * timestep_s)));
+}
+
+StoredTransform Stored(const Rigid3d& T) {
+  StoredTransform s;
+  s.translation = T.t;
+  s.rotation = T.q.normalized();
+  return s;
+}
+
+// The noise figures of the sensor models, under the names estimators look for.
+std::map<std::string, double> NominalNoise(const SimScenarioOptions& o) {
+  return {
+      {"gyro_noise_density", o.imu.gyro_noise_density},
+      {"gyro_bias_random_walk", o.imu.gyro_bias_random_walk},
+      {"accel_noise_density", o.imu.accel_noise_density},
+      {"accel_bias_random_walk", o.imu.accel_bias_random_walk},
+      {"imu_orientation_yaw_random_walk", o.imu.orientation_yaw_random_walk},
+      {"imu_orientation_tilt_sigma", o.imu.orientation_tilt_sigma},
+      {"encoder_resolution", o.encoders.resolution_rad},
+      {"encoder_backlash", o.encoders.backlash_rad},
+      {"foot_force_noise_sigma", o.foot_force.noise_sigma_n},
+      {"mocap_position_sigma", o.mocap.position_sigma_m},
+      {"mocap_orientation_sigma", o.mocap.orientation_sigma_rad},
+  };
+}
+
+// dataset.yaml, calibration.yaml and the names: everything but the streams.
+void FillDatasetHeader(const RobotModel& robot, const SimScenarioOptions& options, uint64_t seed,
+                       double dt, Dataset* ds) {
+  ds->info.robot = robot.name();
+  ds->info.scenario = options.scenario;
+  ds->info.seed = seed;
+  ds->info.rates_hz = {{"joints", options.command_rate_hz}, {"imu", options.imu.rate_hz},
+                       {"feet", options.command_rate_hz}, {"mocap", options.mocap.rate_hz},
+                       {"truth", options.truth_rate_hz}, {"physics", 1.0 / dt}};
+  // The effective options travel with the data.
+  ds->info.notes = "freedog-sim (MuJoCo " + std::string(mj_versionString()) + "); " +
+                   DescribeScenarioOptions(options);
+  ds->calibration.T_b_i = Stored(robot.T_b_i());
+  ds->calibration.noise = NominalNoise(options);
+  ds->joint_names = robot.joint_names();
+  ds->foot_names = robot.foot_names();
+}
+
+// truth/calibration.yaml: the nominal calibration plus the parameters the sensor models
+// actually drew (per-joint backlash, initial IMU biases, foot-sensor gains and offsets).
+Calibration TrueSensorParameters(const RobotModel& robot, const Calibration& nominal,
+                                 const JointEncoderModel& encoders, const ImuModel& imu,
+                                 const FootForceModel& foot_force) {
+  Calibration truth = nominal;
+  for (int j = 0; j < robot.num_joints(); ++j)
+    truth.noise["backlash_" + robot.joint_names()[j]] = encoders.backlash_rad()[j];
+  const char* axis[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    truth.noise[std::string("gyro_bias_initial_") + axis[k]] = imu.gyro_bias()[k];
+    truth.noise[std::string("accel_bias_initial_") + axis[k]] = imu.accel_bias()[k];
+  }
+  for (int f = 0; f < robot.num_legs(); ++f) {
+    truth.noise["foot_force_gain_" + robot.foot_names()[f]] = foot_force.gain()[f];
+    truth.noise["foot_force_offset_initial_" + robot.foot_names()[f]] = foot_force.offset_n()[f];
+  }
+  return truth;
+}
+
+double Tilt(const Eigen::Quaterniond& q_w_b) {
+  // Angle between the body's z axis and the vertical: covers roll and pitch alike.
+  const double c = std::clamp((q_w_b * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0);
+  return std::acos(c);
+}
+
+}  // namespace
+
+std::string SimSummary::BriefReport() const {
+  std::ostringstream out;
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "steps %d/%d, %.1f s simulated in %.2f s (%.0fx real time), distance %.3f m, "
+                "lateral drift %.3f m, max height deviation %.4f m, max tilt %.3f rad, ",
+                steps_completed, steps_planned, sim_time_s, wall_time_s, real_time_factor,
+                distance_m, lateral_drift_m, max_height_deviation_m, max_tilt_rad);
+  out << line;
+  std::snprintf(line, sizeof(line),
+                "slip %.4f m total (%.4f m per step), stance foot motion %.4f m mean %.4f m max, "
+                "%s, %d IK failures",
+                slip_m.size() ? slip_m.sum() : 0.0, mean_slip_per_step_m,
+                mean_stance_foot_motion_m, max_stance_foot_motion_m,
+                body_touched_ground ? "FELL (body touched the ground)" : "no fall", ik_failures);
+  out << line;
+  return out.str();
+}
+
+SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options,
+                        uint64_t seed, const SimProgressCallback& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  MujocoRobot sim(robot, options.physics);
+  const double dt = sim.timestep_s();
+  const int64_t step_ns = std::llround(dt * 1e9);
+  const double radius = robot.leg(0).foot_radius;
+  const bool crawl = options.motion == "crawl";
+  const double foot_depth = crawl ? options.gait.foot_depth_m : options.oscillation.foot_depth_m;
+  const Eigen::VectorXd q0 = robot.NominalStanceJoints(foot_depth);
+  const Eigen::Vector3d p0(0.0, 0.0, foot_depth + radius);
+
+  // The centre of mass at the nominal stance, relative to the body, for the gait's balance.
+  sim.SetState(p0, Eigen::Quaterniond::Identity(), q0);
+  const Eigen::Vector3d com_offset_b = sim.CentreOfMass() - sim.BodyPosition();
+  std::unique_ptr<BodyMotion> motion;
+  if (crawl) {
+    motion = std::make_unique<CrawlGait>(robot, options.gait, com_offset_b);
+  } else {
+    motion = std::make_unique<BodyOscillation>(robot, options.oscillation);
+  }
+  // Start 1 mm above the ground so that the feet settle onto it rather than out of it.
+  sim.SetState(motion->initial_body_position() + Eigen::Vector3d(0, 0, 0.001),
+               Eigen::Quaterniond::Identity(), q0);
+
+  const int num_joints = robot.num_joints();
+  const int num_feet = robot.num_legs();
+  JointEncoderModel encoders(options.encoders, num_joints, seed);
+  ImuModel imu(options.imu, seed);
+  FootForceModel foot_force(options.foot_force, num_feet, seed);
+  MocapModel mocap(options.mocap, seed);
+  ContactTruth contact_truth(num_feet);
+
+  SimResult result;
+  Dataset& ds = result.dataset;
+  FillDatasetHeader(robot, options, seed, dt, &ds);
+  ds.truth.calibration = TrueSensorParameters(robot, ds.calibration, encoders, imu, foot_force);
+
+  const int command_every = StepsPer(options.command_rate_hz, dt);
+  const int imu_every = StepsPer(options.imu.rate_hz, dt);
+  const int truth_every = StepsPer(options.truth_rate_hz, dt);
+  const int64_t total_steps = std::llround(motion->duration_s() / dt);
+  const double total_s = total_steps * dt;
+
+  SimSummary& summary = result.summary;
+  summary.steps_planned = motion->steps_planned();
+  summary.nominal_height_m = motion->initial_body_position().z();
+
+  Eigen::VectorXd q_target = q0;
+  Eigen::Vector3d gyro_sum = Eigen::Vector3d::Zero(), accel_sum = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> force_sum(num_feet, Eigen::Vector3d::Zero());
+  int imu_count = 0, force_count = 0;
+  int64_t mocap_index = 0;
+  Eigen::Vector3d p_prev = sim.BodyPosition();
+  Eigen::Quaterniond q_prev = sim.BodyOrientation();
+  double t_prev = 0.0;
+  double next_progress_s = 0.0;
+
+  for (int64_t n = 0; n <= total_steps; ++n) {
+    const double t = n * dt;
+    const int64_t t_ns = n * step_ns;
+    sim.Step1();  // positions, velocities, contacts at t
+
+    const Eigen::Vector3d p_w_b = sim.BodyPosition();
+    const Eigen::Quaterniond q_w_b = sim.BodyOrientation();
+    if (n > 0) contact_truth.Update(sim, dt);
+    summary.max_height_deviation_m =
+        std::max(summary.max_height_deviation_m, std::abs(p_w_b.z() - summary.nominal_height_m));
+    summary.max_tilt_rad = std::max(summary.max_tilt_rad, Tilt(q_w_b));
+    summary.body_touched_ground = summary.body_touched_ground || sim.BodyTouchesGround();
+
+    if (n % truth_every == 0) {
+      BodyStateSample body;
+      body.t_ns = t_ns;
+      body.p_w_b = p_w_b;
+      body.q_w_b = q_w_b.w() < 0.0 ? Eigen::Quaterniond(-q_w_b.coeffs()) : q_w_b;
+      body.v_w_b = sim.BodyLinearVelocity();
+      body.w_b = sim.BodyAngularVelocity();
+      ds.truth.body.push_back(body);
+      ContactSample contact;
+      contact.t_ns = t_ns;
+      contact.contact = contact_truth.contact();
+      contact.slip_m = contact_truth.slip_m();
+      ds.truth.contacts.push_back(contact);
+    }
+
+    // Mocap frames fall between physics steps: interpolate the pose to the frame time.
+    while (true) {
+      const int64_t frame_ns = std::llround(mocap_index * 1e9 / options.mocap.rate_hz);
+      if (frame_ns > t_ns) break;
+      const double frame_t = frame_ns * 1e-9;
+      const double s = t > t_prev ? std::clamp((frame_t - t_prev) / (t - t_prev), 0.0, 1.0) : 1.0;
+      const Eigen::Vector3d p = p_prev + s * (p_w_b - p_prev);
+      const Eigen::Quaterniond q = q_prev.slerp(s, q_w_b);
+      ds.mocap.push_back(mocap.Measure(frame_ns, p, q));
+      ++mocap_index;
+    }
+    p_prev = p_w_b;
+    q_prev = q_w_b;
+    t_prev = t;
+
+    if (n % command_every == 0) {
+      JointSample joints;
+      joints.t_ns = t_ns;
+      // The torques are those of the previous physics step (Step2 computes this step's):
+      // the load that decides the backlash side, 1 ms old.
+      joints.q = encoders.Measure(sim.JointAngles(), sim.ActuatorTorques(), command_every * dt);
+      ds.joints.push_back(joints);
+      // The host's 100 Hz command: held by the servos until the next one.
+      q_target = JointTargetsForPlan(robot, motion->PlanAt(t), q_target, &summary.ik_failures);
+      sim.SetJointTargets(q_target);
+    }
+
+    sim.Step2();  // forces and accelerations at t; state advances to t + dt
+
+    gyro_sum += sim.ImuAngularVelocity();
+    accel_sum += sim.ImuSpecificForce();
+    ++imu_count;
+    if (n % imu_every == 0) {
+      // The sensor reports the mean over its sample interval (its anti-aliasing filter),
+      // which also keeps the 1 kHz contact impacts out of the 100 Hz samples.
+      ds.imu.push_back(imu.Measure(t_ns, gyro_sum / imu_count, accel_sum / imu_count,
+                                   sim.ImuOrientation()));
+      gyro_sum.setZero();
+      accel_sum.setZero();
+      imu_count = 0;
+    }
+    const std::vector<FootContactState> contacts = sim.FootContacts();
+    for (int f = 0; f < num_feet; ++f) force_sum[f] += contacts[f].force_w;
+    ++force_count;
+    if (n % command_every == 0) {
+      std::vector<Eigen::Vector3d> mean_force(num_feet);
+      for (int f = 0; f < num_feet; ++f) mean_force[f] = force_sum[f] / force_count;
+      FootForceSample feet;
+      feet.t_ns = t_ns;
+      feet.force = foot_force.Measure(mean_force, sim.LowerLegAxes(), command_every * dt);
+      ds.feet.push_back(feet);
+      for (Eigen::Vector3d& f : force_sum) f.setZero();
+      force_count = 0;
+    }
+
+    if (progress && t >= next_progress_s) {
+      progress(t, total_s);
+      next_progress_s += 1.0;
+    }
+  }
+
+  const Eigen::Vector3d p_end = ds.truth.body.back().p_w_b;
+  const Eigen::Vector3d p_start = ds.truth.body.front().p_w_b;
+  // A fall invalidates the run: no step counts as completed then.
+  summary.steps_completed = summary.body_touched_ground ? 0 : motion->StepsCompletedAt(total_s);
+  summary.sim_time_s = total_s;
+  summary.distance_m = (p_end - p_start).head<2>().norm();
+  summary.lateral_drift_m = p_end.y() - p_start.y();
+  summary.slip_m = contact_truth.slip_m();
+  summary.mean_slip_per_step_m =
+      summary.steps_completed > 0 ? summary.slip_m.sum() / summary.steps_completed : 0.0;
+  contact_truth.Finish(sim);
+  summary.mean_stance_foot_motion_m = contact_truth.mean_stance_motion_m();
+  summary.max_stance_foot_motion_m = contact_truth.max_stance_motion_m();
+  summary.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.real_time_factor = summary.wall_time_s > 0.0 ? total_s / summary.wall_time_s : 0.0;
+  if (progress) progress(total_s, total_s);
+  LOG(INFO) << "RunSimulation " << options.scenario << " seed " << seed << ": "
+            << summary.BriefReport();
+  return result;
+}
+
+}  // namespace freedog

@@ -1,0 +1,58 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "datasets/dataset.h"
+#include "datasets/sim/sim_scenario_options.h"
+#include "kinematics/robot_model.h"
+
+namespace freedog {
+
+// Figures of one simulated run, for the user and for tests.
+struct SimSummary {
+  int steps_planned = 0;
+  int steps_completed = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double real_time_factor = 0.0;  // sim_time / wall_time
+  double distance_m = 0.0;        // horizontal displacement of the body, start to end
+  double lateral_drift_m = 0.0;   // final body y (the walk is planned along x)
+  double nominal_height_m = 0.0;  // planned body height
+  double max_height_deviation_m = 0.0;  // max |z - nominal| over the run
+  double max_tilt_rad = 0.0;      // max roll or pitch of the body
+  bool body_touched_ground = false;  // a fall
+  Eigen::VectorXd slip_m;         // cumulative slip per foot
+  double mean_slip_per_step_m = 0.0;  // total slip / steps completed
+  // Horizontal displacement of each stance foot centre from touchdown to lift-off (or to the
+  // end of the run), rolling and slip together, averaged over stance phases; LITTLEDOG.md
+  // quotes 3.5 mm per step for the crawl.
+  double mean_stance_foot_motion_m = 0.0;
+  double max_stance_foot_motion_m = 0.0;
+  int ik_failures = 0;
+
+  // One paragraph with the figures above.
+  std::string BriefReport() const;
+};
+
+struct SimResult {
+  Dataset dataset;
+  SimSummary summary;
+};
+
+// Called now and then with the simulated time and the total (for progress output).
+using SimProgressCallback = std::function<void(double sim_time_s, double total_s)>;
+
+// Runs the scenario described by `options` with random seed `seed` on `robot`:
+// MuJoCo physics at options.physics.timestep_s with the joint PD in the loop, joint targets
+// from the crawl gait at command_rate_hz, and the sensor models sampling the state.
+// Returns the dataset (joints.csv at the command rate from the encoder model; imu.csv,
+// feet.csv, mocap.csv; truth/ with the body state and contacts at truth_rate_hz and the true
+// sensor parameters in truth/calibration.yaml's noise map) and the run's summary. Throws
+// std::invalid_argument for invalid options. Deterministic: the same robot, options and seed
+// give the same dataset bit for bit.
+SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options,
+                        uint64_t seed, const SimProgressCallback& progress = {});
+
+}  // namespace freedog

@@ -1,0 +1,123 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "datasets/sim/simulation.h"
+#include "kinematics/robot_model.h"
+
+namespace freedog {
+namespace {
+
+// The thesis §4.4 odometry trial: 40 crawl steps of 8 cm, ~55 s, the body travels ~0.8 m.
+// One run shared by the tests below (about 1-2 s in Release).
+const SimResult& WalkStraightSeed0() {
+  static const SimResult result =
+      RunSimulation(RobotModel::LittleDog(), ScenarioPreset("walk_straight"), 0);
+  return result;
+}
+
+TEST(SimWalkStraight, CompletesFortyStepsWithoutFalling) {
+  const SimSummary& s = WalkStraightSeed0().summary;
+  std::cout << s.BriefReport() << "\n";
+  EXPECT_EQ(s.steps_planned, 40);
+  EXPECT_EQ(s.steps_completed, 40);
+  EXPECT_FALSE(s.body_touched_ground);
+  EXPECT_EQ(s.ik_failures, 0);
+  EXPECT_NEAR(s.sim_time_s, 40 * 1.375 + 1.0, 1e-9);
+  // Level body: roll and pitch stay small.
+  EXPECT_LT(s.max_tilt_rad, 0.1);
+}
+
+TEST(SimWalkStraight, TravelsEightyCentimetresAtSteadyHeight) {
+  const SimSummary& s = WalkStraightSeed0().summary;
+  EXPECT_NEAR(s.distance_m, 0.8, 0.1);
+  EXPECT_LT(s.max_height_deviation_m, 0.02);
+}
+
+TEST(SimWalkStraight, TruthHasContactsAndSlip) {
+  const SimResult& r = WalkStraightSeed0();
+  const DatasetTruth& truth = r.dataset.truth;
+  ASSERT_FALSE(truth.contacts.empty());
+  EXPECT_EQ(truth.body.size(), truth.contacts.size());
+  // 1 kHz truth over 56 s.
+  EXPECT_EQ(truth.body.size(), 56001u);
+  // Every foot was off the ground at some point (it stepped) and on it most of the time.
+  for (int f = 0; f < 4; ++f) {
+    int in_contact = 0;
+    for (const ContactSample& c : truth.contacts) in_contact += c.contact[f];
+    const double fraction = static_cast<double>(in_contact) / truth.contacts.size();
+    EXPECT_GT(fraction, 0.75) << "foot " << f;
+    EXPECT_LT(fraction, 0.99) << "foot " << f;
+  }
+  const Eigen::VectorXd& slip = truth.contacts.back().slip_m;
+  EXPECT_GT(slip.minCoeff(), 0.0);
+  // Slip (a path length, summed over the four feet) stays at millimetres per foot per step,
+  // and the net motion of a stance foot centre is of the order LITTLEDOG.md reports
+  // (3.5 mm per step on average, up to 10 mm).
+  EXPECT_LT(r.summary.mean_slip_per_step_m, 0.05);
+  EXPECT_GT(r.summary.mean_stance_foot_motion_m, 1e-4);
+  EXPECT_LT(r.summary.mean_stance_foot_motion_m, 0.006);
+  EXPECT_LT(r.summary.max_stance_foot_motion_m, 0.02);
+  // Cumulative: never decreasing.
+  for (size_t i = 1; i < truth.contacts.size(); i += 97)
+    EXPECT_LE((truth.contacts[i - 1].slip_m - truth.contacts[i].slip_m).maxCoeff(), 0.0);
+}
+
+TEST(SimWalkStraight, SensorStreamsHaveTheirRates) {
+  const Dataset& d = WalkStraightSeed0().dataset;
+  EXPECT_EQ(d.joints.size(), 5601u);  // 100 Hz
+  EXPECT_EQ(d.imu.size(), 5601u);
+  EXPECT_EQ(d.feet.size(), 5601u);
+  EXPECT_NEAR(static_cast<double>(d.mocap.size()), 56.0 * 120.0, 2.0);
+  EXPECT_EQ(d.joints[1].t_ns - d.joints[0].t_ns, 10000000);
+  EXPECT_EQ(d.joint_names.size(), 12u);
+  EXPECT_EQ(d.joints[0].q.size(), 12);
+  // The IMU sees gravity (plus its bias) on average, and the body barely turns.
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero(), gyro = Eigen::Vector3d::Zero();
+  for (const ImuSample& s : d.imu) {
+    accel += s.accel / d.imu.size();
+    gyro += s.gyro / d.imu.size();
+  }
+  EXPECT_NEAR(accel.z(), 9.81, 0.2);
+  EXPECT_LT(accel.head<2>().norm(), 0.2);
+  EXPECT_LT(gyro.norm(), 0.03);
+  // The foot sensors carry the robot's weight between them (gains within ~10 %).
+  const double weight = RobotModel::LittleDog().total_mass() * 9.81;
+  double load = 0.0;
+  for (const FootForceSample& f : d.feet) load += f.force.sum() / d.feet.size();
+  EXPECT_NEAR(load, weight, 0.25 * weight);
+  // Mocap follows the truth within its sub-millimetre noise.
+  const DatasetTruth& truth = d.truth;
+  for (size_t i = 0; i < d.mocap.size(); i += 500) {
+    const MocapSample& m = d.mocap[i];
+    const size_t k = static_cast<size_t>(m.t_ns / 1000000);
+    EXPECT_LT((m.p - truth.body[k].p_w_b).norm(), 0.005);
+  }
+}
+
+}  // namespace
+}  // namespace freedog
+
+namespace freedog {
+namespace {
+
+// The friction option reaches the physics. Down to about 0.3 the crawl's slip hardly
+// changes (it is mostly skid, see contact_truth.h, and the tangential loads of a static gait
+// stay inside the friction cone); on a very slippery floor (0.1) the same 8 steps slip
+// clearly more, and the crawl still does not fall.
+TEST(SimWalkStraight, LowFrictionSlipsMore) {
+  const RobotModel robot = RobotModel::LittleDog();
+  SimScenarioOptions options = ScenarioPreset("walk_straight");
+  options.gait.steps = 8;
+  const SimSummary grippy = RunSimulation(robot, options, 0).summary;
+  options.physics.friction = 0.1;
+  const SimSummary slippery = RunSimulation(robot, options, 0).summary;
+  std::cout << "friction 0.8: " << grippy.BriefReport() << "\nfriction 0.1: "
+            << slippery.BriefReport() << "\n";
+  EXPECT_EQ(slippery.steps_completed, 8);
+  EXPECT_FALSE(slippery.body_touched_ground);
+  EXPECT_GT(slippery.slip_m.sum(), 2.0 * grippy.slip_m.sum());
+}
+
+}  // namespace
+}  // namespace freedog
