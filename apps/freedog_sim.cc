@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
 
@@ -115,9 +117,16 @@ int main(int argc, char** argv) {
     const RobotModel robot = urdf.empty() ? RobotModel::LittleDog() : RobotModel::FromUrdfFile(urdf);
     SimProgressCallback progress;
     if (!quiet) {
-      progress = [&scenario](double t, double total) {
-        std::fprintf(stderr, "\r[%s] %6.1f / %.1f s simulated", scenario.c_str(), t, total);
-        if (t >= total) std::fprintf(stderr, "\n");
+      // On a terminal one line updated in place; in a log (CI, pipes) a line per 10 %.
+      const bool terminal = ::isatty(::fileno(stderr));
+      progress = [&scenario, terminal, next_decile = 0](double t, double total) mutable {
+        if (terminal) {
+          std::fprintf(stderr, "\r[%s] %6.1f / %.1f s simulated", scenario.c_str(), t, total);
+          if (t >= total) std::fprintf(stderr, "\n");
+        } else if (total > 0 && t >= next_decile * 0.1 * total) {
+          std::fprintf(stderr, "[%s] %6.1f / %.1f s simulated\n", scenario.c_str(), t, total);
+          while (next_decile * 0.1 * total <= t) ++next_decile;
+        }
         std::fflush(stderr);
       };
     }

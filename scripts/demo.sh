@@ -2,9 +2,9 @@
 # The README's demo command: installs what is missing, builds (Release), and runs the main
 # job end to end on the embedded defaults.
 #
-# Main job for now: load the shipped LittleDog model and print it, then write a small
-# example dataset in the on-disk format, read it back, verify the round trip is lossless
-# and summarise it. Output goes to ${DEMO_OUT:-build/demo}.
+# Main job: simulate the thesis's odometry trial (walk_straight: 40 crawl steps of 8 cm,
+# MuJoCo physics, sensor models) into a dataset, validate and summarise it. Output goes to
+# ${DEMO_OUT:-build/demo}.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
@@ -16,5 +16,8 @@ mkdir -p "$out"
 echo "== robot model =="
 "$bin/freedog-inspect" robot
 echo
-echo "== dataset round trip =="
-"$bin/freedog-inspect" example --out "$out/example_dataset" --seconds 5 --seed 0 --force
+echo "== simulate walk_straight (seed 0) =="
+"$bin/freedog-sim" walk_straight --out "$out/walk_straight_seed0" --seed 0 --force
+echo
+echo "== dataset =="
+"$bin/freedog-inspect" dataset "$out/walk_straight_seed0"
