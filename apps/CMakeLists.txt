@@ -17,3 +17,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/freedog_calibrate.cc AND TARGET freedog::v
   freedog_add_app(freedog-calibrate freedog_calibrate.cc
     DEPS freedog::vision freedog::datasets freedog::kinematics)
 endif()
+
+if(TARGET freedog::sim)
+  freedog_add_app(freedog-bench freedog_bench.cc
+    DEPS freedog::estimation freedog::sim freedog::datasets freedog::kinematics)
+endif()

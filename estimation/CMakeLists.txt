@@ -4,6 +4,8 @@ freedog_add_library(estimation
   SOURCES
     benchmark_report.cc
     benchmark_run.cc
+    estimator_registry.cc
+    leg_odometry_estimator.cc
     line_plot.cc
     trajectory_metrics.cc
   DEPS

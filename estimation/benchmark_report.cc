@@ -87,13 +87,17 @@ std::string ResultsJson(const std::vector<BenchmarkRecord>& records) {
         << ", \"seed\": " << r.seed << ", \"estimator\": " << JsonString(r.estimator)
         << ", \"reference\": " << JsonString(r.reference) << ", \"poses\": " << r.poses
         << ", \"distance_m\": " << JsonNumber(r.distance_m)
+        << ", \"displacement_m\": " << JsonNumber(r.displacement_m)
         << ", \"duration_s\": " << JsonNumber(r.duration_s)
         << ", \"final_error_m\": " << JsonNumber(r.final_error_m)
         << ", \"max_error_m\": " << JsonNumber(r.max_error_m)
         << ", \"drift_pct\": " << JsonNumber(r.drift_pct)
+        << ", \"drift_pct_of_displacement\": " << JsonNumber(r.drift_pct_of_displacement)
         << ", \"yaw_drift_rad\": " << JsonNumber(r.yaw_drift_rad)
         << ", \"ate_rmse_m\": " << JsonNumber(r.ate_rmse_m)
         << ", \"rpe_trans_pct\": " << JsonNumber(r.rpe_trans_pct)
+        << ", \"contact_min_precision\": " << JsonNumber(r.contact_min_precision)
+        << ", \"contact_min_recall\": " << JsonNumber(r.contact_min_recall)
         << ", \"wall_s\": " << JsonNumber(r.wall_s)
         << ", \"realtime_factor\": " << JsonNumber(r.realtime_factor)
         << ", \"rejected\": " << r.health.rejected << ", \"degraded\": " << r.health.degraded
@@ -144,11 +148,13 @@ std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records) {
   }
   std::ostringstream out;
   out << "Median over datasets, (min–max) when there are several. Errors are unaligned, from the "
-         "known start pose, as in the thesis's Fig. 4.5; ATE is after SE(3) alignment.\n\n";
-  out << "| scenario | estimator | runs | distance (m) | final error (cm) | drift (% of distance) | "
-         "thesis (cm) | max error (cm) | ATE RMSE (cm) | RPE (% per 0.2 m) | yaw drift (deg) | "
-         "real-time factor |\n";
-  out << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "known start pose, as in the thesis's Fig. 4.5; ATE is after SE(3) alignment. "
+         "Displacement is start to end (the thesis's \"0.8 m travelled\"), path the length "
+         "of the reference track including the body's sway.\n\n";
+  out << "| scenario | estimator | runs | displacement (m) | path (m) | final error (cm) | "
+         "% of displacement | % of path | thesis (cm) | max error (cm) | ATE RMSE (cm) | "
+         "RPE (% per 0.2 m) | yaw drift (deg) | real-time factor |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& key : keys) {
     const auto& group = groups[key];
     auto collect = [&](double BenchmarkRecord::*field) {
@@ -160,8 +166,10 @@ std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records) {
     char thesis_cell[32] = "–";
     if (thesis) std::snprintf(thesis_cell, sizeof(thesis_cell), "%.0f", *thesis * 100.0);
     out << "| " << key.first << " | " << key.second << " | " << group.size() << " | "
+        << Cell(collect(&BenchmarkRecord::displacement_m), 1.0, 3) << " | "
         << Cell(collect(&BenchmarkRecord::distance_m), 1.0, 3) << " | "
         << Cell(collect(&BenchmarkRecord::final_error_m), 100.0, 2) << " | "
+        << Cell(collect(&BenchmarkRecord::drift_pct_of_displacement), 1.0, 2) << " | "
         << Cell(collect(&BenchmarkRecord::drift_pct), 1.0, 2) << " | " << thesis_cell << " | "
         << Cell(collect(&BenchmarkRecord::max_error_m), 100.0, 2) << " | "
         << Cell(collect(&BenchmarkRecord::ate_rmse_m), 100.0, 2) << " | "
@@ -191,11 +199,12 @@ void WriteErrorPlot(const Dataset& dataset, const std::string& dataset_name,
   PlotPanel distance;
   distance.y_label = "distance travelled (m, " + source + ")";
   PlotSeries travelled;
-  double d = 0.0;
+  std::vector<Eigen::Vector3d> points;
+  for (const StampedPose& pose : reference) points.push_back(pose.p);
+  const std::vector<double> along = DistanceAlongPath(points);
   for (size_t i = 0; i < reference.size(); ++i) {
-    if (i) d += (reference[i].p - reference[i - 1].p).norm();
     travelled.x.push_back(1e-9 * static_cast<double>(reference[i].t_ns - reference.front().t_ns));
-    travelled.y.push_back(d);
+    travelled.y.push_back(along[i]);
   }
   distance.series.push_back(std::move(travelled));
   panels.push_back(std::move(distance));

@@ -33,6 +33,40 @@ std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string
                               std::string(kMocapBodyObject) + "' and no truth/body.csv)");
 }
 
+void ScoreContacts(const std::vector<ContactDecision>& decisions,
+                   const std::vector<std::string>& foot_names, const Dataset& dataset,
+                   std::vector<double>* precision, std::vector<double>* recall) {
+  const size_t n = foot_names.size();
+  precision->assign(n, std::nan(""));
+  recall->assign(n, std::nan(""));
+  const std::vector<ContactSample>& truth = dataset.truth.contacts;
+  if (truth.empty()) return;
+  std::vector<int> column(n, -1);
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t c = 0; c < dataset.foot_names.size(); ++c) {
+      if (dataset.foot_names[c] == foot_names[k]) column[k] = static_cast<int>(c);
+    }
+  }
+  std::vector<double> tp(n, 0), fp(n, 0), fn(n, 0);
+  size_t i = 0;
+  for (const ContactDecision& d : decisions) {
+    if (d.t_ns < truth.front().t_ns) continue;
+    while (i + 1 < truth.size() && truth[i + 1].t_ns <= d.t_ns) ++i;
+    for (size_t k = 0; k < n && k < d.contact.size(); ++k) {
+      if (column[k] < 0) continue;
+      const bool true_contact = truth[i].contact[column[k]];
+      if (d.contact[k] && true_contact) ++tp[k];
+      if (d.contact[k] && !true_contact) ++fp[k];
+      if (!d.contact[k] && true_contact) ++fn[k];
+    }
+  }
+  for (size_t k = 0; k < n; ++k) {
+    if (column[k] < 0) continue;
+    if (tp[k] + fp[k] > 0) (*precision)[k] = tp[k] / (tp[k] + fp[k]);
+    if (tp[k] + fn[k] > 0) (*recall)[k] = tp[k] / (tp[k] + fn[k]);
+  }
+}
+
 BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_name,
                           const RobotModel& robot, const std::string& estimator_name,
                           Estimator& estimator, const BenchmarkOptions& options) {
@@ -84,6 +118,8 @@ BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_nam
   r.poses = pairs.size();
   const DriftSummary drift = ComputeDrift(pairs);
   r.distance_m = drift.distance_m;
+  r.displacement_m = drift.displacement_m;
+  r.drift_pct_of_displacement = drift.drift_pct_of_displacement;
   r.duration_s = drift.duration_s;
   r.final_error_m = drift.final_error_m;
   r.max_error_m = drift.max_error_m;
@@ -99,6 +135,18 @@ BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_nam
   const double data_span_s =
       1e-9 * static_cast<double>(dataset.joints.back().t_ns - dataset.joints.front().t_ns);
   r.realtime_factor = r.wall_s > 0.0 ? data_span_s / r.wall_s : 0.0;
+
+  if (const std::vector<ContactDecision>* decisions = estimator.contact_decisions()) {
+    ScoreContacts(*decisions, robot.foot_names(), dataset, &r.contact_precision, &r.contact_recall);
+    for (size_t k = 0; k < r.contact_precision.size(); ++k) {
+      if (std::isnan(r.contact_min_precision) || r.contact_precision[k] < r.contact_min_precision) {
+        r.contact_min_precision = r.contact_precision[k];
+      }
+      if (std::isnan(r.contact_min_recall) || r.contact_recall[k] < r.contact_min_recall) {
+        r.contact_min_recall = r.contact_recall[k];
+      }
+    }
+  }
 
   const int64_t t0 = reference.front().t_ns;
   for (const PosePair& pair : pairs) {

@@ -2,6 +2,7 @@
 // trajectory: what freedog-bench does for every (dataset, estimator) pair.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -28,14 +29,22 @@ struct BenchmarkRecord {
   std::string estimator;
   std::string reference;  // "mocap" or "truth"
   size_t poses = 0;       // associated pose pairs
-  double distance_m = 0.0;
+  double distance_m = 0.0;      // reference path length (DriftSummary)
+  double displacement_m = 0.0;  // reference start-to-end distance
   double duration_s = 0.0;
   double final_error_m = 0.0;
   double max_error_m = 0.0;
-  double drift_pct = 0.0;
+  double drift_pct = 0.0;                   // final error, % of distance_m
+  double drift_pct_of_displacement = 0.0;   // final error, % of displacement_m
   double yaw_drift_rad = 0.0;
   double ate_rmse_m = 0.0;     // after SE(3) alignment (TUM ATE)
   double rpe_trans_pct = 0.0;  // per rpe_distance_m of travel
+  // Contact decisions against truth/contacts.csv (when both exist), per foot in the robot's
+  // order, and the worst over feet; NaN when not scored.
+  std::vector<double> contact_precision;
+  std::vector<double> contact_recall;
+  double contact_min_precision = std::nan("");
+  double contact_min_recall = std::nan("");
   double wall_s = 0.0;         // estimator time only (Initialize … Finish)
   double realtime_factor = 0.0;  // dataset duration / wall_s
   EstimatorHealth health;
@@ -53,6 +62,13 @@ struct BenchmarkRun {
 // any, else truth/body.csv. Sets *source to "mocap" or "truth". Throws std::invalid_argument
 // naming the dataset when it has neither.
 std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string* source);
+
+// Precision and recall of contact decisions against the truth, per foot of `foot_names`
+// (matched to the truth's foot names), each decision compared with the latest truth sample at
+// or before it. Feet absent from the truth get NaN.
+void ScoreContacts(const std::vector<ContactDecision>& decisions,
+                   const std::vector<std::string>& foot_names, const Dataset& dataset,
+                   std::vector<double>* precision, std::vector<double>* recall);
 
 // Runs `estimator` (fresh, not yet initialised) on every measurement of `dataset` in time
 // order, starting from the reference pose at the first joint sample, and scores it.

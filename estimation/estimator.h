@@ -41,6 +41,13 @@ struct EstimatorHealth {
   }
 };
 
+// The feet an estimator took to be on the ground at one instant, in the robot's leg order
+// (RobotModel::foot_names()).
+struct ContactDecision {
+  int64_t t_ns = 0;
+  std::vector<bool> contact;
+};
+
 class Estimator {
  public:
   virtual ~Estimator() = default;
@@ -56,6 +63,9 @@ class Estimator {
   // The estimated T_w_b trajectory so far.
   virtual const std::vector<StampedPose>& trajectory() const = 0;
   virtual const EstimatorHealth& health() const = 0;
+  // Contact decisions per tick, for estimators that make them (scored against truth by
+  // freedog-bench); nullptr otherwise.
+  virtual const std::vector<ContactDecision>* contact_decisions() const { return nullptr; }
 };
 
 }  // namespace freedog

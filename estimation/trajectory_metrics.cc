@@ -135,12 +135,40 @@ AbsoluteError ComputeAbsoluteError(const std::vector<PosePair>& pairs, Alignment
   return result;
 }
 
-double ReferenceDistance(const std::vector<PosePair>& pairs) {
-  double distance = 0.0;
-  for (size_t i = 1; i < pairs.size(); ++i) {
-    distance += (pairs[i].reference.t - pairs[i - 1].reference.t).norm();
+std::vector<double> DistanceAlongPath(const std::vector<Eigen::Vector3d>& points,
+                                      double min_step_m) {
+  std::vector<double> along(points.size(), 0.0);
+  if (points.empty()) return along;
+  double counted = 0.0;
+  Eigen::Vector3d last = points.front();
+  for (size_t i = 1; i < points.size(); ++i) {
+    const double step = (points[i] - last).norm();
+    if (step >= min_step_m) {
+      counted += step;
+      last = points[i];
+    }
+    // Between counted points, the partial chord so far (exact on a straight segment);
+    // held non-decreasing against noise.
+    along[i] = std::max(along[i - 1], counted + (points[i] - last).norm());
   }
-  return distance;
+  return along;
+}
+
+double PathLength(const std::vector<Eigen::Vector3d>& points, double min_step_m) {
+  return points.empty() ? 0.0 : DistanceAlongPath(points, min_step_m).back();
+}
+
+namespace {
+std::vector<Eigen::Vector3d> ReferencePositions(const std::vector<PosePair>& pairs) {
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(pairs.size());
+  for (const PosePair& pair : pairs) points.push_back(pair.reference.t);
+  return points;
+}
+}  // namespace
+
+double ReferenceDistance(const std::vector<PosePair>& pairs) {
+  return PathLength(ReferencePositions(pairs));
 }
 
 RelativeError ComputeRelativeError(const std::vector<PosePair>& pairs, RelativeDelta kind,
@@ -153,10 +181,12 @@ RelativeError ComputeRelativeError(const std::vector<PosePair>& pairs, RelativeD
   result.delta = delta;
   // Position of every pose along the chosen axis: time [s] or distance travelled [m].
   std::vector<double> along(pairs.size(), 0.0);
-  for (size_t i = 1; i < pairs.size(); ++i) {
-    along[i] = kind == RelativeDelta::kTime
-                   ? 1e-9 * static_cast<double>(pairs[i].t_ns - pairs[0].t_ns)
-                   : along[i - 1] + (pairs[i].reference.t - pairs[i - 1].reference.t).norm();
+  if (kind == RelativeDelta::kDistance) {
+    along = DistanceAlongPath(ReferencePositions(pairs));
+  } else {
+    for (size_t i = 1; i < pairs.size(); ++i) {
+      along[i] = 1e-9 * static_cast<double>(pairs[i].t_ns - pairs[0].t_ns);
+    }
   }
   // Separations are sums of rounded numbers: a pose that is delta away up to round-off
   // counts as at the separation, or the pair would jump to the next pose.
@@ -192,7 +222,10 @@ DriftSummary ComputeDrift(const std::vector<PosePair>& pairs) {
   }
   const PosePair& last = pairs.back();
   d.final_error_m = (last.reference.t - last.estimate.t).norm();
+  d.displacement_m = (pairs.back().reference.t - pairs.front().reference.t).norm();
   d.drift_pct = d.distance_m > 0.0 ? 100.0 * d.final_error_m / d.distance_m : 0.0;
+  d.drift_pct_of_displacement =
+      d.displacement_m > 0.0 ? 100.0 * d.final_error_m / d.displacement_m : 0.0;
   const Eigen::Matrix3d R = (last.reference.q.conjugate() * last.estimate.q).toRotationMatrix();
   d.final_yaw_error_rad = std::atan2(R(1, 0), R(0, 0));
   return d;

@@ -89,18 +89,36 @@ struct RelativeError {
 RelativeError ComputeRelativeError(const std::vector<PosePair>& pairs, RelativeDelta kind,
                                    double delta);
 
-// Path length of the reference over the pairs [m].
+// Length of a measured path [m]. Summing every step of a noisy track inflates it (0.3 mm
+// of mocap noise per 120 Hz sample adds metres over a minute), so the length is measured
+// in chords of at least `min_step_m`: a point counts once it is that far from the last
+// counted one. 1 cm chords keep the inflation from 0.3 mm noise near 0.5 % and shorten a
+// path curving at 0.1 m radius by less than 0.05 % (chord c, radius R: c^2 / 24 R^2).
+inline constexpr double kPathChordM = 0.01;
+double PathLength(const std::vector<Eigen::Vector3d>& points, double min_step_m = kPathChordM);
+// Distance travelled along the path at every point (non-decreasing, 0 at the first point),
+// measured in the same chords.
+std::vector<double> DistanceAlongPath(const std::vector<Eigen::Vector3d>& points,
+                                      double min_step_m = kPathChordM);
+
+// Path length of the reference over the pairs [m] (PathLength of its positions).
 double ReferenceDistance(const std::vector<PosePair>& pairs);
 
 // The thesis's headline figures (§4.4): with no alignment, the error at the last pose and
 // the largest error along the way, and the final error as a percentage of the distance
 // the reference travelled.
 struct DriftSummary {
+  // Path length of the reference (PathLength). A crawl sways sideways over each support
+  // triangle, so its path is longer than its progress: the thesis's 40-step trial "travels
+  // 0.8 m" in displacement, about 1.3 m in path.
   double distance_m = 0.0;
+  // Straight-line distance from the first to the last reference position (m).
+  double displacement_m = 0.0;
   double duration_s = 0.0;
   double final_error_m = 0.0;
   double max_error_m = 0.0;
   double drift_pct = 0.0;        // final_error_m / distance_m * 100
+  double drift_pct_of_displacement = 0.0;  // final_error_m / displacement_m * 100 (the thesis's basis)
   double final_yaw_error_rad = 0.0;  // yaw of R_ref^T R_est at the last pose
 };
 DriftSummary ComputeDrift(const std::vector<PosePair>& pairs);

@@ -9,3 +9,9 @@ freedog_add_test(estimation_plot_test
 freedog_add_test(estimation_benchmark_test
   SOURCES benchmark_run_test.cc
   DEPS freedog::estimation)
+
+if(TARGET freedog::sim)
+  freedog_add_test(estimation_leg_odometry_test
+    SOURCES leg_odometry_estimator_test.cc
+    DEPS freedog::estimation freedog::sim)
+endif()

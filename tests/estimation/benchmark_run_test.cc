@@ -62,6 +62,9 @@ TEST(BenchmarkRunTest, ScoresAKnownDrift) {
   // bobbing, so its path is a little longer than 1 m; the sway adds about 6 %.
   EXPECT_GT(r.distance_m, 1.0);
   EXPECT_LT(r.distance_m, 1.1);
+  // Start to end: 1 m forward plus the sway's end offset (0.02 sin(20) = 1.8 cm).
+  EXPECT_NEAR(r.displacement_m, 1.0, 0.002);
+  EXPECT_NEAR(r.drift_pct_of_displacement, 100.0 * 0.10 / r.displacement_m, 1e-9);
   // A linear drift is not removed by a rigid alignment, only reduced: ATE is positive and
   // below the final error.
   EXPECT_GT(r.ate_rmse_m, 0.0);

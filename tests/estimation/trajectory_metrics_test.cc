@@ -3,6 +3,7 @@
 #include "estimation/trajectory_metrics.h"
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -144,12 +145,41 @@ TEST(DriftTest, ThesisStyleFinalErrorAndPercentOfDistance) {
   }
   const DriftSummary d = ComputeDrift(AssociatePoses(estimate, reference));
   EXPECT_NEAR(d.distance_m, 0.8, 1e-9);
+  EXPECT_NEAR(d.displacement_m, 0.8, 1e-9);
+  EXPECT_NEAR(d.drift_pct_of_displacement, 7.5, 1e-7);
   EXPECT_NEAR(d.duration_s, 55.0, 1e-9);
   EXPECT_NEAR(d.final_error_m, 0.06, 1e-9);
   EXPECT_NEAR(d.max_error_m, 0.06, 1e-9);
   EXPECT_NEAR(d.drift_pct, 7.5, 1e-7);
   EXPECT_NEAR(d.final_yaw_error_rad, 0.05, 1e-9);
   EXPECT_THROW(ComputeDrift({}), std::invalid_argument);
+}
+
+
+TEST(PathLengthTest, NoiseDoesNotInflateTheDistance) {
+  // 0.8 m straight in 55 s sampled at 120 Hz with 0.3 mm mocap noise: summing every step
+  // would report metres; 1 cm chords report the true length within 1 % (the lateral noise
+  // still lengthens each chord a little).
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.0003);
+  std::vector<Eigen::Vector3d> points;
+  const int n = 55 * 120;
+  double naive_sum = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    points.emplace_back(0.8 * i / n + noise(rng), noise(rng), noise(rng));
+    if (i) naive_sum += (points[i] - points[i - 1]).norm();
+  }
+  EXPECT_GT(naive_sum, 3.0);  // the inflation this guards against
+  EXPECT_NEAR(PathLength(points), 0.8, 0.008);
+  const std::vector<double> along = DistanceAlongPath(points);
+  for (size_t i = 1; i < along.size(); ++i) ASSERT_GE(along[i], along[i - 1]);
+  // A noise-free quarter circle of radius 0.5 m: 1 cm chords lose < 0.01 %.
+  std::vector<Eigen::Vector3d> arc;
+  for (int i = 0; i <= 10000; ++i) {
+    const double a = 0.5 * M_PI * i / 10000;
+    arc.emplace_back(0.5 * std::cos(a), 0.5 * std::sin(a), 0.0);
+  }
+  EXPECT_NEAR(PathLength(arc), 0.25 * M_PI, 1e-4 * 0.25 * M_PI);
 }
 
 }  // namespace

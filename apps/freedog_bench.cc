@@ -1,0 +1,189 @@
+// freedog-bench: run estimators on datasets and score them against the reference
+// trajectory (mocap, else simulator truth), as in the thesis's Fig. 4.5 (§4.4).
+//
+//   freedog-bench DATASET... [--estimators naive,rolling,...] [--out DIR]
+//   freedog-bench --scenario walk_straight --seeds 0-9 [--set key=value ...] [--out DIR]
+//
+// Writes DIR/<dataset>/<estimator>.tum (TUM trajectories), DIR/<dataset>/error.png (error
+// against time, distance travelled, foot in flight), DIR/results.json and DIR/results.md.
+// Every input is read and every estimator name checked before anything is written, so a
+// bad dataset leaves no partial results behind.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "datasets/dataset.h"
+#include "datasets/sim/sim_scenario_options.h"
+#include "datasets/sim/simulation.h"
+#include "estimation/benchmark_report.h"
+#include "estimation/benchmark_run.h"
+#include "estimation/estimator_registry.h"
+#include "kinematics/robot_model.h"
+
+namespace fs = std::filesystem;
+using namespace freedog;
+
+namespace {
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream stream(text);
+  for (std::string item; std::getline(stream, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+// "0-9", "3", "0,2,5-7".
+std::vector<uint64_t> ParseSeeds(const std::string& text) {
+  std::vector<uint64_t> seeds;
+  for (const std::string& part : SplitList(text)) {
+    const size_t dash = part.find('-');
+    try {
+      size_t used = 0;
+      if (dash == std::string::npos) {
+        seeds.push_back(std::stoull(part, &used));
+        if (used != part.size()) throw std::invalid_argument(part);
+      } else {
+        const uint64_t first = std::stoull(part.substr(0, dash));
+        const uint64_t last = std::stoull(part.substr(dash + 1));
+        if (last < first || last - first > 10000) throw std::invalid_argument(part);
+        for (uint64_t s = first; s <= last; ++s) seeds.push_back(s);
+      }
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--seeds: cannot read '" + part + "' (use e.g. 0-9 or 0,3,5)");
+    }
+  }
+  if (seeds.empty()) throw std::invalid_argument("--seeds: no seed given");
+  return seeds;
+}
+
+struct NamedDataset {
+  std::string name;
+  Dataset dataset;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "freedog-bench: run estimators on datasets and score them against mocap or simulator "
+      "truth (final error from the known start, drift % of distance, ATE, RPE, speed)"};
+  std::vector<std::string> dataset_dirs;
+  std::string estimators_text;
+  std::string scenario;
+  std::string seeds_text = "0";
+  std::vector<std::string> settings;
+  std::string out = "bench_out";
+  bool no_plots = false;
+  bool force = false;
+
+  std::string estimator_help = "comma-separated estimators (default: all):";
+  for (const EstimatorInfo& e : BuiltinEstimators()) {
+    estimator_help += "\n  " + e.name + ": " + e.description;
+  }
+  app.add_option("datasets", dataset_dirs, "dataset folders (freedog-dataset version 1)");
+  app.add_option("--estimators", estimators_text, estimator_help);
+  app.add_option("--scenario", scenario,
+                 "simulate this scenario (see freedog-sim --list) instead of reading datasets");
+  app.add_option("--seeds", seeds_text, "seeds to simulate with --scenario, e.g. 0-9")
+      ->capture_default_str();
+  app.add_option("--set", settings, "scenario option key=value for --scenario (repeatable)");
+  app.add_option("--out", out, "output folder")->capture_default_str();
+  app.add_flag("--no-plots", no_plots, "skip the PNG plots");
+  app.add_flag("--force", force, "write into a non-empty output folder");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (dataset_dirs.empty() == scenario.empty()) {
+      throw std::invalid_argument("give either dataset folders or --scenario (not both)");
+    }
+    std::vector<std::string> estimators =
+        estimators_text.empty() ? EstimatorNames() : SplitList(estimators_text);
+    for (const std::string& name : estimators) MakeEstimator(name);  // throws on unknown names
+    if (fs::exists(out) && !fs::is_empty(out) && !force) {
+      throw std::invalid_argument("output folder " + out + " is not empty (use --force)");
+    }
+
+    const RobotModel robot = RobotModel::LittleDog();
+    std::vector<NamedDataset> datasets;
+    if (!scenario.empty()) {
+      SimScenarioOptions options = ScenarioPreset(scenario);
+      for (const std::string& setting : settings) {
+        const size_t eq = setting.find('=');
+        std::string error;
+        if (eq == std::string::npos ||
+            !SetScenarioOption(&options, setting.substr(0, eq), setting.substr(eq + 1), &error)) {
+          throw std::invalid_argument("--set " + setting + ": " +
+                                      (error.empty() ? "expected key=value" : error));
+        }
+      }
+      std::string error;
+      if (!options.IsValid(&error)) throw std::invalid_argument("scenario options: " + error);
+      for (uint64_t seed : ParseSeeds(seeds_text)) {
+        const std::string name = scenario + "_seed" + std::to_string(seed);
+        std::fprintf(stderr, "simulating %s ...\n", name.c_str());
+        SimResult result = RunSimulation(robot, options, seed);
+        std::fprintf(stderr, "  %s\n", result.summary.BriefReport().c_str());
+        datasets.push_back({name, std::move(result.dataset)});
+      }
+    } else {
+      for (const std::string& dir : dataset_dirs) {
+        std::string name = fs::path(dir).lexically_normal().filename().string();
+        if (name.empty() || name == ".") name = fs::absolute(dir).lexically_normal().parent_path().filename().string();
+        std::fprintf(stderr, "reading %s ...\n", dir.c_str());
+        datasets.push_back({name, ReadDataset(dir)});
+      }
+    }
+
+    // Runs every estimator on every dataset before writing anything.
+    std::vector<BenchmarkRecord> records;
+    std::map<std::string, std::vector<BenchmarkRun>> runs_by_dataset;
+    for (const NamedDataset& d : datasets) {
+      for (const std::string& name : estimators) {
+        std::unique_ptr<Estimator> estimator = MakeEstimator(name);
+        BenchmarkRun run = RunBenchmark(d.dataset, d.name, robot, name, *estimator);
+        const BenchmarkRecord& r = run.record;
+        std::fprintf(stderr,
+                     "  %-28s %-18s final %6.2f cm (%5.1f %% of %.3f m), ATE %5.2f cm, contacts "
+                     "P %.3f R %.3f, %6.0fx real time%s\n",
+                     d.name.c_str(), name.c_str(), 100 * r.final_error_m,
+                     r.drift_pct_of_displacement, r.displacement_m, 100 * r.ate_rmse_m,
+                     r.contact_min_precision, r.contact_min_recall, r.realtime_factor,
+                     r.health.rejected || r.health.degraded ? "  (see notes)" : "");
+        records.push_back(r);
+        runs_by_dataset[d.name].push_back(std::move(run));
+      }
+    }
+
+    fs::create_directories(out);
+    for (const NamedDataset& d : datasets) {
+      const fs::path folder = fs::path(out) / d.name;
+      fs::create_directories(folder);
+      for (const BenchmarkRun& run : runs_by_dataset[d.name]) {
+        WriteTumTrajectory(run.trajectory, (folder / (run.record.estimator + ".tum")).string());
+      }
+      if (!no_plots) {
+        WriteErrorPlot(d.dataset, d.name, runs_by_dataset[d.name], (folder / "error.png").string());
+      }
+    }
+    const std::string table = ResultsMarkdown(records);
+    WriteTextFileAtomically(table, (fs::path(out) / "results.md").string());
+    WriteResultsJson(records, (fs::path(out) / "results.json").string());
+    std::printf("%s\n", table.c_str());
+    std::printf("results: %s/results.json, %s/results.md", out.c_str(), out.c_str());
+    if (!no_plots) std::printf(", plots: %s/<dataset>/error.png", out.c_str());
+    std::printf("\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "freedog-bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,77 @@
+#include "estimation/estimator_registry.h"
+
+#include <stdexcept>
+
+#include "estimation/leg_odometry_estimator.h"
+#include "kinematics/kinodynamic_odometry.h"
+#include "kinematics/naive_odometry.h"
+#include "kinematics/rolling_contact_odometry.h"
+
+namespace freedog {
+namespace {
+
+using Orientation = LegOdometryEstimatorOptions::Orientation;
+
+EstimatorInfo LegOdometryEntry(std::string name, std::string description, Orientation orientation,
+                               LegOdometryEstimator::ModelFactory factory) {
+  return {std::move(name), std::move(description), [orientation, factory]() {
+            LegOdometryEstimatorOptions options;
+            options.orientation = orientation;
+            return std::make_unique<LegOdometryEstimator>(factory, options);
+          }};
+}
+
+std::unique_ptr<LegOdometry> MakeKinodynamic(const RobotModel& robot,
+                                             KinodynamicOdometryOptions::Integrator integrator) {
+  KinodynamicOdometryOptions options;
+  options.integrator = integrator;
+  return std::make_unique<KinodynamicOdometry>(robot, options);
+}
+
+}  // namespace
+
+const std::vector<EstimatorInfo>& BuiltinEstimators() {
+  static const std::vector<EstimatorInfo> estimators = {
+      LegOdometryEntry("naive", "§4.1 odometry I: stance feet fixed, rigid registration of >= 3 feet",
+                       Orientation::kNone,
+                       [](const RobotModel& robot) { return std::make_unique<NaiveOdometry>(robot); }),
+      LegOdometryEntry(
+          "rolling", "§4.2 odometry II: rolling spherical feet, orientation from the IMU's estimate",
+          Orientation::kImu,
+          [](const RobotModel& robot) { return std::make_unique<RollingContactOdometry>(robot); }),
+      LegOdometryEntry(
+          "rolling_mocap", "§4.2 odometry II with the mocap orientation (the thesis's comparison)",
+          Orientation::kMocap,
+          [](const RobotModel& robot) { return std::make_unique<RollingContactOdometry>(robot); }),
+      LegOdometryEntry("kinodynamic_euler",
+                       "§4.3 odometry III: closed-chain kinodynamic model, Euler steps as the thesis",
+                       Orientation::kNone,
+                       [](const RobotModel& robot) {
+                         return MakeKinodynamic(robot, KinodynamicOdometryOptions::Integrator::kEuler);
+                       }),
+      LegOdometryEntry("kinodynamic",
+                       "§4.3 odometry III with the on-manifold midpoint integrator",
+                       Orientation::kNone,
+                       [](const RobotModel& robot) {
+                         return MakeKinodynamic(robot, KinodynamicOdometryOptions::Integrator::kMidpoint);
+                       }),
+  };
+  return estimators;
+}
+
+std::vector<std::string> EstimatorNames() {
+  std::vector<std::string> names;
+  for (const EstimatorInfo& e : BuiltinEstimators()) names.push_back(e.name);
+  return names;
+}
+
+std::unique_ptr<Estimator> MakeEstimator(const std::string& name) {
+  for (const EstimatorInfo& e : BuiltinEstimators()) {
+    if (e.name == name) return e.make();
+  }
+  std::string known;
+  for (const std::string& n : EstimatorNames()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown estimator '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace freedog

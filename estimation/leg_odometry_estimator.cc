@@ -1,0 +1,222 @@
+#include "estimation/leg_odometry_estimator.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace freedog {
+namespace {
+
+bool FiniteQuaternion(const Eigen::Quaterniond& q) {
+  return q.coeffs().allFinite() && q.coeffs().norm() > 0.5;
+}
+
+}  // namespace
+
+bool LegOdometryEstimatorOptions::IsValid(std::string* error) const {
+  if (!contact.IsValid(error)) return false;
+  if (!(max_force_age_s >= 0.0) || !(max_orientation_age_s >= 0.0)) {
+    if (error) *error = "max_force_age_s and max_orientation_age_s must be >= 0";
+    return false;
+  }
+  return true;
+}
+
+LegOdometryEstimator::LegOdometryEstimator(ModelFactory make_model,
+                                           const LegOdometryEstimatorOptions& options)
+    : make_model_(std::move(make_model)), options_(options), contact_detector_(options.contact) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("LegOdometryEstimatorOptions: " + error);
+}
+
+void LegOdometryEstimator::Initialize(const EstimatorSetup& setup) {
+  if (!setup.robot) throw std::invalid_argument("LegOdometryEstimator: no robot model");
+  robot_ = setup.robot;
+  model_ = make_model_(*robot_);
+  const std::vector<std::string>& names = robot_->joint_names();
+  joint_column_.assign(names.size(), -1);
+  for (size_t i = 0; i < names.size(); ++i) {
+    for (size_t c = 0; c < setup.joint_names.size(); ++c) {
+      if (setup.joint_names[c] == names[i]) joint_column_[i] = static_cast<int>(c);
+    }
+    if (joint_column_[i] < 0) {
+      throw std::invalid_argument("dataset has no joint '" + names[i] + "' of robot " +
+                                  robot_->name());
+    }
+  }
+  foot_column_.assign(kOdometryLegs, -1);
+  for (int k = 0; k < kOdometryLegs && k < robot_->num_legs(); ++k) {
+    for (size_t c = 0; c < setup.foot_names.size(); ++c) {
+      if (setup.foot_names[c] == robot_->leg(k).name) foot_column_[k] = static_cast<int>(c);
+    }
+  }
+  if (setup.calibration.T_b_i) {
+    q_i_b_ = setup.calibration.T_b_i->rotation.normalized().conjugate();
+  } else {
+    q_i_b_ = robot_->T_b_i().q.conjugate();
+  }
+  initial_pose_ = setup.initial_pose;
+  contact_detector_.Reset();
+  pending_.reset();
+  latest_force_.reset();
+  latest_imu_.reset();
+  latest_mocap_.reset();
+  imu_alignment_.reset();
+  q_prev_cue_.reset();
+  initialized_ = false;
+  last_joint_t_ns_ = 0;
+  trajectory_.clear();
+  contacts_.clear();
+  health_ = EstimatorHealth();
+}
+
+void LegOdometryEstimator::Degraded(const std::string& note) {
+  ++health_.degraded;
+  health_.Note(note);
+}
+
+void LegOdometryEstimator::Add(const Measurement& measurement) {
+  ++health_.measurements;
+  if (const auto* imu = std::get_if<const ImuSample*>(&measurement)) {
+    if ((*imu)->orientation && FiniteQuaternion(*(*imu)->orientation)) {
+      latest_imu_ = TimedQuaternion{(*imu)->t_ns, (*imu)->orientation->normalized()};
+    }
+  } else if (const auto* mocap = std::get_if<const MocapSample*>(&measurement)) {
+    if ((*mocap)->object == kMocapBodyObject && FiniteQuaternion((*mocap)->q)) {
+      latest_mocap_ = TimedQuaternion{(*mocap)->t_ns, (*mocap)->q.normalized()};
+    }
+  } else if (const auto* feet = std::get_if<const FootForceSample*>(&measurement)) {
+    latest_force_ = **feet;
+    // The tick waiting for this sample (same stamp, or the stream runs late) goes now.
+    if (pending_ && latest_force_->t_ns >= pending_->t_ns) {
+      ProcessTick(*pending_);
+      pending_.reset();
+    }
+  } else if (const auto* joints = std::get_if<const JointSample*>(&measurement)) {
+    if (pending_) {
+      ProcessTick(*pending_);  // its force sample never came
+      pending_.reset();
+    }
+    if (initialized_ && (*joints)->t_ns <= last_joint_t_ns_) {
+      ++health_.rejected;
+      health_.Note("joint sample at " + std::to_string((*joints)->t_ns) +
+                   " ns is not after the previous one: ignored");
+      return;
+    }
+    const bool wait_for_force = options_.use_foot_force && latest_force_.has_value();
+    if (wait_for_force) {
+      pending_ = **joints;
+    } else {
+      ProcessTick(**joints);
+    }
+  }
+}
+
+void LegOdometryEstimator::Finish() {
+  if (pending_) {
+    ProcessTick(*pending_);
+    pending_.reset();
+  }
+}
+
+std::optional<Eigen::Quaterniond> LegOdometryEstimator::OrientationAt(int64_t t_ns) const {
+  const int64_t max_age_ns = static_cast<int64_t>(options_.max_orientation_age_s * 1e9);
+  using O = LegOdometryEstimatorOptions::Orientation;
+  if (options_.orientation == O::kImu && latest_imu_ && imu_alignment_ &&
+      t_ns - latest_imu_->t_ns <= max_age_ns) {
+    return (*imu_alignment_ * latest_imu_->q * q_i_b_).normalized();
+  }
+  if (options_.orientation == O::kMocap && latest_mocap_ && t_ns - latest_mocap_->t_ns <= max_age_ns) {
+    return latest_mocap_->q;
+  }
+  return std::nullopt;
+}
+
+void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
+  if (!robot_ || !model_) throw std::logic_error("LegOdometryEstimator: Add before Initialize");
+  Eigen::VectorXd q(robot_->num_joints());
+  for (int i = 0; i < q.size(); ++i) {
+    const int c = joint_column_[i];
+    q[i] = c < joints.q.size() ? joints.q[c] : std::nan("");
+  }
+
+  if (!initialized_) {
+    // The robot starts standing on all four feet at the known pose (§4.4's trials start
+    // from rest).
+    if (joints.t_ns < initial_pose_.t_ns) return;  // before the known start
+    FootFlags all_down;
+    all_down.fill(true);
+    const Rigid3d T_w_b0(initial_pose_.q.normalized(), initial_pose_.p);
+    const LegOdometryStatus status = model_->Initialize(joints.t_ns, T_w_b0, q, all_down);
+    if (status != LegOdometryStatus::kOk) {
+      Degraded(std::string("initialisation failed: ") + LegOdometryStatusName(status) + ": " +
+               model_->state().message);
+      return;
+    }
+    if (latest_imu_) {
+      // The onboard estimate has its own yaw reference: align it once to the known start.
+      imu_alignment_ = (T_w_b0.q * (latest_imu_->q * q_i_b_).conjugate()).normalized();
+    }
+    contact_detector_.SetContact(all_down);
+    initialized_ = true;
+    last_joint_t_ns_ = joints.t_ns;
+    q_prev_ = q;
+    T_w_b_prev_ = T_w_b0;
+    t_prev_ns_ = joints.t_ns;
+    trajectory_.push_back({joints.t_ns, T_w_b0.t, T_w_b0.q});
+    contacts_.push_back({joints.t_ns, std::vector<bool>(all_down.begin(), all_down.end())});
+    return;
+  }
+  last_joint_t_ns_ = joints.t_ns;
+
+  // Contact cues: kinematics from the last pose (the new one is what we are about to
+  // compute), foot force when a fresh sample is there.
+  const double dt = 1e-9 * static_cast<double>(joints.t_ns - t_prev_ns_);
+  // Orientation for the kinematic cues: the IMU's when the dataset has one (its roll and
+  // pitch are what matters and they do not drift), else the model's own estimate.
+  Eigen::Quaterniond q_w_b_cue = T_w_b_prev_.q;
+  if (latest_imu_ && imu_alignment_) q_w_b_cue = (*imu_alignment_ * latest_imu_->q * q_i_b_).normalized();
+  if (!q_prev_cue_) q_prev_cue_ = q_w_b_cue;
+  ContactEvidence evidence;
+  if (q.allFinite() && dt > 0.0) {
+    FootFlags reference;
+    for (int k = 0; k < kOdometryLegs; ++k) reference[k] = contact_detector_.estimate().contact[k];
+    evidence = RelativeContactEvidence(*robot_, *q_prev_cue_, q_prev_, q_w_b_cue, q, dt, reference);
+  }
+  q_prev_cue_ = q_w_b_cue;
+  const int64_t max_force_age_ns = static_cast<int64_t>(options_.max_force_age_s * 1e9);
+  if (options_.use_foot_force && latest_force_ &&
+      std::abs(joints.t_ns - latest_force_->t_ns) <= max_force_age_ns) {
+    for (int k = 0; k < kOdometryLegs; ++k) {
+      const int c = foot_column_[k];
+      if (c >= 0 && c < latest_force_->force.size() && std::isfinite(latest_force_->force[c])) {
+        evidence[k].force_n = latest_force_->force[c];
+      }
+    }
+  }
+  const ContactEstimate& contact = contact_detector_.Update(evidence);
+
+  LegOdometryInput input;
+  input.t_ns = joints.t_ns;
+  input.q = q;
+  input.stance = contact.contact;
+  if (const std::optional<Eigen::Quaterniond> R = OrientationAt(joints.t_ns)) {
+    input.q_w_b = *R;
+    input.has_orientation = true;
+  }
+  const LegOdometryStatus status = model_->Update(input);
+  if (status != LegOdometryStatus::kOk) {
+    Degraded(std::string(LegOdometryStatusName(status)) + " at t = " +
+             std::to_string(1e-9 * static_cast<double>(joints.t_ns)) + " s: " + model_->state().message);
+  }
+  const LegOdometryState& state = model_->state();
+  if (q.allFinite()) {
+    q_prev_ = q;
+    T_w_b_prev_ = state.T_w_b;
+    t_prev_ns_ = joints.t_ns;
+  }
+  trajectory_.push_back({joints.t_ns, state.T_w_b.t, state.T_w_b.q});
+  contacts_.push_back(
+      {joints.t_ns, std::vector<bool>(contact.contact.begin(), contact.contact.end())});
+}
+
+}  // namespace freedog
