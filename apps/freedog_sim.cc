@@ -1,11 +1,19 @@
-// freedog-sim: generate a dataset from a named scenario (MuJoCo physics, sensor models).
+// freedog-sim: generate a dataset from a named scenario (MuJoCo physics, sensor models,
+// rendered camera).
 //
-//   freedog-sim SCENARIO --out DIR [--seed N] [--camera none] [--set key=value ...] [--force]
+//   freedog-sim SCENARIO --out DIR [--seed N] [--camera none|usb|firewire] [--set key=value ...] [--force]
 //   freedog-sim --list [SCENARIO]        scenarios, and every --set key with its value
 //
-// Scenarios: walk_straight (the thesis §4.4 trial: 40 crawl steps of 8 cm, ~55 s), sway
-// (body swayed side to side on planted feet, §5.2.3), wiggle (six-axis body motion for
-// IMU / extrinsic calibration), stand (standing still).
+// Scenarios: walk_straight (the thesis §4.4 trial: 40 crawl steps of 8 cm, ~55 s),
+// trot_straight (a 0.8 m trot), sway (body swayed side to side on planted feet, §5.2.3),
+// sway_latency (the sway in front of a chessboard, USB camera), wiggle (six-axis body motion
+// for IMU / extrinsic calibration), wiggle_extrinsic (the wiggle in front of a mocap-tracked
+// chessboard rig, §5.2.2), stand (standing still), chessboard_intrinsics (chessboard stills,
+// §5.2.2), planar_obstacles (crawl into a field of coloured no-step patches, §5.3),
+// line_course (trot steered along a painted line, §3.3).
+//
+// --camera loads a camera preset over the scenario's (before any --set, so camera.* keys
+// edit it). Rendered images go to a temporary folder next to DIR while the run lasts.
 //
 // The dataset is written atomically (nothing is left behind on failure). A non-empty DIR is
 // refused unless --force. Bad options are reported before anything is simulated or written.
@@ -59,7 +67,7 @@ int main(int argc, char** argv) {
   std::string scenario;
   std::string out;
   uint64_t seed = 0;
-  std::string camera = "none";
+  std::string camera;
   std::vector<std::string> sets;
   bool list = false;
   bool force = false;
@@ -68,7 +76,7 @@ int main(int argc, char** argv) {
   app.add_option("scenario", scenario, "scenario name (--list shows them)");
   app.add_option("--out,-o", out, "output dataset folder");
   app.add_option("--seed", seed, "random seed of the sensor noise (default 0)");
-  app.add_option("--camera", camera, "camera renderer: none (the only one so far)");
+  app.add_option("--camera", camera, "camera preset: none, usb (15 fps, td -60 ms) or firewire (30 fps, td +30 ms); default: the scenario's");
   app.add_option("--set", sets, "override an option, key=value (repeatable; --list shows keys)")
       ->allow_extra_args(false);  // one value per --set: a scenario after it stays positional
   app.add_flag("--list", list, "list scenarios and options, then exit");
@@ -79,7 +87,13 @@ int main(int argc, char** argv) {
 
   try {
     SimScenarioOptions options = ScenarioPreset(scenario.empty() ? "walk_straight" : scenario);
-    options.camera = camera;
+    if (!camera.empty()) {
+      std::string error;
+      if (!SetCameraPreset(&options, camera, &error)) {
+        std::cerr << "freedog-sim: --camera: " << error << "\n";
+        return 1;
+      }
+    }
     for (const std::string& set : sets) {
       const size_t eq = set.find('=');
       if (eq == std::string::npos || eq == 0) {
@@ -130,7 +144,25 @@ int main(int argc, char** argv) {
         std::fflush(stderr);
       };
     }
-    const SimResult result = RunSimulation(robot, options, seed, progress);
+    // Images stream to a temporary sibling folder (a 56 s walk at 30 fps would not fit in
+    // memory decoded); WriteDataset copies them into place and the folder goes.
+    SimOutputOptions output;
+    struct RemoveOnExit {
+      fs::path dir;
+      ~RemoveOnExit() {
+        std::error_code ec;
+        if (!dir.empty()) fs::remove_all(dir, ec);
+      }
+    } frames_tmp;
+    if (options.camera != "none") {
+      fs::path target = fs::absolute(out).lexically_normal();
+      if (target.filename().empty()) target = target.parent_path();  // "DIR/"
+      frames_tmp.dir = target.parent_path() /
+                       ("." + target.filename().string() + ".frames." + std::to_string(::getpid()));
+      fs::create_directories(frames_tmp.dir);
+      output.frame_dir = frames_tmp.dir.string();
+    }
+    const SimResult result = RunSimulation(robot, options, seed, progress, output);
     WriteOptions write_options;
     write_options.overwrite = force;
     WriteDataset(result.dataset, out, write_options);

@@ -23,7 +23,7 @@ namespace freedog {
 //   imu.csv               optional  t_ns, wx, wy, wz, ax, ay, az [, qw, qx, qy, qz]
 //   feet.csv              optional  t_ns, f_<foot>...
 //   mocap.csv             optional  t_ns, object, px, py, pz, qw, qx, qy, qz
-//   cam0/frames.csv       optional  t_ns, file      (+ the PNG files it names, in cam0/)
+//   cam0/frames.csv       optional  t_ns, file [, t_arrival_ns]  (+ the PNG files, in cam0/)
 //   truth/body.csv        optional  t_ns, px, py, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz
 //   truth/contacts.csv    optional  t_ns, c_<foot>..., slip_<foot>...
 //   truth/calibration.yaml optional same schema as calibration.yaml
@@ -34,7 +34,10 @@ namespace freedog {
 //   Foot names in feet.csv and truth/contacts.csv must agree when both exist.
 // - Timestamps strictly increase in every file, except mocap.csv: there rows of different
 //   objects may share a time stamp (one mocap frame tracks several objects), so t_ns is
-//   non-decreasing overall and strictly increasing per object.
+//   non-decreasing overall and strictly increasing per object; and cam0/frames.csv with
+//   its optional t_arrival_ns column: rows in arrival order, t_arrival_ns strictly
+//   increasing, t_ns free to repeat or go backwards (a driver re-delivering an old frame
+//   with its old stamp, §5.2.3). A file may then be listed again, with the same t_ns.
 // - Every number is finite; quaternions are unit within ReadOptions tolerance.
 // - Every image named in cam0/frames.csv exists; file names are plain relative names
 //   ending in ".png" (no directories).

@@ -170,6 +170,8 @@ std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b,
             [&](const std::string& w, const CameraFrame& x, const CameraFrame& y) {
               d.Integer(w + ".t_ns", x.t_ns, y.t_ns);
               d.Text(w + ".file", x.file, y.file);
+              d.Optional(w + ".t_arrival_ns", x.t_arrival_ns, y.t_arrival_ns,
+                         [&](int64_t a, int64_t b) { d.Integer(w + ".t_arrival_ns", a, b); });
             });
   d.Samples("truth.body", a.truth.body, b.truth.body,
             [&](const std::string& w, const BodyStateSample& x, const BodyStateSample& y) {

@@ -60,6 +60,25 @@ class StrictTime {
   bool has_last_ = false;
 };
 
+// Strictly increasing arrival times in column `column`.
+class StrictArrival {
+ public:
+  int64_t Read(const CsvReader& csv, size_t column) {
+    const int64_t t = csv.Int64(column);
+    if (has_last_ && t <= last_) {
+      csv.Fail(static_cast<int>(column), "arrival time " + std::to_string(t) +
+                                             " does not increase (previous " + std::to_string(last_) + ")");
+    }
+    last_ = t;
+    has_last_ = true;
+    return t;
+  }
+
+ private:
+  int64_t last_ = 0;
+  bool has_last_ = false;
+};
+
 Eigen::Vector3d ReadVector3(const CsvReader& csv, size_t first) {
   return Eigen::Vector3d(csv.Double(first), csv.Double(first + 1), csv.Double(first + 2));
 }
@@ -283,17 +302,38 @@ void ReadFrames(const fs::path& cam_dir, const ReadOptions& options, Dataset* da
   }
   CsvReader csv((cam_dir / "frames.csv").string(), name);
   ExpectTimeColumn(csv);
-  ExpectHeader(csv, {"t_ns", "file"});
-  StrictTime time;
-  std::set<std::string> seen;
+  // The optional third column: arrival time, for streams with re-delivered frames.
+  const bool has_arrival = csv.header().size() >= 3 && csv.header()[2] == "t_arrival_ns";
+  if (has_arrival) {
+    ExpectHeader(csv, {"t_ns", "file", "t_arrival_ns"});
+  } else {
+    ExpectHeader(csv, {"t_ns", "file"});
+  }
+  StrictTime time;  // t_ns without arrival times
+  StrictArrival arrival;
+  std::map<std::string, int64_t> stamp_of_file;
   while (csv.NextRow()) {
     CameraFrame frame;
-    frame.t_ns = time.Read(csv);
     frame.file = std::string(csv.Field(1));
+    if (has_arrival) {
+      frame.t_ns = csv.Int64(0);
+      frame.t_arrival_ns = arrival.Read(csv, 2);
+    } else {
+      frame.t_ns = time.Read(csv);
+    }
     if (!IsValidImageName(frame.file)) {
       csv.Fail(1, "'" + frame.file + "' is not a plain file name ending in .png");
     }
-    if (!seen.insert(frame.file).second) csv.Fail(1, "image '" + frame.file + "' listed twice");
+    const auto listed = stamp_of_file.find(frame.file);
+    if (listed != stamp_of_file.end()) {
+      // Only a re-delivery (arrival order) may name a file again, and it keeps the stamp.
+      if (!has_arrival) csv.Fail(1, "image '" + frame.file + "' listed twice");
+      if (listed->second != frame.t_ns) {
+        csv.Fail(0, "image '" + frame.file + "' listed again with stamp " + std::to_string(frame.t_ns) +
+                        " (first listed with " + std::to_string(listed->second) + ")");
+      }
+    }
+    stamp_of_file.emplace(frame.file, frame.t_ns);
     const fs::path image_path = fs::absolute(cam_dir / frame.file);
     if (!fs::is_regular_file(image_path)) {
       csv.Fail(1, "image file not found: cam0/" + frame.file);

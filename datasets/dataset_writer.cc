@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include <glog/logging.h>
 #include <opencv2/imgcodecs.hpp>
@@ -177,9 +178,18 @@ void WriteFrames(const Dataset& d, const fs::path& cam_dir) {
     csv.Fail("file", "frame_images has " + std::to_string(d.frame_images.size()) +
                          " entries for " + std::to_string(d.frames.size()) + " frames");
   }
+  // Arrival times: on every frame or on none (the column is all or nothing).
+  const bool has_arrival = !d.frames.empty() && d.frames.front().t_arrival_ns.has_value();
+  for (const CameraFrame& frame : d.frames) {
+    if (frame.t_arrival_ns.has_value() != has_arrival) {
+      csv.Fail("t_arrival_ns", "set on some frames but not on others (all or none)");
+    }
+  }
   fs::create_directory(cam_dir);
   csv.Add("t_ns").Add("file");
+  if (has_arrival) csv.Add("t_arrival_ns");
   csv.EndLine();
+  std::set<std::string> written;
   for (size_t i = 0; i < d.frames.size(); ++i) {
     const CameraFrame& frame = d.frames[i];
     const FrameImage& image = d.frame_images[i];
@@ -187,7 +197,10 @@ void WriteFrames(const Dataset& d, const fs::path& cam_dir) {
       csv.Fail("file", "'" + frame.file + "' is not a plain file name");
     }
     const fs::path target = cam_dir / frame.file;
-    if (!image.source_png.empty()) {
+    if (written.count(frame.file)) {
+      // A re-delivered frame names its original file, already written (the reader checks
+      // that it repeats the stamp and that only arrival-ordered streams do this).
+    } else if (!image.source_png.empty()) {
       // Copied, not re-encoded: keeps the bytes (and any metadata) as recorded. The
       // signature check stops a JPEG from being stored under a .png name.
       if (!HasPngSignature(image.source_png)) {
@@ -207,7 +220,9 @@ void WriteFrames(const Dataset& d, const fs::path& cam_dir) {
     } else {
       csv.Fail("file", "no image for frame " + frame.file + " (neither source_png nor pixels)");
     }
+    written.insert(frame.file);
     csv.Add(frame.t_ns).Add(frame.file);
+    if (has_arrival) csv.Add(*frame.t_arrival_ns);
     csv.EndLine();
   }
   csv.Save(cam_dir / "frames.csv");

@@ -51,10 +51,16 @@ struct MocapSample {
 // The mocap object name of the robot's body.
 inline constexpr const char* kMocapBodyObject = "body";
 
-// cam0/frames.csv: t_ns, file
+// cam0/frames.csv: t_ns, file [, t_arrival_ns]
+// Without t_arrival_ns the rows are in stamp order (t_ns strictly increases). With it (every
+// row or none) the rows are in arrival order: t_arrival_ns strictly increases and t_ns may
+// repeat or go backwards, because a camera driver may hand over an old frame again with its
+// old stamp (§5.2.3); such a row names the earlier row's file (or a copy of it).
 struct CameraFrame {
   int64_t t_ns = 0;  // camera stamp; the true exposure time is t_ns + td (calibration.yaml)
   std::string file;  // PNG file name relative to cam0/, e.g. "000012.png"
+  // When the host received the frame [ns], on the clock of the other streams.
+  std::optional<int64_t> t_arrival_ns;
 };
 
 // --- Simulator truth (truth/, all optional) -------------------------------------------

@@ -6,6 +6,13 @@ int64_t MeasurementTime(const Measurement& measurement) {
   return std::visit([](const auto* sample) { return sample->t_ns; }, measurement);
 }
 
+int64_t ReplayTime(const Measurement& measurement) {
+  if (const auto* frame = std::get_if<const CameraFrame*>(&measurement)) {
+    return (*frame)->t_arrival_ns.value_or((*frame)->t_ns);
+  }
+  return MeasurementTime(measurement);
+}
+
 DatasetReplay::DatasetReplay(const Dataset& dataset) : dataset_(dataset) {}
 
 void DatasetReplay::Reset() {
@@ -30,7 +37,7 @@ int64_t DatasetReplay::StreamTime(size_t stream) const {
     case 1: return dataset_.joints[i].t_ns;
     case 2: return dataset_.feet[i].t_ns;
     case 3: return dataset_.mocap[i].t_ns;
-    default: return dataset_.frames[i].t_ns;
+    default: return dataset_.frames[i].t_arrival_ns.value_or(dataset_.frames[i].t_ns);
   }
 }
 

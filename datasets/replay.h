@@ -17,7 +17,14 @@ using Measurement = std::variant<const ImuSample*, const JointSample*, const Foo
 // Time stamp of a measurement [ns] (the camera's stamp for frames, not corrected by td).
 int64_t MeasurementTime(const Measurement& measurement);
 
-// Iterates over every measurement of a dataset exactly once, merged in time order:
+// The time at which the replay delivers a measurement [ns]: its stamp, except for camera
+// frames that carry an arrival time (CameraFrame::t_arrival_ns), which are delivered when
+// the host received them.
+int64_t ReplayTime(const Measurement& measurement);
+
+// Iterates over every measurement of a dataset exactly once, merged in the order of
+// ReplayTime (what an online estimator sees: a camera frame when it arrives, and a
+// re-delivered old frame again, with its old stamp, when the driver hands it over):
 //
 //   DatasetReplay replay(dataset);
 //   Measurement m;

@@ -28,6 +28,12 @@ freedog_add_library(sim
     body_motion.cc
     body_oscillation.cc
     crawl_gait.cc
+    trot_gait.cc
+    pure_pursuit_steering.cc
+    sim_camera_options.cc
+    camera_frame_schedule.cc
+    sim_scene.cc
+    sim_camera.cc
     sim_scenario_options.cc
     simulation.cc
   DEPS

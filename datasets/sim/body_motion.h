@@ -15,7 +15,7 @@ struct MotionPlan {
   Eigen::Vector3d p_w_b = Eigen::Vector3d::Zero();                  // planned body position
   Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();        // planned body orientation
   std::vector<Eigen::Vector3d> p_w_f;                               // foot centres, legs() order
-  int swing_leg = -1;  // leg in the air, -1 if none
+  int swing_leg = -1;  // leg in the air (the trot: the first of the swinging pair), -1 if none
   int step = -1;       // index of the current step, -1 before the first (or for no steps)
 };
 
@@ -33,6 +33,14 @@ class BodyMotion {
   virtual int StepsCompletedAt(double t_s) const { return 0; }
   // Steps the motion makes in total.
   virtual int steps_planned() const { return 0; }
+  // Horizontal distance the body is planned to travel [m]: by default start to end.
+  virtual double planned_distance_m() const {
+    return (PlanAt(duration_s()).p_w_b - initial_body_position()).head<2>().norm();
+  }
+  // Steering input (the scalar of the thesis' line following, §3.3): from time t_s on, the
+  // body turns at this rate [rad/s], positive to the left. Motions that cannot steer ignore
+  // it; calls come in time order.
+  virtual void SetTurnRate(double t_s, double turn_rate_rad_s) {}
 };
 
 // Joint targets that put the planned feet where the plan says relative to the planned body:

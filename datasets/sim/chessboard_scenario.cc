@@ -176,7 +176,7 @@ Dataset MakeChessboardIntrinsicsDataset(const ChessboardScenarioOptions& o, std:
     image.pixels = renderer.Render(MakeChessboardScene(o, T_w_board), T_w_c, photometric);
     char name[32];
     std::snprintf(name, sizeof(name), "%06zu.png", k);
-    d.frames.push_back(CameraFrame{t_ns, name});
+    d.frames.push_back(CameraFrame{t_ns, name, std::nullopt});
     d.frame_images.push_back(std::move(image));
 
     JointSample joints;

@@ -74,6 +74,9 @@ bool CrawlGaitOptions::IsValid(std::string* error) const {
   if (!std::isfinite(foot_depth_m) || foot_depth_m < 0.08 || foot_depth_m > 0.17)
     return fail("foot_depth_m must be in [0.08, 0.17]");
   if (leg_order.empty()) return fail("leg_order must name at least one leg");
+  for (const Footstep& f : footsteps) {
+    if (!f.p_w.allFinite()) return fail("footstep targets must be finite");
+  }
   return true;
 }
 
@@ -88,6 +91,16 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
     if (leg < 0) throw std::invalid_argument("CrawlGaitOptions: unknown leg '" + name + "' in leg_order");
     order.push_back(leg);
   }
+  const bool given = !options_.footsteps.empty();
+  if (given) {
+    order.clear();
+    for (const Footstep& f : options_.footsteps) {
+      const int leg = robot_.leg_index(f.leg);
+      if (leg < 0) throw std::invalid_argument("CrawlGaitOptions: unknown leg '" + f.leg + "' in footsteps");
+      order.push_back(leg);
+    }
+    options_.steps = static_cast<int>(order.size());
+  }
   if (robot_.num_legs() != 4) throw std::invalid_argument("CrawlGait: needs a four-legged robot");
   stance_b_ = robot_.NominalStanceFeet(options_.foot_depth_m);
   const double radius = robot_.leg(0).foot_radius;
@@ -98,6 +111,16 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
   for (const Eigen::Vector3d& p : stance_b_) feet.emplace_back(p.x(), p.y(), radius);
   Eigen::Vector2d body = Eigen::Vector2d::Zero();
   const Eigen::Vector2d com_offset = com_offset_b_.head<2>();
+  // Heading of the stance (hind-feet midpoint to front-feet midpoint), FL, FR, HL, HR order.
+  auto heading = [](const std::vector<Eigen::Vector3d>& f) {
+    const Eigen::Vector2d d = 0.5 * (f[0] + f[1] - f[2] - f[3]).head<2>();
+    return std::atan2(d.y(), d.x());
+  };
+  const double heading0 = heading(feet);
+  double yaw = 0.0;
+  auto rotate = [](double a, const Eigen::Vector2d& v) {
+    return Eigen::Vector2d(std::cos(a) * v.x() - std::sin(a) * v.y(), std::sin(a) * v.x() + std::cos(a) * v.y());
+  };
   for (int i = 0; i < options_.steps; ++i) {
     Step step;
     step.leg = order[i % order.size()];
@@ -114,9 +137,21 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
     }
     const Eigen::Vector2d com =
         StableComTarget(centroid, support[0], support[1], support[2], options_.stability_margin_m);
-    step.body_to = com - com_offset;
     step.foot_from = feet[step.leg];
-    step.foot_to = feet[step.leg] + Eigen::Vector3d(options_.step_length_m, 0.0, 0.0);
+    step.yaw_from = yaw;
+    if (given) {
+      const Eigen::Vector2d& target = options_.footsteps[i].p_w;
+      step.foot_to = Eigen::Vector3d(target.x(), target.y(), radius);
+      std::vector<Eigen::Vector3d> after = feet;
+      after[step.leg] = step.foot_to;
+      // Unwrapped relative to the current yaw so that the body never turns the long way.
+      const double d = std::remainder(heading(after) - heading0 - yaw, 2.0 * M_PI);
+      yaw += d;
+    } else {
+      step.foot_to = feet[step.leg] + Eigen::Vector3d(options_.step_length_m, 0.0, 0.0);
+    }
+    step.yaw_to = yaw;
+    step.body_to = com - (given ? rotate(yaw, com_offset) : com_offset);
     feet[step.leg] = step.foot_to;
     body = step.body_to;
     steps_.push_back(step);
@@ -126,7 +161,9 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
   // After the last step the body recentres over all four feet while the robot stands.
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const Eigen::Vector3d& f : feet) centroid += f.head<2>() / 4.0;
-  centred_body_ = options_.steps > 0 ? Eigen::Vector2d(centroid - com_offset) : body;
+  final_yaw_ = yaw;
+  centred_body_ = options_.steps > 0 ? Eigen::Vector2d(centroid - (given ? rotate(yaw, com_offset) : com_offset))
+                                     : body;
 }
 
 double CrawlGait::duration_s() const {
@@ -158,6 +195,7 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
                          : 1.0;
     const Eigen::Vector2d body = final_body_ + Smooth(u) * (centred_body_ - final_body_);
     plan.p_w_b = Eigen::Vector3d(body.x(), body.y(), body_height_);
+    plan.q_w_b = Eigen::Quaterniond(Eigen::AngleAxisd(final_yaw_, Eigen::Vector3d::UnitZ()));
     plan.p_w_f = final_feet_;
     plan.step = options_.steps;
     return plan;
@@ -171,6 +209,10 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
   const Eigen::Vector2d body =
       step.body_from + Smooth(s / shift_end) * (step.body_to - step.body_from);
   plan.p_w_b = Eigen::Vector3d(body.x(), body.y(), body_height_);
+  if (step.yaw_to != step.yaw_from) {
+    const double yaw = step.yaw_from + Smooth(s / shift_end) * (step.yaw_to - step.yaw_from);
+    plan.q_w_b = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  }
   if (s >= shift_end) {
     const double u = std::min(1.0, (s - shift_end) / options_.swing_fraction);
     Eigen::Vector3d foot = step.foot_from + Smooth(u) * (step.foot_to - step.foot_from);

@@ -10,6 +10,14 @@
 
 namespace freedog {
 
+// One footstep target for the crawl: which leg steps and where its foot centre lands, in W
+// (x-y; the ground is flat, so the height is the foot radius). A footstep planner produces
+// these (§5.3.2: the A* planner's footstep trajectory).
+struct Footstep {
+  std::string leg;            // foot name, e.g. "fl"
+  Eigen::Vector2d p_w = Eigen::Vector2d::Zero();
+};
+
 // A statically stable crawl: one foot at a time, the body first shifted so that the centre
 // of mass lies inside the triangle of the three supporting feet, then the foot lifted and
 // placed one step ahead (thesis §4.4 trial: 40 crawl steps of 8 cm in about 55 s). The plan
@@ -41,11 +49,17 @@ struct CrawlGaitOptions {
   // Order in which the legs step (by foot name): a lateral-sequence crawl, each hind foot
   // followed by the front foot on the same side.
   std::vector<std::string> leg_order = {"hr", "fr", "hl", "fl"};
+  // Footsteps to walk instead of `steps` straight steps of step_length (then steps and
+  // leg_order are ignored): executed in order, one crawl step each, from the nominal stance
+  // at the origin. The body turns with the feet: its yaw follows the heading of the line
+  // from the hind feet's midpoint to the front feet's, relative to the start.
+  std::vector<Footstep> footsteps;
 
   bool IsValid(std::string* error) const;
 };
 
-// The body stays level with yaw 0 throughout.
+// The body stays level; its yaw is 0 throughout for straight steps, and follows the feet for
+// given footsteps.
 class CrawlGait : public BodyMotion {
  public:
   // com_offset_b: centre of mass relative to the body origin, in B, at the nominal stance
@@ -74,6 +88,8 @@ class CrawlGait : public BodyMotion {
     Eigen::Vector2d body_to = Eigen::Vector2d::Zero();
     Eigen::Vector3d foot_from = Eigen::Vector3d::Zero();
     Eigen::Vector3d foot_to = Eigen::Vector3d::Zero();
+    double yaw_from = 0.0;
+    double yaw_to = 0.0;
     std::vector<Eigen::Vector3d> feet_before;  // all feet at the start of the step
   };
 
@@ -86,6 +102,7 @@ class CrawlGait : public BodyMotion {
   std::vector<Eigen::Vector3d> final_feet_;
   Eigen::Vector2d final_body_ = Eigen::Vector2d::Zero();    // body after the last step
   Eigen::Vector2d centred_body_ = Eigen::Vector2d::Zero();  // body recentred at the end
+  double final_yaw_ = 0.0;
 };
 
 // Point that keeps at least `margin` from every edge of triangle (a, b, c), as close to

@@ -18,14 +18,17 @@ bool MocapOptions::IsValid(std::string* error) const {
   return true;
 }
 
-MocapModel::MocapModel(const MocapOptions& options, uint64_t seed)
-    : options_(options), rng_(seed, "mocap") {}
+MocapModel::MocapModel(const MocapOptions& options, uint64_t seed, const std::string& object)
+    : options_(options),
+      object_(object),
+      // The body keeps the stream name it always had, so its noise does not change.
+      rng_(seed, object == kMocapBodyObject ? std::string("mocap") : "mocap_" + object) {}
 
 MocapSample MocapModel::Measure(int64_t t_ns, const Eigen::Vector3d& p_w_b,
                                 const Eigen::Quaterniond& q_w_b) {
   MocapSample sample;
   sample.t_ns = t_ns;
-  sample.object = kMocapBodyObject;
+  sample.object = object_;
   for (int k = 0; k < 3; ++k) sample.p[k] = p_w_b[k] + rng_.Gaussian(options_.position_sigma_m);
   Eigen::Vector3d e;
   for (int k = 0; k < 3; ++k) e[k] = rng_.Gaussian(options_.orientation_sigma_rad);

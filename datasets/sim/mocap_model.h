@@ -27,13 +27,17 @@ struct MocapOptions {
 
 class MocapModel {
  public:
-  MocapModel(const MocapOptions& options, uint64_t seed);
+  // `object`: the name the samples carry (kMocapBodyObject for the robot, e.g. "chessboard"
+  // for a calibration rig). Each object draws its noise from its own stream.
+  MocapModel(const MocapOptions& options, uint64_t seed,
+             const std::string& object = kMocapBodyObject);
 
   MocapSample Measure(int64_t t_ns, const Eigen::Vector3d& p_w_b,
                       const Eigen::Quaterniond& q_w_b);
 
  private:
   MocapOptions options_;
+  std::string object_;
   SimRandom rng_;
 };
 

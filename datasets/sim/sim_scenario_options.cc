@@ -96,6 +96,27 @@ Field BoolField(const std::string& key, Group SimScenarioOptions::*group, bool G
           }};
 }
 
+template <typename Group>
+Field StringField(const std::string& key, Group SimScenarioOptions::*group, std::string Group::*member,
+                  const std::string& help) {
+  return {key, help, [group, member](const SimScenarioOptions& o) { return o.*group.*member; },
+          [group, member](SimScenarioOptions* o, const std::string& text) {
+            if (text.empty()) return false;
+            (o->*group).*member = text;
+            return true;
+          }};
+}
+
+Field TopBool(const std::string& key, bool SimScenarioOptions::*member, const std::string& help) {
+  return {key, help, [member](const SimScenarioOptions& o) { return std::string(o.*member ? "true" : "false"); },
+          [member](SimScenarioOptions* o, const std::string& text) {
+            bool v;
+            if (!ParseBool(text, &v)) return false;
+            o->*member = v;
+            return true;
+          }};
+}
+
 Field VectorComponentField(const std::string& key,
                            Eigen::Vector3d BodyOscillationOptions::*member, int index,
                            const std::string& help) {
@@ -199,6 +220,56 @@ const std::vector<Field>& Fields() {
       // Rates.
       TopDouble("command_rate", &O::command_rate_hz, "joint targets and joints.csv rate [Hz]"),
       TopDouble("truth_rate", &O::truth_rate_hz, "truth/ rate [Hz]"),
+      // Trot.
+      IntField("trot.cycles", &O::trot, &TrotGaitOptions::cycles, "trot cycles (two diagonal swings each)"),
+      DoubleField("trot.cycle_duration", &O::trot, &TrotGaitOptions::cycle_duration_s, "duration of one trot cycle [s]"),
+      DoubleField("trot.step_length", &O::trot, &TrotGaitOptions::step_length_m, "body advance per cycle [m]"),
+      DoubleField("trot.step_height", &O::trot, &TrotGaitOptions::step_height_m, "foot lift [m]"),
+      DoubleField("trot.swing_fraction", &O::trot, &TrotGaitOptions::swing_fraction, "share of a half cycle in the air"),
+      DoubleField("trot.ramp_cycles", &O::trot, &TrotGaitOptions::ramp_cycles, "speed ramp at start and end [cycles]"),
+      DoubleField("trot.turn_rate", &O::trot, &TrotGaitOptions::turn_rate_rad_s, "constant turn rate at full speed [rad/s]"),
+      DoubleField("trot.max_turn_rate", &O::trot, &TrotGaitOptions::max_turn_rate_rad_s, "steering clamp [rad/s]"),
+      DoubleField("trot.settle", &O::trot, &TrotGaitOptions::settle_s, "standing time before and after [s]"),
+      // Steering.
+      TopString("steering", &O::steering, "trot steering: none or line (pure pursuit of the painted line)"),
+      DoubleField("steering.lookahead", &O::pursuit, &PurePursuitOptions::lookahead_m, "pure-pursuit look-ahead [m]"),
+      DoubleField("steering.gain", &O::pursuit, &PurePursuitOptions::gain, "pure-pursuit gain"),
+      // Camera.
+      {"camera", "camera preset: none, usb (15 fps, td -60 ms) or firewire (30 fps, td +30 ms)",
+       [](const SimScenarioOptions& o) { return o.camera; },
+       [](SimScenarioOptions* o, const std::string& text) { return SetCameraPreset(o, text, nullptr); }},
+      DoubleField("camera.rate", &O::camera_options, &SimCameraOptions::rate_hz, "frames per second"),
+      IntField("camera.width", &O::camera_options, &SimCameraOptions::image_width, "image width [px]"),
+      IntField("camera.height", &O::camera_options, &SimCameraOptions::image_height, "image height [px]"),
+      IntField("camera.supersampling", &O::camera_options, &SimCameraOptions::supersampling, "renderer subsamples per pixel axis"),
+      DoubleField("camera.td", &O::camera_options, &SimCameraOptions::td_s, "true time offset, t_true = t_stamp + td [s]"),
+      DoubleField("camera.jitter", &O::camera_options, &SimCameraOptions::stamp_jitter_sigma_s, "stamp jitter sigma [s]"),
+      DoubleField("camera.delivery_delay", &O::camera_options, &SimCameraOptions::delivery_delay_s, "host reception after exposure/stamp [s]"),
+      DoubleField("camera.stale_rate", &O::camera_options, &SimCameraOptions::stale_rate_hz, "re-deliveries of old frames [1/s] (5.2.3 driver fault)"),
+      DoubleField("camera.stale_min_age", &O::camera_options, &SimCameraOptions::stale_min_age_s, "youngest re-delivered frame [s]"),
+      DoubleField("camera.stale_max_age", &O::camera_options, &SimCameraOptions::stale_max_age_s, "oldest re-delivered frame [s]"),
+      DoubleField("camera.noise", &O::camera_options, &SimCameraOptions::noise_sigma, "image noise [grey levels]"),
+      DoubleField("camera.gamma", &O::camera_options, &SimCameraOptions::gamma, "display gamma"),
+      DoubleField("camera.nominal_focal_error", &O::camera_options, &SimCameraOptions::nominal_focal_error, "calibration.yaml fx, fy error bound (relative)"),
+      DoubleField("camera.nominal_principal_point_error", &O::camera_options, &SimCameraOptions::nominal_principal_point_error_px, "cx, cy error bound [px]"),
+      DoubleField("camera.nominal_distortion_error", &O::camera_options, &SimCameraOptions::nominal_distortion_error, "distortion error bound (relative)"),
+      DoubleField("camera.nominal_translation_error", &O::camera_options, &SimCameraOptions::nominal_translation_error_m, "T_b_c translation error bound [m]"),
+      DoubleField("camera.nominal_rotation_error", &O::camera_options, &SimCameraOptions::nominal_rotation_error_rad, "T_b_c rotation error bound [rad]"),
+      DoubleField("camera.nominal_td_error", &O::camera_options, &SimCameraOptions::nominal_td_error_s, "td error bound [s]"),
+      // Scene.
+      StringField("scene", &O::scene, &SimSceneOptions::kind, "what the camera sees: ground, chessboard, obstacles, line"),
+      DoubleField("scene.board_distance", &O::scene, &SimSceneOptions::board_distance_m, "chessboard distance along the optical axis [m]"),
+      DoubleField("scene.board_square", &O::scene, &SimSceneOptions::board_square_m, "chessboard square [m]"),
+      IntField("scene.patches", &O::scene, &SimSceneOptions::num_patches, "number of no-step patches"),
+      DoubleField("scene.patch_start", &O::scene, &SimSceneOptions::patch_start_m, "patch field start ahead of the robot [m]"),
+      DoubleField("scene.patch_field_length", &O::scene, &SimSceneOptions::patch_field_length_m, "patch field length [m]"),
+      DoubleField("scene.line_straight", &O::scene, &SimSceneOptions::line_straight_m, "line: straight part before the turn [m]"),
+      DoubleField("scene.line_turn_radius", &O::scene, &SimSceneOptions::line_turn_radius_m, "line: turn radius [m]"),
+      DoubleField("scene.line_turn_angle", &O::scene, &SimSceneOptions::line_turn_angle_rad, "line: turn angle, + left [rad]"),
+      DoubleField("scene.line_exit", &O::scene, &SimSceneOptions::line_exit_m, "line: straight part after the turn [m]"),
+      TopBool("mocap_chessboard", &O::mocap_chessboard, "track the chessboard with mocap (object chessboard)"),
+      // Chessboard stills (motion stills).
+      IntField("stills.num_views", &O::stills, &ChessboardScenarioOptions::num_views, "chessboard stills to render"),
   };
   return fields;
 }
@@ -217,10 +288,20 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
     if (error) *error = "SimScenarioOptions: scenario must be named";
     return false;
   }
-  if (motion != "crawl" && motion != "oscillation") {
-    if (error) *error = "SimScenarioOptions: motion must be 'crawl' or 'oscillation', not '" + motion + "'";
+  auto fail = [error](const std::string& what) {
+    if (error) *error = "SimScenarioOptions: " + what;
     return false;
-  }
+  };
+  if (motion != "crawl" && motion != "trot" && motion != "oscillation" && motion != "stills")
+    return fail("motion must be 'crawl', 'trot', 'oscillation' or 'stills', not '" + motion + "'");
+  if (motion == "stills") return stills.IsValid(error);
+  if (!trot.IsValid(error) || !scene.IsValid(error) || !pursuit.IsValid(error)) return false;
+  if (steering != "none" && steering != "line")
+    return fail("steering must be 'none' or 'line', not '" + steering + "'");
+  if (steering == "line" && (motion != "trot" || scene.kind != "line"))
+    return fail("steering=line needs motion=trot and scene=line");
+  if (mocap_chessboard && scene.kind != "chessboard")
+    return fail("mocap_chessboard needs scene=chessboard");
   if (!physics.IsValid(error) || !gait.IsValid(error) || !oscillation.IsValid(error) ||
       !encoders.IsValid(error) ||
       !imu.IsValid(error) || !foot_force.IsValid(error) || !mocap.IsValid(error)) {
@@ -238,14 +319,32 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
     if (error) *error = "SimScenarioOptions: imu.rate must divide the physics rate (1 / timestep)";
     return false;
   }
-  if (camera != "none") {
-    if (error) *error = "SimScenarioOptions: camera '" + camera + "' is not available (only 'none' is)";
-    return false;
-  }
+  bool known_camera = false;
+  for (const std::string& name : CameraPresetNames()) known_camera = known_camera || name == camera;
+  if (!known_camera) return fail("camera '" + camera + "' is unknown (none, usb or firewire)");
+  if (camera != "none" && !camera_options.IsValid(error)) return false;
   return true;
 }
 
-std::vector<std::string> ScenarioNames() { return {"walk_straight", "sway", "wiggle", "stand"}; }
+bool SetCameraPreset(SimScenarioOptions* options, const std::string& name, std::string* error) {
+  if (name == "none") {
+    options->camera = name;
+    return true;
+  }
+  SimCameraOptions preset;
+  if (!CameraPreset(name, &preset)) {
+    if (error) *error = "unknown camera '" + name + "' (none, usb or firewire)";
+    return false;
+  }
+  options->camera = name;
+  options->camera_options = preset;
+  return true;
+}
+
+std::vector<std::string> ScenarioNames() {
+  return {"walk_straight", "trot_straight", "sway", "sway_latency", "wiggle", "wiggle_extrinsic",
+          "stand", "chessboard_intrinsics", "planar_obstacles", "line_course"};
+}
 
 SimScenarioOptions ScenarioPreset(const std::string& name) {
   SimScenarioOptions options;
@@ -272,6 +371,62 @@ SimScenarioOptions ScenarioPreset(const std::string& name) {
     options.oscillation.period_s = Eigen::Vector3d(2.9, 3.7, 1.9);
     options.oscillation.amplitude_rad = Eigen::Vector3d(0.12, 0.12, 0.15);
     options.oscillation.angular_period_s = Eigen::Vector3d(2.3, 3.1, 4.1);
+    return options;
+  }
+  if (name == "trot_straight") {
+    // A trot of 17 cycles of 0.5 s and 5 cm: 0.8 m in 8.5 s of walking (one cycle of speed
+    // ramp at each end), the gait of the thesis' line following (§3.3).
+    options.motion = "trot";
+    options.trot.cycles = 17;
+    return options;
+  }
+  if (name == "sway_latency") {
+    // §5.2.3 latency calibration: the sway of "sway" in front of a large chessboard on a
+    // stand, seen by the USB camera (60 ms behind the state stream).
+    options = ScenarioPreset("sway");
+    options.scenario = name;
+    SetCameraPreset(&options, "usb", nullptr);
+    options.camera_options.supersampling = 2;  // anti-aliased corners for the LK tracker
+    options.scene.kind = "chessboard";
+    return options;
+  }
+  if (name == "wiggle_extrinsic") {
+    // §5.2.2 extrinsic calibration: the robot wiggles in front of a chessboard rig tracked by
+    // motion capture (mocap objects "body" and "chessboard"); a 30 s wiggle at 15 fps gives
+    // far more than the thesis' ~30 frames to pick from. Smaller rotations than "wiggle" keep
+    // the whole board in view.
+    options = ScenarioPreset("wiggle");
+    options.scenario = name;
+    options.oscillation.amplitude_rad = Eigen::Vector3d(0.08, 0.08, 0.1);
+    SetCameraPreset(&options, "usb", nullptr);
+    options.camera_options.supersampling = 2;  // anti-aliased corners for the board pose
+    options.scene.kind = "chessboard";
+    options.mocap_chessboard = true;
+    return options;
+  }
+  if (name == "chessboard_intrinsics") {
+    // §5.2.2 intrinsic calibration: stills of a chessboard held in front of the camera
+    // (chessboard_scenario.h); no physics.
+    options.motion = "stills";
+    options.camera = "none";
+    return options;
+  }
+  if (name == "planar_obstacles") {
+    // §5.3: a flat field of coloured no-step patches ahead; the robot crawls straight
+    // forward into it with the USB camera looking at the ground ahead.
+    options.gait.steps = 24;
+    SetCameraPreset(&options, "usb", nullptr);
+    options.scene.kind = "obstacles";
+    return options;
+  }
+  if (name == "line_course") {
+    // §3.3 (the Mobot race): a painted line, straight, a 46-degree left arc of 0.8 m radius,
+    // straight again; the trot follows it, steered by a scalar turn rate.
+    options.motion = "trot";
+    options.trot.cycles = 34;
+    options.steering = "line";
+    SetCameraPreset(&options, "usb", nullptr);
+    options.scene.kind = "line";
     return options;
   }
   if (name == "stand") {
@@ -310,8 +465,16 @@ bool SetScenarioOption(SimScenarioOptions* options, const std::string& key,
 
 std::string DescribeScenarioOptions(const SimScenarioOptions& options) {
   std::ostringstream out;
-  out << "scenario=" << options.scenario << " camera=" << options.camera;
+  out << "scenario=" << options.scenario;
   for (const Field& f : Fields()) out << " " << f.key << "=" << f.get(options);
+  // Given footsteps (no --set key: they come through the API) as leg:x:y in W.
+  if (!options.gait.footsteps.empty()) {
+    out << " gait.footsteps=";
+    for (size_t i = 0; i < options.gait.footsteps.size(); ++i) {
+      const Footstep& f = options.gait.footsteps[i];
+      out << (i ? ";" : "") << f.leg << ":" << Format(f.p_w.x()) << ":" << Format(f.p_w.y());
+    }
+  }
   return out.str();
 }
 

@@ -4,12 +4,17 @@
 #include <vector>
 
 #include "datasets/sim/body_oscillation.h"
+#include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/crawl_gait.h"
 #include "datasets/sim/foot_force_model.h"
 #include "datasets/sim/imu_model.h"
 #include "datasets/sim/joint_encoder_model.h"
 #include "datasets/sim/mjcf_builder.h"
 #include "datasets/sim/mocap_model.h"
+#include "datasets/sim/pure_pursuit_steering.h"
+#include "datasets/sim/sim_camera_options.h"
+#include "datasets/sim/sim_scene.h"
+#include "datasets/sim/trot_gait.h"
 
 namespace freedog {
 
@@ -20,11 +25,19 @@ struct SimScenarioOptions {
   // Scenario name written to dataset.yaml.
   std::string scenario = "walk_straight";
   MjcfOptions physics;
-  // What the robot does: "crawl" (the crawl gait, options in `gait`) or "oscillation" (stands
-  // and moves its body, options in `oscillation`).
+  // What the robot does: "crawl" (the crawl gait, options in `gait`), "trot" (the trot,
+  // options in `trot`), "oscillation" (stands and moves its body, options in `oscillation`)
+  // or "stills" (no physics: the chessboard intrinsics stills of chessboard_scenario.h,
+  // options in `stills`, seeded by the run's seed).
   std::string motion = "crawl";
   CrawlGaitOptions gait;
+  TrotGaitOptions trot;
   BodyOscillationOptions oscillation;
+  ChessboardScenarioOptions stills;
+  // Steering of the trot (§3.3): "none" (turn_rate as planned) or "line" (pure pursuit of the
+  // scene's painted line on the true body pose, at the command rate).
+  std::string steering = "none";
+  PurePursuitOptions pursuit;
   JointEncoderOptions encoders;
   ImuOptions imu;
   FootForceOptions foot_force;
@@ -35,11 +48,23 @@ struct SimScenarioOptions {
   // Rate of truth/body.csv and truth/contacts.csv [Hz]; must divide the physics rate.
   // 1 kHz is the physics rate itself.
   double truth_rate_hz = 1000.0;
-  // Camera renderer; only "none" exists so far.
+  // Camera in the loop: "none", or the preset whose values camera_options holds ("usb",
+  // "firewire"; SetScenarioOption(options, "camera", name) loads a preset, and the
+  // camera.* keys then edit single values).
   std::string camera = "none";
+  SimCameraOptions camera_options;
+  // What the camera sees.
+  SimSceneOptions scene;
+  // Track the scene's chessboard with motion capture too (object "chessboard", the board
+  // frame of RenderChessboard), as the extrinsic calibration rig of §5.2.2.
+  bool mocap_chessboard = false;
 
   bool IsValid(std::string* error) const;
 };
+
+// Loads camera preset `name` ("none", "usb", "firewire") into options->camera and
+// camera_options. False with a message listing the presets for an unknown name.
+bool SetCameraPreset(SimScenarioOptions* options, const std::string& name, std::string* error);
 
 // Names of the scenarios ScenarioPreset knows.
 std::vector<std::string> ScenarioNames();

@@ -18,6 +18,10 @@
 #include "datasets/sim/joint_encoder_model.h"
 #include "datasets/sim/mocap_model.h"
 #include "datasets/sim/mujoco_robot.h"
+#include "datasets/sim/pure_pursuit_steering.h"
+#include "datasets/sim/sim_camera.h"
+#include "datasets/sim/sim_scene.h"
+#include "datasets/sim/trot_gait.h"
 
 namespace freedog {
 namespace {
@@ -112,13 +116,41 @@ std::string SimSummary::BriefReport() const {
                 mean_stance_foot_motion_m, max_stance_foot_motion_m,
                 body_touched_ground ? "FELL (body touched the ground)" : "no fall", ik_failures);
   out << line;
+  if (camera_frames > 0) {
+    std::snprintf(line, sizeof(line), ", camera %d frames (%d re-delivered), %.1f ms per rendered frame",
+                  camera_frames, stale_frames, render_ms_per_frame);
+    out << line;
+  }
   return out.str();
 }
 
+namespace {
+
+// motion "stills": the chessboard intrinsics stills, no physics.
+SimResult RunStills(const SimScenarioOptions& options, uint64_t seed) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  ChessboardScenarioOptions stills = options.stills;
+  stills.seed = seed;
+  SimResult result;
+  result.dataset = MakeChessboardIntrinsicsDataset(stills);
+  result.dataset.info.notes += " freedog-sim; " + DescribeScenarioOptions(options);
+  SimSummary& summary = result.summary;
+  summary.camera_frames = static_cast<int>(result.dataset.frames.size());
+  summary.sim_time_s = result.dataset.frames.empty() ? 0.0 : result.dataset.frames.back().t_ns * 1e-9;
+  summary.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.slip_m = Eigen::VectorXd::Zero(4);
+  return result;
+}
+
+}  // namespace
+
 SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options,
-                        uint64_t seed, const SimProgressCallback& progress) {
+                        uint64_t seed, const SimProgressCallback& progress,
+                        const SimOutputOptions& output) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (options.motion == "stills") return RunStills(options, seed);
   const auto wall_start = std::chrono::steady_clock::now();
 
   MujocoRobot sim(robot, options.physics);
@@ -126,7 +158,10 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   const int64_t step_ns = std::llround(dt * 1e9);
   const double radius = robot.leg(0).foot_radius;
   const bool crawl = options.motion == "crawl";
-  const double foot_depth = crawl ? options.gait.foot_depth_m : options.oscillation.foot_depth_m;
+  const bool trot = options.motion == "trot";
+  const double foot_depth = crawl  ? options.gait.foot_depth_m
+                            : trot ? options.trot.foot_depth_m
+                                   : options.oscillation.foot_depth_m;
   const Eigen::VectorXd q0 = robot.NominalStanceJoints(foot_depth);
   const Eigen::Vector3d p0(0.0, 0.0, foot_depth + radius);
 
@@ -136,6 +171,8 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   std::unique_ptr<BodyMotion> motion;
   if (crawl) {
     motion = std::make_unique<CrawlGait>(robot, options.gait, com_offset_b);
+  } else if (trot) {
+    motion = std::make_unique<TrotGait>(robot, options.trot, com_offset_b);
   } else {
     motion = std::make_unique<BodyOscillation>(robot, options.oscillation);
   }
@@ -155,6 +192,32 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   Dataset& ds = result.dataset;
   FillDatasetHeader(robot, options, seed, dt, &ds);
   ds.truth.calibration = TrueSensorParameters(robot, ds.calibration, encoders, imu, foot_force);
+
+  // The camera and what it sees; the scene is laid out from the camera pose at the start.
+  std::unique_ptr<SimCamera> camera;
+  const Rigid3d T_w_b0(Eigen::Quaterniond::Identity(), motion->initial_body_position());
+  const bool has_camera = options.camera != "none";
+  const Rigid3d T_b_c = has_camera || options.mocap_chessboard ? robot.T_b_c() : Rigid3d();
+  const RenderScene scene = MakeSimScene(options.scene, T_w_b0 * T_b_c, seed);
+  if (has_camera) {
+    const PinholeRadtand intrinsics = SimCamera::IntrinsicsFor(options.camera_options.image_width,
+                                                               options.camera_options.image_height);
+    camera = std::make_unique<SimCamera>(options.camera_options, intrinsics, T_b_c, scene,
+                                         motion->duration_s(), seed, output.frame_dir);
+    ds.info.rates_hz["cam0"] = options.camera_options.rate_hz;
+    ds.calibration = NominalCameraCalibration(options.camera_options, intrinsics, T_b_c, seed, ds.calibration);
+    ds.truth.calibration = TrueCameraCalibration(options.camera_options, intrinsics, T_b_c, *ds.truth.calibration);
+  }
+  // The chessboard rig of §5.2.2, tracked by motion capture as object "chessboard".
+  std::unique_ptr<MocapModel> rig_mocap;
+  Rigid3d T_w_board;
+  if (options.mocap_chessboard) {
+    rig_mocap = std::make_unique<MocapModel>(options.mocap, seed, "chessboard");
+    T_w_board = scene.chessboards.at(0).T_w_board;
+  }
+  const std::vector<Eigen::Vector2d> line_w =
+      options.steering == "line" ? LineCoursePoints(options.scene) : std::vector<Eigen::Vector2d>();
+  const double full_speed = options.trot.step_length_m / options.trot.cycle_duration_s;
 
   const int command_every = StepsPer(options.command_rate_hz, dt);
   const int imu_every = StepsPer(options.imu.rate_hz, dt);
@@ -213,8 +276,10 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       const Eigen::Vector3d p = p_prev + s * (p_w_b - p_prev);
       const Eigen::Quaterniond q = q_prev.slerp(s, q_w_b);
       ds.mocap.push_back(mocap.Measure(frame_ns, p, q));
+      if (rig_mocap) ds.mocap.push_back(rig_mocap->Measure(frame_ns, T_w_board.t, T_w_board.q));
       ++mocap_index;
     }
+    if (camera) camera->Capture(std::llround(t_prev * 1e9), p_prev, q_prev, t_ns, p_w_b, q_w_b);
     p_prev = p_w_b;
     q_prev = q_w_b;
     t_prev = t;
@@ -226,6 +291,10 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       // the load that decides the backlash side, 1 ms old.
       joints.q = encoders.Measure(sim.JointAngles(), sim.ActuatorTorques(), command_every * dt);
       ds.joints.push_back(joints);
+      // Line following (§3.3): the steering scalar from the line ahead of the true pose.
+      if (!line_w.empty()) {
+        motion->SetTurnRate(t, PurePursuitTurnRate(line_w, p_w_b, q_w_b, full_speed, options.pursuit));
+      }
       // The host's 100 Hz command: held by the servos until the next one.
       q_target = JointTargetsForPlan(robot, motion->PlanAt(t), q_target, &summary.ik_failures);
       sim.SetJointTargets(q_target);
@@ -271,6 +340,16 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   summary.steps_completed = summary.body_touched_ground ? 0 : motion->StepsCompletedAt(total_s);
   summary.sim_time_s = total_s;
   summary.distance_m = (p_end - p_start).head<2>().norm();
+  summary.planned_distance_m = motion->planned_distance_m();
+  if (camera) {
+    camera->Finish(&ds);
+    summary.camera_frames = static_cast<int>(ds.frames.size());
+    summary.stale_frames = summary.camera_frames - camera->num_rendered();
+    summary.render_time_s = camera->render_time_s();
+    summary.image_write_time_s = camera->write_time_s();
+    summary.render_ms_per_frame =
+        camera->num_rendered() > 0 ? 1e3 * camera->render_time_s() / camera->num_rendered() : 0.0;
+  }
   summary.lateral_drift_m = p_end.y() - p_start.y();
   summary.slip_m = contact_truth.slip_m();
   summary.mean_slip_per_step_m =

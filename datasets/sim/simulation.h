@@ -18,6 +18,7 @@ struct SimSummary {
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;  // sim_time / wall_time
   double distance_m = 0.0;        // horizontal displacement of the body, start to end
+  double planned_distance_m = 0.0;  // what the motion planned (BodyMotion::planned_distance_m)
   double lateral_drift_m = 0.0;   // final body y (the walk is planned along x)
   double nominal_height_m = 0.0;  // planned body height
   double max_height_deviation_m = 0.0;  // max |z - nominal| over the run
@@ -31,6 +32,14 @@ struct SimSummary {
   double mean_stance_foot_motion_m = 0.0;
   double max_stance_foot_motion_m = 0.0;
   int ik_failures = 0;
+  // Camera (0 without one): rows of cam0/frames.csv, how many of them are re-delivered
+  // stale frames (§5.2.3 fault), and the wall time spent rendering images and encoding
+  // them to PNG files (SimOutputOptions::frame_dir).
+  int camera_frames = 0;
+  int stale_frames = 0;
+  double render_time_s = 0.0;
+  double render_ms_per_frame = 0.0;  // per rendered (fresh) frame
+  double image_write_time_s = 0.0;
 
   // One paragraph with the figures above.
   std::string BriefReport() const;
@@ -39,6 +48,15 @@ struct SimSummary {
 struct SimResult {
   Dataset dataset;
   SimSummary summary;
+};
+
+// Where the rendered images go.
+struct SimOutputOptions {
+  // Empty: images stay in memory (FrameImage::pixels), fine for short runs. Otherwise each
+  // image is written as a PNG to this existing folder when rendered (FrameImage::source_png
+  // then points there), which keeps memory flat on long runs at 30 fps; WriteDataset
+  // copies the files.
+  std::string frame_dir;
 };
 
 // Called now and then with the simulated time and the total (for progress output).
@@ -52,7 +70,16 @@ using SimProgressCallback = std::function<void(double sim_time_s, double total_s
 // sensor parameters in truth/calibration.yaml's noise map) and the run's summary. Throws
 // std::invalid_argument for invalid options. Deterministic: the same robot, options and seed
 // give the same dataset bit for bit.
+//
+// With a camera (options.camera != "none"): frames exposed at camera_options.rate_hz, each
+// rendered (CameraRenderer, MakeSimScene) from the camera pose T_w_b(t_exposure) * T_b_c
+// (body pose interpolated between physics steps, T_b_c of the robot model), stamped
+// t_exposure - td + jitter, received at t_arrival_ns, with the §5.2.3 re-deliveries
+// (ScheduleCameraFrames); calibration.yaml holds the nominal (perturbed) intrinsics, T_b_c
+// and td, truth/calibration.yaml the true ones. motion "stills" returns
+// MakeChessboardIntrinsicsDataset instead (seeded by `seed`).
 SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options,
-                        uint64_t seed, const SimProgressCallback& progress = {});
+                        uint64_t seed, const SimProgressCallback& progress = {},
+                        const SimOutputOptions& output = {});
 
 }  // namespace freedog

@@ -4,6 +4,7 @@ freedog_add_test(datasets_test
     dataset_compare_test.cc
     dataset_io_test.cc
     replay_test.cc
+    camera_arrival_test.cc
     tum_trajectory_test.cc
   DEPS
     freedog::datasets

@@ -35,6 +35,18 @@ TEST(CompareDatasetsTest, FindsMissingSampleTruthChangeAndNameChange) {
   ASSERT_EQ(differences.size(), 3u);
 }
 
+TEST(CompareDatasetsTest, FindsArrivalTimeDifferences) {
+  const Dataset a = Example();
+  Dataset b = a;
+  b.frames[2].t_arrival_ns = b.frames[2].t_ns + 1000;
+  ASSERT_EQ(CompareDatasets(a, b).size(), 1u);  // present vs absent
+  Dataset c = b;
+  *c.frames[2].t_arrival_ns += 1;
+  const std::vector<std::string> differences = CompareDatasets(b, c);
+  ASSERT_EQ(differences.size(), 1u);
+  EXPECT_EQ(differences[0].rfind("frames[2].t_arrival_ns:", 0), 0u) << differences[0];
+}
+
 TEST(CompareDatasetsTest, StopsAtTheRequestedNumberOfDifferences) {
   const Dataset a = Example();
   Dataset b = a;

@@ -28,6 +28,22 @@ if(TARGET freedog-sim)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/freedog_sim_cli_test.sh $<TARGET_FILE:freedog-sim>)
 endif()
 
+freedog_add_test(sim_trot_gait_test
+  SOURCES trot_gait_test.cc
+  DEPS freedog::sim)
+
+freedog_add_test(sim_camera_test
+  SOURCES sim_camera_test.cc
+  DEPS freedog::sim freedog::vision freedog::datasets)
+
+freedog_add_test(sim_scenarios_test
+  SOURCES sim_scenarios_test.cc
+  DEPS freedog::sim freedog::vision freedog::datasets)
+
+freedog_add_test(sim_crawl_footsteps_test
+  SOURCES crawl_footsteps_test.cc
+  DEPS freedog::sim)
+
 freedog_add_test(sim_body_oscillation_test
   SOURCES body_oscillation_test.cc
   DEPS freedog::sim)

@@ -27,6 +27,15 @@ cmp -s "$WORK/a/joints.csv" "$WORK/joints_before.csv" || fail "refused run chang
 "$SIM" walk_straight --out "$WORK/a" --set steps=2 --seed 5 --force --quiet >/dev/null || fail "--force failed"
 grep -q "seed: 5" "$WORK/a/dataset.yaml" || fail "--force did not replace the dataset"
 
+# A short trot with a small camera: frames in arrival order, no temporary folder left.
+"$SIM" trot_straight --out "$WORK/cam" --set trot.cycles=2 --camera firewire --set camera.width=64 \
+  --set camera.height=48 --set camera.stale_rate=5 --quiet >/dev/null || fail "trot with camera failed"
+head -1 "$WORK/cam/cam0/frames.csv" | grep -q "^t_ns,file,t_arrival_ns" || fail "frames.csv lacks t_arrival_ns"
+[ -f "$WORK/cam/truth/calibration.yaml" ] || fail "missing truth/calibration.yaml"
+ls -a "$WORK" | grep -q "frames" && fail "temporary frame folder left behind"
+"$SIM" --list chessboard_intrinsics >"$WORK/list2.txt" || fail "--list of a scenario failed"
+grep -q chessboard_intrinsics "$WORK/list2.txt" || fail "--list does not name chessboard_intrinsics"
+
 # Bad options: clear message, nothing written.
 check_bad() {
   expected="$1"; shift
@@ -39,5 +48,5 @@ check_bad "no_such_key" walk_straight --set no_such_key=1
 check_bad "friction" walk_straight --set friction=abc
 check_bad "friction" walk_straight --set friction=-1
 check_bad "key=value" walk_straight --set friction
-check_bad "camera" walk_straight --camera usb
+check_bad "camera" walk_straight --camera kinect
 echo "freedog-sim CLI: all checks passed"

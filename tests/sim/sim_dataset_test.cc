@@ -117,8 +117,10 @@ TEST(SimScenarioOptions, KeysSetAndValidate) {
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("friction"), std::string::npos);
   options = ScenarioPreset("walk_straight");
-  options.camera = "usb";
+  options.camera = "kinect";
   EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("kinect"), std::string::npos);
+  options = ScenarioPreset("sway_latency");  // a camera scenario: camera.* keys in use
   EXPECT_THROW(ScenarioPreset("moonwalk"), std::invalid_argument);
   // Every listed key can be set to the value it lists.
   for (const ScenarioOptionKey& key : ScenarioOptionKeys(options))

@@ -17,3 +17,13 @@ if(TARGET freedog-calibrate)
     FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
   add_dependencies(vision_freedog_calibrate_test freedog-calibrate)
 endif()
+
+# Coloured-band markers (§5.4.1): library, YAML, detector on synthetic frames.
+freedog_add_test(vision_color_band_detector_test
+  SOURCES color_band_detector_test.cc
+  DEPS freedog::vision)
+
+# Marker pose by PnP with reprojection errors and covariance (§5.4.2).
+freedog_add_test(vision_marker_pose_test
+  SOURCES marker_pose_test.cc
+  DEPS freedog::vision)

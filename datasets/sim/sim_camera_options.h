@@ -1,0 +1,59 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace freedog {
+
+// The body-mounted camera in the loop (§5.2): frame rate, image size, the time offset
+// between its stamps and the state stream, stamp jitter, the re-delivery fault of §5.2.3
+// and how far the nominal calibration (calibration.yaml) is from the truth
+// (truth/calibration.yaml). Time convention: t_true = t_stamp + td_s (ARCHITECTURE.md), so
+// a camera whose images are stamped 60 ms after their exposure has td_s = -0.060.
+// The presets are the thesis's two cameras (§5.2.3, LITTLEDOG.md): "usb" (15 fps,
+// td = -60 ms) and "firewire" (30 fps, td = +30 ms, the one whose driver re-delivered old
+// frames). Both are 640x480.
+struct SimCameraOptions {
+  // Frames per second; exposures at k / rate_hz from t = 0.
+  double rate_hz = 30.0;
+  // Image size [px]; the intrinsics (DefaultChessboardScenarioCamera, a 640x480 lens) are
+  // scaled to it, so a small image is the same lens on a coarser sensor.
+  int image_width = 640;
+  int image_height = 480;
+  // Renderer subsamples per pixel and axis (CameraRendererOptions::supersampling). 1 keeps
+  // the in-loop camera cheap; the chessboard scenarios (sway_latency, wiggle_extrinsic)
+  // use 2 for anti-aliased corners at 4x the cost.
+  int supersampling = 1;
+  // True time offset [s]: stamp = exposure - td_s (+ jitter).
+  double td_s = 0.030;
+  // Gaussian jitter of the stamps [s] (host scheduling, §5.2.3; the Firewire kernel stamp is
+  // far better than a USB gettimeofday, hence the presets' different values).
+  double stamp_jitter_sigma_s = 0.002;
+  // The host receives a frame this long after the later of its exposure and its stamp [s].
+  double delivery_delay_s = 0.005;
+  // Driver fault of §5.2.3: rate of re-deliveries of an old frame with its old stamp [1/s]
+  // (0 = off). Each fresh frame is followed, with probability stale_rate_hz / rate_hz, by a
+  // re-delivery of a frame between stale_min_age_s and stale_max_age_s old.
+  double stale_rate_hz = 0.0;
+  double stale_min_age_s = 0.1;
+  double stale_max_age_s = 1.0;  // "duplicate frames up to as old as one second"
+  // Sensor noise [8-bit grey levels] and display gamma of the images (PhotometricOptions).
+  double noise_sigma = 1.5;
+  double gamma = 1.0;
+  // Nominal calibration (calibration.yaml) = truth perturbed by uniform errors of at most:
+  double nominal_focal_error = 0.02;              // relative, on fx and fy
+  double nominal_principal_point_error_px = 5.0;  // on cx and cy
+  double nominal_distortion_error = 0.2;          // relative, on the coefficients
+  double nominal_translation_error_m = 0.005;     // per axis of T_b_c's translation
+  double nominal_rotation_error_rad = 0.02;       // per axis of T_b_c's rotation
+  double nominal_td_error_s = 0.02;               // on td_s
+
+  bool IsValid(std::string* error) const;
+};
+
+// Names of the camera presets, "none" first (no camera).
+std::vector<std::string> CameraPresetNames();
+// The preset's options; false for an unknown name (or "none", which has none).
+bool CameraPreset(const std::string& name, SimCameraOptions* options);
+
+}  // namespace freedog

@@ -1,0 +1,108 @@
+#include "datasets/sim/sim_scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "datasets/sim/sim_random.h"
+
+namespace freedog {
+
+bool SimSceneOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& what) {
+    if (error) *error = "SimSceneOptions: " + what;
+    return false;
+  };
+  if (kind != "ground" && kind != "chessboard" && kind != "obstacles" && kind != "line")
+    return fail("scene must be ground, chessboard, obstacles or line, not '" + kind + "'");
+  if (board_cols < 2 || board_rows < 2 || !(board_square_m > 0.0) || !(board_distance_m > 0.05))
+    return fail("chessboard needs >= 2x2 corners, a positive square and distance > 5 cm");
+  if (num_patches < 0 || num_patches > 100 || !(patch_field_length_m >= 0.0) ||
+      !(patch_half_width_m >= 0.0) || !(patch_min_size_m > 0.0) || !(patch_max_size_m >= patch_min_size_m))
+    return fail("patches: count in [0, 100], sizes 0 < min <= max, field extents >= 0");
+  if (!(line_behind_m >= 0.0) || !(line_straight_m >= 0.0) || !(line_turn_radius_m > 0.0) ||
+      !std::isfinite(line_turn_angle_rad) || std::abs(line_turn_angle_rad) > 2.0 * M_PI ||
+      !(line_exit_m >= 0.0) || !(line_width_m > 0.0))
+    return fail("line: lengths >= 0, radius and width > 0, |turn| <= 2 pi");
+  return true;
+}
+
+Rigid3d ChessboardStandPose(const SimSceneOptions& o, const Rigid3d& T_w_c0) {
+  // Board axes = camera axes (x right, y down, z forward): square to the optical axis, the
+  // corners in OpenCV's row order as the camera sees them.
+  const Eigen::Matrix3d R_w_c = T_w_c0.Rotation();
+  const Eigen::Vector3d centre_w = T_w_c0.t + o.board_distance_m * R_w_c.col(2);
+  const Eigen::Vector3d half_extent_board(0.5 * (o.board_cols - 1) * o.board_square_m,
+                                          0.5 * (o.board_rows - 1) * o.board_square_m, 0.0);
+  Eigen::Vector3d origin_w = centre_w - R_w_c * half_extent_board;
+  // The camera looks down at the ground, so a board square to its axis leans back; lift it
+  // along its own "up" (-y) until its lower border clears the ground by 2 cm (the stand).
+  const double border = o.board_square_m;  // MakeSimScene's white margin
+  // The squares span y in [-s, rows s] of the board frame, the border adds its width.
+  const Eigen::Vector3d lowest_w =
+      origin_w + R_w_c * Eigen::Vector3d(0.0, o.board_rows * o.board_square_m + border, 0.0);
+  const double up = -R_w_c.col(1).z();  // height gained per metre along -y
+  const double lack = 0.02 - lowest_w.z();
+  if (lack > 0.0 && up > 1e-6) origin_w -= R_w_c.col(1) * (lack / up);
+  return Rigid3d(T_w_c0.q, origin_w);
+}
+
+std::vector<Eigen::Vector2d> LineCoursePoints(const SimSceneOptions& o) {
+  // Straight parts are single segments and the arc is cut into chords of at most 4 cm
+  // (0.25 mm from the arc at 0.8 m radius): the renderer measures every ground point's
+  // distance to every segment, so few segments keep the line cheap to draw.
+  std::vector<Eigen::Vector2d> points = {Eigen::Vector2d(-o.line_behind_m, 0.0),
+                                         Eigen::Vector2d(o.line_straight_m, 0.0)};
+  // Arc about (line_straight, +-R); the sign of the angle picks the side (+ = left).
+  const double sign = o.line_turn_angle_rad >= 0.0 ? 1.0 : -1.0;
+  const Eigen::Vector2d centre(o.line_straight_m, sign * o.line_turn_radius_m);
+  const double arc = std::abs(o.line_turn_angle_rad) * o.line_turn_radius_m;
+  const int n = static_cast<int>(std::ceil(arc / 0.04));
+  for (int i = 1; i <= n; ++i) {
+    const double theta = std::abs(o.line_turn_angle_rad) * i / n;
+    points.push_back(centre + o.line_turn_radius_m * Eigen::Vector2d(std::sin(theta), -sign * std::cos(theta)));
+  }
+  const Eigen::Vector2d heading(std::cos(o.line_turn_angle_rad), std::sin(o.line_turn_angle_rad));
+  if (o.line_exit_m > 0.0) points.push_back(points.back() + o.line_exit_m * heading);
+  return points;
+}
+
+RenderScene MakeSimScene(const SimSceneOptions& o, const Rigid3d& T_w_c0, uint64_t seed) {
+  RenderScene scene;
+  SimRandom rng(seed, "scene");
+  scene.ground.noise_seed = seed + 1;
+  if (o.kind == "chessboard") {
+    RenderChessboard board;
+    board.cols = o.board_cols;
+    board.rows = o.board_rows;
+    board.square_size = o.board_square_m;
+    board.border = o.board_square_m;
+    board.T_w_board = ChessboardStandPose(o, T_w_c0);
+    scene.chessboards.push_back(board);
+  } else if (o.kind == "obstacles") {
+    // Saturated red, green and blue no-step patches (§5.3: "coloured patches"), easy to
+    // segment by colour against the grey-brown ground.
+    const Eigen::Vector3d colours[3] = {Eigen::Vector3d(40, 40, 200), Eigen::Vector3d(50, 170, 50),
+                                        Eigen::Vector3d(190, 70, 40)};
+    for (int i = 0; i < o.num_patches; ++i) {
+      const Eigen::Vector2d centre(o.patch_start_m + rng.Uniform(0.0, 1.0) * o.patch_field_length_m,
+                                   rng.Uniform(-1.0, 1.0) * o.patch_half_width_m);
+      const double a = rng.Uniform(o.patch_min_size_m, o.patch_max_size_m) / 2.0;
+      const double b = rng.Uniform(o.patch_min_size_m, o.patch_max_size_m) / 2.0;
+      const double angle = rng.Uniform(0.0, M_PI);
+      const Eigen::Vector2d u(std::cos(angle), std::sin(angle)), v(-std::sin(angle), std::cos(angle));
+      RenderGroundPatch patch;
+      patch.polygon_xy = {centre + a * u + b * v, centre - a * u + b * v, centre - a * u - b * v,
+                          centre + a * u - b * v};
+      patch.color_bgr = colours[i % 3];
+      scene.patches.push_back(patch);
+    }
+  } else if (o.kind == "line") {
+    RenderPaintedLine line;
+    line.points_xy = LineCoursePoints(o);
+    line.width = o.line_width_m;
+    scene.lines.push_back(line);
+  }
+  return scene;
+}
+
+}  // namespace freedog
