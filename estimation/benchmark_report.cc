@@ -199,14 +199,20 @@ void WriteErrorPlot(const Dataset& dataset, const std::string& dataset_name,
   PlotPanel distance;
   distance.y_label = "distance travelled (m, " + source + ")";
   PlotSeries travelled;
+  travelled.label = "path";
+  PlotSeries from_start;
+  from_start.label = "from start";
   std::vector<Eigen::Vector3d> points;
   for (const StampedPose& pose : reference) points.push_back(pose.p);
   const std::vector<double> along = DistanceAlongPath(points);
   for (size_t i = 0; i < reference.size(); ++i) {
     travelled.x.push_back(1e-9 * static_cast<double>(reference[i].t_ns - reference.front().t_ns));
     travelled.y.push_back(along[i]);
+    from_start.x.push_back(travelled.x.back());
+    from_start.y.push_back((reference[i].p - reference.front().p).norm());
   }
   distance.series.push_back(std::move(travelled));
+  distance.series.push_back(std::move(from_start));
   panels.push_back(std::move(distance));
 
   if (!dataset.truth.contacts.empty() && !dataset.foot_names.empty()) {
