@@ -9,7 +9,8 @@
 // sway_latency (the sway in front of a chessboard, USB camera), wiggle (six-axis body motion
 // for IMU / extrinsic calibration), wiggle_extrinsic (the wiggle in front of a mocap-tracked
 // chessboard rig, §5.2.2), stand (standing still), chessboard_intrinsics (chessboard stills,
-// §5.2.2), planar_obstacles (crawl into a field of coloured no-step patches, §5.3),
+// §5.2.2), marker_boxes (boxes with coloured-band markers from varied poses and lighting,
+// §5.4.2), planar_obstacles (crawl into a field of coloured no-step patches, §5.3),
 // line_course (trot steered along a painted line, §3.3).
 //
 // --camera loads a camera preset over the scenario's (before any --set, so camera.* keys
@@ -154,7 +155,7 @@ int main(int argc, char** argv) {
         if (!dir.empty()) fs::remove_all(dir, ec);
       }
     } frames_tmp;
-    if (options.camera != "none") {
+    if (options.camera != "none" || options.motion == "markers") {
       fs::path target = fs::absolute(out).lexically_normal();
       if (target.filename().empty()) target = target.parent_path();  // "DIR/"
       frames_tmp.dir = target.parent_path() /

@@ -10,6 +10,7 @@ set(_datasets_sources
   dataset_writer.cc
   example_dataset.cc
   number_format.cc
+  png_file.cc
   replay.cc
   tum_trajectory.cc
   yaml_fields.cc

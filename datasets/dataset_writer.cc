@@ -14,6 +14,7 @@
 
 #include "datasets/dataset.h"
 #include "datasets/number_format.h"
+#include "datasets/png_file.h"
 #include "datasets/yaml_fields.h"
 
 namespace freedog {
@@ -210,13 +211,9 @@ void WriteFrames(const Dataset& d, const fs::path& cam_dir) {
       fs::copy_file(image.source_png, target, ec);
       if (ec) csv.Fail("file", "cannot copy " + image.source_png + ": " + ec.message());
     } else if (!image.pixels.empty()) {
-      bool ok = false;
-      try {
-        ok = cv::imwrite(target.string(), image.pixels);
-      } catch (const cv::Exception& e) {
-        csv.Fail("file", std::string("cannot encode PNG: ") + e.what());
+      if (!WritePngFile(target.string(), image.pixels)) {
+        csv.Fail("file", "cannot encode PNG " + frame.file);
       }
-      if (!ok) csv.Fail("file", "cannot encode PNG " + frame.file);
     } else {
       csv.Fail("file", "no image for frame " + frame.file + " (neither source_png nor pixels)");
     }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 
 #include <opencv2/core/utility.hpp>
@@ -77,6 +78,156 @@ double Texture(double u, double v, double scale, uint64_t seed) {
   return 0.7 * ValueNoise(u / scale, v / scale, seed) + 0.3 * ValueNoise(4.0 * u / scale, 4.0 * v / scale, seed + 1);
 }
 
+// Lattice values of one noise octave on an n x n window of lattice points, so that the
+// texture of the ground around the camera costs four table reads per octave instead of four
+// hashes; points outside the window are hashed as before (same values either way).
+// std::floor for |x| < 2^63 without a library call.
+inline double Floor(double x) {
+  if (!(std::abs(x) < 9.0e18)) return std::floor(x);
+  const double t = static_cast<double>(static_cast<int64_t>(x));
+  return t > x ? t - 1.0 : t;
+}
+
+struct LatticeWindow {
+  uint64_t seed = 0;
+  int64_t ix0 = 0, iy0 = 0;
+  int n = 0;
+  std::vector<double> values;  // row-major (iy - iy0, ix - ix0)
+
+  void Build(uint64_t s, int64_t cx, int64_t cy, int size) {
+    seed = s;
+    n = size;
+    ix0 = cx - size / 2;
+    iy0 = cy - size / 2;
+    values.resize(static_cast<size_t>(n) * n);
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) values[static_cast<size_t>(j) * n + i] = LatticeValue(ix0 + i, iy0 + j, seed);
+    }
+  }
+  __attribute__((noinline)) void Corners(int64_t ix, int64_t iy, double* a, double* b, double* c, double* d) const {
+    *a = LatticeValue(ix, iy, seed);
+    *b = LatticeValue(ix + 1, iy, seed);
+    *c = LatticeValue(ix, iy + 1, seed);
+    *d = LatticeValue(ix + 1, iy + 1, seed);
+  }
+  // Whether (cx, cy) lies in the central half of the window.
+  bool Centred(int64_t cx, int64_t cy) const {
+    const int64_t rx = cx - ix0, ry = cy - iy0;
+    return n > 0 && rx >= n / 4 && ry >= n / 4 && rx < n - n / 4 && ry < n - n / 4;
+  }
+  // ValueNoise(x, y, seed).
+  __attribute__((always_inline)) double Noise(double x, double y) const {
+    const double fx = Floor(x), fy = Floor(y);
+    const int64_t ix = static_cast<int64_t>(fx), iy = static_cast<int64_t>(fy);
+    const double tx = x - fx, ty = y - fy;
+    const double sx = tx * tx * (3.0 - 2.0 * tx), sy = ty * ty * (3.0 - 2.0 * ty);
+    const int64_t rx = ix - ix0, ry = iy - iy0;
+    double a, b, c, d;
+    if (rx >= 0 && ry >= 0 && rx + 1 < n && ry + 1 < n) {
+      const double* v = &values[static_cast<size_t>(ry) * n + static_cast<size_t>(rx)];
+      a = v[0];
+      b = v[1];
+      c = v[n];
+      d = v[n + 1];
+    } else {
+      Corners(ix, iy, &a, &b, &c, &d);
+    }
+    return (a + (b - a) * sx) * (1.0 - sy) + (c + (d - c) * sx) * sy;
+  }
+};
+
+// The ground texture's two octaves (Texture()) tabulated around a camera position.
+struct GroundNoise {
+  double scale = 0.0;
+  uint64_t seed = 0;
+  LatticeWindow coarse, fine;
+
+  // Lattice points per side: the coarse window spans +-80 wavelengths (+-6.4 m at 8 cm).
+  static constexpr int kCoarseSize = 160;
+  static constexpr int kFineSize = 4 * kCoarseSize;
+
+  bool Fits(const RenderGround& g, const Eigen::Vector3d& p_w_c) const {
+    return scale == g.noise_scale && seed == g.noise_seed &&
+           coarse.Centred(static_cast<int64_t>(std::floor(p_w_c.x() / scale)),
+                          static_cast<int64_t>(std::floor(p_w_c.y() / scale))) &&
+           fine.Centred(static_cast<int64_t>(std::floor(4.0 * p_w_c.x() / scale)),
+                        static_cast<int64_t>(std::floor(4.0 * p_w_c.y() / scale)));
+  }
+  void Build(const RenderGround& g, const Eigen::Vector3d& p_w_c) {
+    scale = g.noise_scale;
+    seed = g.noise_seed;
+    coarse.Build(seed, static_cast<int64_t>(std::floor(p_w_c.x() / scale)),
+                 static_cast<int64_t>(std::floor(p_w_c.y() / scale)), kCoarseSize);
+    fine.Build(seed + 1, static_cast<int64_t>(std::floor(4.0 * p_w_c.x() / scale)),
+               static_cast<int64_t>(std::floor(4.0 * p_w_c.y() / scale)), kFineSize);
+  }
+  // Texture(u, v, scale, seed).
+  double Texture(double u, double v) const {
+    // 4 u / scale == 4 (u / scale) exactly (scaling by a power of two).
+    const double x = u / scale, y = v / scale;
+    return 0.7 * coarse.Noise(x, y) + 0.3 * fine.Noise(4.0 * x, 4.0 * y);
+  }
+};
+
+// A uniform grid over the ground plane listing, per cell, the items whose bounding box
+// overlaps the cell, in insertion order.
+class GroundGrid {
+ public:
+  struct Box {
+    Eigen::Vector2d min, max;
+    int item;
+  };
+
+  void Build(const std::vector<Box>& boxes) {
+    if (boxes.empty()) return;
+    Eigen::Vector2d lo = boxes[0].min, hi = boxes[0].max;
+    for (const Box& b : boxes) {
+      lo = lo.cwiseMin(b.min);
+      hi = hi.cwiseMax(b.max);
+    }
+    const double extent = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+    if (!std::isfinite(extent)) return;
+    x0_ = lo.x();
+    y0_ = lo.y();
+    inv_cell_ = extent > 0.0 ? kMaxCells / extent : 1.0;
+    nx_ = std::min(kMaxCells, CellX(hi.x())) + 1;
+    ny_ = std::min(kMaxCells, CellY(hi.y())) + 1;
+    start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);
+    auto for_cells = [&](const Box& b, auto&& f) {
+      const int i1 = std::min(nx_ - 1, CellX(b.max.x())), j1 = std::min(ny_ - 1, CellY(b.max.y()));
+      for (int j = CellY(b.min.y()); j <= j1; ++j) {
+        for (int i = CellX(b.min.x()); i <= i1; ++i) f(j * nx_ + i);
+      }
+    };
+    for (const Box& b : boxes) for_cells(b, [&](int c) { ++start_[c + 1]; });
+    for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    items_.resize(start_.back());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (const Box& b : boxes) for_cells(b, [&](int c) { items_[fill[c]++] = b.item; });
+  }
+
+  // The items whose box may contain (x, y): [*begin, *end).
+  bool Lookup(double x, double y, const int** begin, const int** end) const {
+    if (nx_ == 0 || !(x >= x0_) || !(y >= y0_)) return false;
+    const double fx = (x - x0_) * inv_cell_, fy = (y - y0_) * inv_cell_;
+    if (!(fx < nx_) || !(fy < ny_)) return false;
+    const int c = static_cast<int>(fy) * nx_ + static_cast<int>(fx);
+    if (start_[c] == start_[c + 1]) return false;
+    *begin = items_.data() + start_[c];
+    *end = items_.data() + start_[c + 1];
+    return true;
+  }
+
+ private:
+  static constexpr int kMaxCells = 128;
+  int CellX(double x) const { return std::max(0, static_cast<int>(std::floor((x - x0_) * inv_cell_))); }
+  int CellY(double y) const { return std::max(0, static_cast<int>(std::floor((y - y0_) * inv_cell_))); }
+
+  double x0_ = 0.0, y0_ = 0.0, inv_cell_ = 1.0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<int> start_, items_;
+};
+
 bool InsidePolygon(const std::vector<Eigen::Vector2d>& polygon, double x, double y) {
   // Even-odd rule (crossing number), either winding.
   bool inside = false;
@@ -90,17 +241,6 @@ bool InsidePolygon(const std::vector<Eigen::Vector2d>& polygon, double x, double
   return inside;
 }
 
-double DistanceToPolyline(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& p) {
-  double best = kNoHit;
-  for (size_t i = 0; i + 1 < points.size(); ++i) {
-    const Eigen::Vector2d ab = points[i + 1] - points[i];
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0.0 ? std::clamp((p - points[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (points[i] + s * ab - p).norm());
-  }
-  return best;
-}
-
 // An object's pose resolved for one frame: rays are intersected in the object's own frame,
 // so each object keeps R_o_w and the camera centre in its frame.
 struct PreparedObject {
@@ -111,7 +251,8 @@ struct PreparedObject {
 
 class FrameTracer {
  public:
-  FrameTracer(const RenderScene& scene, const Rigid3d& T_w_c) : scene_(scene) {
+  FrameTracer(const RenderScene& scene, const Rigid3d& T_w_c, const GroundNoise* ground_noise)
+      : scene_(scene), ground_noise_(ground_noise) {
     R_w_c_ = T_w_c.Rotation();
     p_w_c_ = T_w_c.t;
     light_w_ = scene.light_direction_w.normalized();
@@ -123,12 +264,59 @@ class FrameTracer {
       board_min_.emplace_back(-margin, -margin);
       board_max_.emplace_back((b.cols - 1) * b.square_size + margin, (b.rows - 1) * b.square_size + margin);
     }
+    // Bounding boxes (slightly enlarged against rounding) of line segments and patches,
+    // later entries first so that the first hit in a cell is the one drawn on top.
+    constexpr double kSlack = 1e-9;
+    std::vector<GroundGrid::Box> boxes;
+    for (int l = static_cast<int>(scene.lines.size()) - 1; l >= 0; --l) {
+      const RenderPaintedLine& line = scene.lines[l];
+      const double r = 0.5 * line.width + kSlack;
+      for (size_t i = 0; i + 1 < line.points_xy.size(); ++i) {
+        Segment seg;
+        seg.a = line.points_xy[i];
+        seg.ab = line.points_xy[i + 1] - line.points_xy[i];
+        seg.len2 = seg.ab.squaredNorm();
+        seg.half_width = 0.5 * line.width;
+        seg.line = l;
+        const Eigen::Vector2d lo = line.points_xy[i].cwiseMin(line.points_xy[i + 1]);
+        const Eigen::Vector2d hi = line.points_xy[i].cwiseMax(line.points_xy[i + 1]);
+        boxes.push_back({(lo.array() - r).matrix(), (hi.array() + r).matrix(), static_cast<int>(segments_.size())});
+        segments_.push_back(seg);
+      }
+    }
+    line_grid_.Build(boxes);
+    boxes.clear();
+    for (int k = static_cast<int>(scene.patches.size()) - 1; k >= 0; --k) {
+      const std::vector<Eigen::Vector2d>& polygon = scene.patches[k].polygon_xy;
+      Eigen::Vector2d lo = polygon[0], hi = polygon[0];
+      for (const Eigen::Vector2d& q : polygon) {
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+      boxes.push_back({(lo.array() - kSlack).matrix(), (hi.array() + kSlack).matrix(), k});
+    }
+    patch_grid_.Build(boxes);
+    ground_only_ = scene.ground.enabled && scene.chessboards.empty() && scene.boxes.empty() && scene.plates.empty();
+    auto shade = [&](const Eigen::Vector3d& n) {
+      return scene_.ambient + (1.0 - scene_.ambient) * std::max(0.0, n.dot(light_w_));
+    };
+    ground_shade_up_ = shade(Eigen::Vector3d::UnitZ());
+    ground_shade_down_ = shade(-Eigen::Vector3d::UnitZ());
   }
 
   // Colour seen along the ray (x', y', 1) in C.
   Eigen::Vector3d Trace(const Eigen::Vector3f& ray_c) const {
     if (ray_c.z() == 0.0f) return scene_.background_bgr;
     const Eigen::Vector3d d_w = R_w_c_ * ray_c.cast<double>();
+    if (ground_only_) {
+      // Only the ground plane: the same computation without the object loops, with the
+      // shading of its two sides precomputed.
+      if (!(std::abs(d_w.z()) > 1e-15)) return scene_.background_bgr;
+      const double t = (scene_.ground.height - p_w_c_.z()) / d_w.z();
+      if (!(t > kMinRayDistance)) return scene_.background_bgr;
+      const Eigen::Vector3d p = p_w_c_ + t * d_w;
+      return GroundColor(p.x(), p.y()) * (d_w.z() > 0.0 ? ground_shade_down_ : ground_shade_up_);
+    }
     double best_t = kNoHit;
     Eigen::Vector3d color = scene_.background_bgr;
     Eigen::Vector3d normal_w = Eigen::Vector3d::UnitZ();
@@ -224,15 +412,24 @@ class FrameTracer {
   Eigen::Vector3d GroundColor(double x, double y) const {
     // Painted lines are drawn over patches, patches over the textured ground; later
     // entries over earlier ones.
-    for (auto it = scene_.lines.rbegin(); it != scene_.lines.rend(); ++it) {
-      if (DistanceToPolyline(it->points_xy, Eigen::Vector2d(x, y)) <= 0.5 * it->width) return it->color_bgr;
+    const int *begin, *end;
+    if (line_grid_.Lookup(x, y, &begin, &end)) {
+      const Eigen::Vector2d p(x, y);
+      for (const int* it = begin; it != end; ++it) {
+        const Segment& seg = segments_[*it];
+        const double s = seg.len2 > 0.0 ? std::clamp((p - seg.a).dot(seg.ab) / seg.len2, 0.0, 1.0) : 0.0;
+        if ((seg.a + s * seg.ab - p).norm() <= seg.half_width) return scene_.lines[seg.line].color_bgr;
+      }
     }
-    for (auto it = scene_.patches.rbegin(); it != scene_.patches.rend(); ++it) {
-      if (InsidePolygon(it->polygon_xy, x, y)) return it->color_bgr;
+    if (patch_grid_.Lookup(x, y, &begin, &end)) {
+      for (const int* it = begin; it != end; ++it) {
+        if (InsidePolygon(scene_.patches[*it].polygon_xy, x, y)) return scene_.patches[*it].color_bgr;
+      }
     }
     const RenderGround& g = scene_.ground;
     if (g.noise_amplitude == 0.0) return g.color_bgr;
-    return g.color_bgr * (1.0 + g.noise_amplitude * Texture(x, y, g.noise_scale, g.noise_seed));
+    const double n = ground_noise_ ? ground_noise_->Texture(x, y) : Texture(x, y, g.noise_scale, g.noise_seed);
+    return g.color_bgr * (1.0 + g.noise_amplitude * n);
   }
 
   static Eigen::Vector3d BoardColor(const RenderChessboard& b, double x, double y) {
@@ -244,7 +441,18 @@ class FrameTracer {
     return (i + j) % 2 == 0 ? b.dark_bgr : b.light_bgr;
   }
 
+  struct Segment {
+    Eigen::Vector2d a, ab;
+    double len2 = 0.0, half_width = 0.0;
+    int line = 0;
+  };
+
   const RenderScene& scene_;
+  const GroundNoise* ground_noise_;
+  std::vector<Segment> segments_;
+  bool ground_only_ = false;
+  double ground_shade_up_ = 1.0, ground_shade_down_ = 1.0;
+  GroundGrid line_grid_, patch_grid_;
   Eigen::Matrix3d R_w_c_;
   Eigen::Vector3d p_w_c_;
   Eigen::Vector3d light_w_;
@@ -256,8 +464,23 @@ class FrameTracer {
 
 }  // namespace
 
+struct CameraRenderer::NoiseCache {
+  std::mutex mutex;
+  std::shared_ptr<const GroundNoise> ground;
+
+  std::shared_ptr<const GroundNoise> For(const RenderGround& g, const Eigen::Vector3d& p_w_c) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!ground || !ground->Fits(g, p_w_c)) {
+      auto noise = std::make_shared<GroundNoise>();
+      noise->Build(g, p_w_c);
+      ground = std::move(noise);
+    }
+    return ground;
+  }
+};
+
 CameraRenderer::CameraRenderer(const PinholeRadtand& camera, const CameraRendererOptions& options)
-    : camera_(camera), options_(options) {
+    : camera_(camera), options_(options), noise_cache_(std::make_shared<NoiseCache>()) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   if (!IsValid(camera, &error)) throw std::invalid_argument("CameraRenderer: " + error);
@@ -289,17 +512,34 @@ CameraRenderer::CameraRenderer(const PinholeRadtand& camera, const CameraRendere
 }
 
 cv::Mat CameraRenderer::RenderLinear(const RenderScene& scene, const Rigid3d& T_w_c) const {
+  cv::Mat image;
+  RenderLinearInto(scene, T_w_c, &image);
+  return image;
+}
+
+void CameraRenderer::RenderLinearInto(const RenderScene& scene, const Rigid3d& T_w_c, cv::Mat* out) const {
   std::string error;
   if (!scene.IsValid(&error)) throw std::invalid_argument("RenderScene: " + error);
   const int w = options_.image_width, h = options_.image_height;
   const int per_pixel = options_.supersampling * options_.supersampling;
-  const FrameTracer tracer(scene, T_w_c);
-  cv::Mat image(h, w, CV_32FC3);
+  std::shared_ptr<const GroundNoise> ground_noise;
+  if (scene.ground.enabled && scene.ground.noise_amplitude != 0.0 && T_w_c.t.allFinite() &&
+      (T_w_c.t.head<2>().array().abs() < 1e6 * scene.ground.noise_scale).all()) {
+    ground_noise = noise_cache_->For(scene.ground, T_w_c.t);
+  }
+  const FrameTracer tracer(scene, T_w_c, ground_noise.get());
+  out->create(h, w, CV_32FC3);
+  cv::Mat& image = *out;
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& range) {
     for (int v = range.start; v < range.end; ++v) {
       cv::Vec3f* row = image.ptr<cv::Vec3f>(v);
       for (int u = 0; u < w; ++u) {
         const Eigen::Vector3f* rays = &rays_c_[(static_cast<size_t>(v) * w + u) * per_pixel];
+        if (per_pixel == 1) {
+          const Eigen::Vector3d c = tracer.Trace(rays[0]);
+          row[u] = cv::Vec3f(static_cast<float>(c(0)), static_cast<float>(c(1)), static_cast<float>(c(2)));
+          continue;
+        }
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         for (int k = 0; k < per_pixel; ++k) sum += tracer.Trace(rays[k]);
         sum /= per_pixel;
@@ -307,32 +547,36 @@ cv::Mat CameraRenderer::RenderLinear(const RenderScene& scene, const Rigid3d& T_
       }
     }
   });
-  return image;
 }
 
 cv::Mat ApplyPhotometricEffects(const cv::Mat& linear_bgr, const PhotometricOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   if (linear_bgr.type() != CV_32FC3) throw std::invalid_argument("ApplyPhotometricEffects: expected CV_32FC3");
-  cv::Mat image = linear_bgr.mul(cv::Scalar(options.gain * options.white_balance_bgr(0),
-                                            options.gain * options.white_balance_bgr(1),
-                                            options.gain * options.white_balance_bgr(2)));
-  if (options.noise_sigma > 0.0) {
-    cv::Mat noise(image.size(), CV_32FC3);
+  // Buffers kept per thread: a frame allocates nothing but its output.
+  thread_local cv::Mat noise, image;
+  const bool with_noise = options.noise_sigma > 0.0;
+  if (with_noise) {
+    noise.create(linear_bgr.size(), CV_32FC3);
     // cv::RNG with state 0 is degenerate (OpenCV replaces it by a fixed constant), so seed 0
     // is mapped to another fixed value explicitly.
     cv::RNG rng(options.noise_seed == 0 ? 0x5eed5eedull : options.noise_seed);
     rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0.0), cv::Scalar::all(options.noise_sigma));
-    image += noise;
   }
-  cv::min(cv::max(image, 0.0), 255.0, image);
+  cv::multiply(linear_bgr,
+               cv::Scalar(options.gain * options.white_balance_bgr(0), options.gain * options.white_balance_bgr(1),
+                          options.gain * options.white_balance_bgr(2)),
+               image);
+  if (with_noise) image += noise;
+  cv::Mat out;
   if (options.gamma != 1.0) {
+    cv::min(cv::max(image, 0.0), 255.0, image);
     image *= 1.0 / 255.0;
     cv::pow(image, 1.0 / options.gamma, image);
     image *= 255.0;
   }
-  cv::Mat out;
-  image.convertTo(out, CV_8UC3);  // rounds to nearest and saturates
+  // Rounds to nearest and saturates to [0, 255] (the clipping of the linear image).
+  image.convertTo(out, CV_8UC3);
   return out;
 }
 
@@ -340,7 +584,9 @@ cv::Mat CameraRenderer::Render(const RenderScene& scene, const Rigid3d& T_w_c,
                                const PhotometricOptions& photometric) const {
   std::string error;
   if (!photometric.IsValid(&error)) throw std::invalid_argument(error);
-  return ApplyPhotometricEffects(RenderLinear(scene, T_w_c), photometric);
+  thread_local cv::Mat linear;
+  RenderLinearInto(scene, T_w_c, &linear);
+  return ApplyPhotometricEffects(linear, photometric);
 }
 
 }  // namespace freedog

@@ -12,6 +12,7 @@
 #define FREEDOG_DATASETS_SIM_CAMERA_RENDERER_H_
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -76,6 +77,9 @@ class CameraRenderer {
   int num_invalid_subsamples() const { return num_invalid_; }
 
  private:
+  // RenderLinear into *out (reallocated only if its size or type differ).
+  void RenderLinearInto(const RenderScene& scene, const Rigid3d& T_w_c, cv::Mat* out) const;
+
   PinholeRadtand camera_;
   CameraRendererOptions options_;
   // Ray (x', y', 1) of every subsample in C, pixel-major (row, column, subsample); z = 0
@@ -83,6 +87,10 @@ class CameraRenderer {
   // is far below a pixel and halves the memory.
   std::vector<Eigen::Vector3f> rays_c_;
   int num_invalid_ = 0;
+  // Lattice values of the ground texture around the camera, built on first use and shared
+  // by copies of the renderer (the values are exact, so images do not depend on it).
+  struct NoiseCache;
+  std::shared_ptr<NoiseCache> noise_cache_;
 };
 
 // Applies PhotometricOptions to a linear CV_32FC3 image; returns CV_8UC3.

@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "datasets/png_file.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/sim_random.h"
 #include "kinematics/robot_model.h"
@@ -287,7 +291,7 @@ MarkerBoxesFrame MarkerBoxesScenario::Frame(int index) const {
   return f;
 }
 
-Dataset MarkerBoxesScenario::MakeDataset() const {
+Dataset MarkerBoxesScenario::MakeDataset(const std::string& frame_dir) const {
   const RobotModel robot = RobotModel::LittleDog();
   const Rigid3d T_b_c = robot.T_b_c();
   Dataset d;
@@ -304,6 +308,12 @@ Dataset MarkerBoxesScenario::MakeDataset() const {
     image.pixels = f.image;
     char name[32];
     std::snprintf(name, sizeof(name), "%06d.png", k);
+    if (!frame_dir.empty()) {
+      const std::string path = (std::filesystem::path(frame_dir) / name).string();
+      if (!WritePngFile(path, image.pixels)) throw std::runtime_error("MarkerBoxesScenario: cannot write " + path);
+      image.source_png = std::filesystem::absolute(path).string();
+      image.pixels.release();
+    }
     CameraFrame frame;
     frame.t_ns = f.t_ns;
     frame.file = name;

@@ -128,8 +128,11 @@ class MarkerBoxesScenario {
 
   // The dataset: dataset.yaml (scenario "marker_boxes"), joints.csv (zero angles), mocap.csv
   // ("body", computed from the camera pose and the robot's T_b_c, and "box<k>"), cam0/ frames,
-  // calibration.yaml and truth/calibration.yaml with the true camera.
-  Dataset MakeDataset() const;
+  // calibration.yaml and truth/calibration.yaml with the true camera. With a `frame_dir`
+  // (an existing folder) each image is written there as a PNG when rendered and
+  // FrameImage::source_png points at it (memory stays flat on long runs); otherwise the
+  // images stay in memory.
+  Dataset MakeDataset(const std::string& frame_dir = "") const;
 
  private:
   MarkerBoxesOptions options_;

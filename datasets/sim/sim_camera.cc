@@ -9,6 +9,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "datasets/png_file.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/sim_random.h"
 
@@ -71,7 +72,7 @@ void SimCamera::Capture(int64_t t0_ns, const Eigen::Vector3d& p0, const Eigen::Q
     render_time_s_ += std::chrono::duration<double>(rendered - start).count();
     if (!frame_dir_.empty()) {
       const std::string path = (std::filesystem::path(frame_dir_) / CameraFrameFileName(next_)).string();
-      if (!cv::imwrite(path, image.pixels)) throw std::runtime_error("SimCamera: cannot write " + path);
+      if (!WritePngFile(path, image.pixels)) throw std::runtime_error("SimCamera: cannot write " + path);
       image.source_png = std::filesystem::absolute(path).string();
       image.pixels.release();
       write_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - rendered).count();

@@ -270,6 +270,10 @@ const std::vector<Field>& Fields() {
       TopBool("mocap_chessboard", &O::mocap_chessboard, "track the chessboard with mocap (object chessboard)"),
       // Chessboard stills (motion stills).
       IntField("stills.num_views", &O::stills, &ChessboardScenarioOptions::num_views, "chessboard stills to render"),
+      // Marker boxes (motion markers).
+      IntField("markers.num_frames", &O::markers, &MarkerBoxesOptions::num_frames, "marker_boxes frames to render"),
+      IntField("markers.boxes", &O::markers, &MarkerBoxesOptions::num_boxes, "boxes with markers (1..3)"),
+      IntField("markers.distractors", &O::markers, &MarkerBoxesOptions::num_distractors, "coloured ground patches (distractors)"),
   };
   return fields;
 }
@@ -292,9 +296,11 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
     if (error) *error = "SimScenarioOptions: " + what;
     return false;
   };
-  if (motion != "crawl" && motion != "trot" && motion != "oscillation" && motion != "stills")
-    return fail("motion must be 'crawl', 'trot', 'oscillation' or 'stills', not '" + motion + "'");
+  if (motion != "crawl" && motion != "trot" && motion != "oscillation" && motion != "stills" &&
+      motion != "markers")
+    return fail("motion must be 'crawl', 'trot', 'oscillation', 'stills' or 'markers', not '" + motion + "'");
   if (motion == "stills") return stills.IsValid(error);
+  if (motion == "markers") return markers.IsValid(error);
   if (!trot.IsValid(error) || !scene.IsValid(error) || !pursuit.IsValid(error)) return false;
   if (steering != "none" && steering != "line")
     return fail("steering must be 'none' or 'line', not '" + steering + "'");
@@ -343,7 +349,7 @@ bool SetCameraPreset(SimScenarioOptions* options, const std::string& name, std::
 
 std::vector<std::string> ScenarioNames() {
   return {"walk_straight", "trot_straight", "sway", "sway_latency", "wiggle", "wiggle_extrinsic",
-          "stand", "chessboard_intrinsics", "planar_obstacles", "line_course"};
+          "stand", "chessboard_intrinsics", "marker_boxes", "planar_obstacles", "line_course"};
 }
 
 SimScenarioOptions ScenarioPreset(const std::string& name) {
@@ -408,6 +414,13 @@ SimScenarioOptions ScenarioPreset(const std::string& name) {
     // §5.2.2 intrinsic calibration: stills of a chessboard held in front of the camera
     // (chessboard_scenario.h); no physics.
     options.motion = "stills";
+    options.camera = "none";
+    return options;
+  }
+  if (name == "marker_boxes") {
+    // §5.4.2 (Fig. 5.9): boxes carrying coloured-band markers, seen from varied poses under
+    // varied lighting (marker_scenario.h); no physics.
+    options.motion = "markers";
     options.camera = "none";
     return options;
   }

@@ -9,6 +9,7 @@
 #include "datasets/sim/foot_force_model.h"
 #include "datasets/sim/imu_model.h"
 #include "datasets/sim/joint_encoder_model.h"
+#include "datasets/sim/marker_scenario.h"
 #include "datasets/sim/mjcf_builder.h"
 #include "datasets/sim/mocap_model.h"
 #include "datasets/sim/pure_pursuit_steering.h"
@@ -26,14 +27,16 @@ struct SimScenarioOptions {
   std::string scenario = "walk_straight";
   MjcfOptions physics;
   // What the robot does: "crawl" (the crawl gait, options in `gait`), "trot" (the trot,
-  // options in `trot`), "oscillation" (stands and moves its body, options in `oscillation`)
-  // or "stills" (no physics: the chessboard intrinsics stills of chessboard_scenario.h,
-  // options in `stills`, seeded by the run's seed).
+  // options in `trot`), "oscillation" (stands and moves its body, options in `oscillation`),
+  // "stills" (no physics: the chessboard intrinsics stills of chessboard_scenario.h,
+  // options in `stills`, seeded by the run's seed) or "markers" (no physics: the rendered
+  // marker boxes of marker_scenario.h, options in `markers`, seeded by the run's seed).
   std::string motion = "crawl";
   CrawlGaitOptions gait;
   TrotGaitOptions trot;
   BodyOscillationOptions oscillation;
   ChessboardScenarioOptions stills;
+  MarkerBoxesOptions markers;
   // Steering of the trot (§3.3): "none" (turn_rate as planned) or "line" (pure pursuit of the
   // scene's painted line on the true body pose, at the command rate).
   std::string steering = "none";

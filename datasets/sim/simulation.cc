@@ -16,6 +16,7 @@
 #include "datasets/sim/foot_force_model.h"
 #include "datasets/sim/imu_model.h"
 #include "datasets/sim/joint_encoder_model.h"
+#include "datasets/sim/marker_scenario.h"
 #include "datasets/sim/mocap_model.h"
 #include "datasets/sim/mujoco_robot.h"
 #include "datasets/sim/pure_pursuit_steering.h"
@@ -143,6 +144,23 @@ SimResult RunStills(const SimScenarioOptions& options, uint64_t seed) {
   return result;
 }
 
+// motion "markers": the marker_boxes frames, no physics.
+SimResult RunMarkers(const SimScenarioOptions& options, uint64_t seed, const SimOutputOptions& output) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  MarkerBoxesOptions markers = options.markers;
+  markers.seed = seed;
+  SimResult result;
+  result.dataset = MarkerBoxesScenario(markers).MakeDataset(output.frame_dir);
+  result.dataset.info.notes += " freedog-sim; " + DescribeScenarioOptions(options);
+  SimSummary& summary = result.summary;
+  summary.camera_frames = static_cast<int>(result.dataset.frames.size());
+  summary.sim_time_s = result.dataset.frames.empty() ? 0.0 : result.dataset.frames.back().t_ns * 1e-9;
+  summary.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.slip_m = Eigen::VectorXd::Zero(4);
+  return result;
+}
+
 }  // namespace
 
 SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options,
@@ -151,6 +169,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   if (options.motion == "stills") return RunStills(options, seed);
+  if (options.motion == "markers") return RunMarkers(options, seed, output);
   const auto wall_start = std::chrono::steady_clock::now();
 
   MujocoRobot sim(robot, options.physics);

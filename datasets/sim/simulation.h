@@ -77,7 +77,8 @@ using SimProgressCallback = std::function<void(double sim_time_s, double total_s
 // t_exposure - td + jitter, received at t_arrival_ns, with the §5.2.3 re-deliveries
 // (ScheduleCameraFrames); calibration.yaml holds the nominal (perturbed) intrinsics, T_b_c
 // and td, truth/calibration.yaml the true ones. motion "stills" returns
-// MakeChessboardIntrinsicsDataset instead (seeded by `seed`).
+// MakeChessboardIntrinsicsDataset instead, motion "markers" MarkerBoxesScenario::MakeDataset
+// (both seeded by `seed`).
 SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options,
                         uint64_t seed, const SimProgressCallback& progress = {},
                         const SimOutputOptions& output = {});

@@ -48,3 +48,8 @@ freedog_add_test(sim_body_oscillation_test
   SOURCES body_oscillation_test.cc
   DEPS freedog::sim)
 include(${CMAKE_CURRENT_SOURCE_DIR}/renderer_tests.cmake)
+
+# Line following measured on the frames of a short line_course run against the true offset.
+freedog_add_test(sim_line_course_following_test
+  SOURCES line_course_following_test.cc
+  DEPS freedog::sim freedog::vision freedog::datasets)

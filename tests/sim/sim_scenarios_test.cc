@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "datasets/sim/pure_pursuit_steering.h"
 #include "datasets/sim/sim_scene.h"
@@ -97,6 +98,70 @@ TEST(SimScenarios, ChessboardIntrinsicsRunsThroughTheSimulator) {
   EXPECT_EQ(r.summary.camera_frames, 2);
 }
 
+std::map<std::string, std::string> Snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    files[fs::relative(entry.path(), dir).string()] = s.str();
+  }
+  return files;
+}
+
+// marker_boxes through the simulator: a version-1 dataset with its cam0 frames, the same
+// bytes for the same seed, other frames for another seed.
+TEST(SimScenarios, MarkerBoxesRunsThroughTheSimulator) {
+  SimScenarioOptions options = ScenarioPreset("marker_boxes");
+  std::string error;
+  ASSERT_TRUE(SetScenarioOption(&options, "markers.num_frames", "3", &error)) << error;
+  const RobotModel robot = RobotModel::LittleDog();
+  const SimResult r = RunSimulation(robot, options, 5);
+  EXPECT_EQ(r.dataset.info.scenario, "marker_boxes");
+  EXPECT_EQ(r.dataset.info.seed, 5u);
+  ASSERT_EQ(r.dataset.frames.size(), 3u);
+  ASSERT_EQ(r.dataset.frame_images.size(), 3u);
+  EXPECT_EQ(r.summary.camera_frames, 3);
+  for (const FrameImage& image : r.dataset.frame_images) {
+    EXPECT_EQ(image.pixels.type(), CV_8UC3);
+    EXPECT_FALSE(image.pixels.empty());
+  }
+  const fs::path root = fs::temp_directory_path() / ("freedog_sim_markers_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "frames");
+  WriteDataset(r.dataset, (root / "a").string());
+  SimOutputOptions streamed;
+  streamed.frame_dir = (root / "frames").string();
+  WriteDataset(RunSimulation(robot, options, 5, {}, streamed).dataset, (root / "b").string());
+  WriteDataset(RunSimulation(robot, options, 6).dataset, (root / "c").string());
+  const auto a = Snapshot(root / "a"), b = Snapshot(root / "b"), c = Snapshot(root / "c");
+  const Dataset read = ReadDataset((root / "a").string());
+  fs::remove_all(root);
+  EXPECT_EQ(read.info.version, 1);
+  EXPECT_EQ(read.info.scenario, "marker_boxes");
+  EXPECT_EQ(read.frames.size(), 3u);
+  ASSERT_GT(a.count("cam0/000002.png"), 0u);
+  ASSERT_EQ(a.size(), b.size());
+  // Images streamed to PNG files and images kept in memory may be encoded differently:
+  // compare their pixels.
+  auto decode = [](const std::string& bytes) {
+    return cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())),
+                        cv::IMREAD_UNCHANGED);
+  };
+  for (const auto& [name, bytes] : a) {
+    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".png") == 0) {
+      const cv::Mat ia = decode(bytes), ib = decode(b.at(name));
+      ASSERT_FALSE(ia.empty()) << name;
+      ASSERT_EQ(ia.size(), ib.size()) << name;
+      EXPECT_EQ(cv::norm(ia, ib, cv::NORM_INF), 0.0) << name;
+    } else {
+      EXPECT_TRUE(b.at(name) == bytes) << name;
+    }
+  }
+  EXPECT_GT(cv::norm(decode(a.at("cam0/000000.png")), decode(c.at("cam0/000000.png")), cv::NORM_L1), 0.0);
+}
+
 TEST(SimScenarios, PlanarObstaclesPaintsColouredPatchesInView) {
   SimScenarioOptions options = Small("planar_obstacles");
   options.gait.steps = 2;
@@ -157,18 +222,6 @@ TEST(SimScenarios, PurePursuitTurnsTowardTheLine) {
   EXPECT_GT(PurePursuitTurnRate(line, Eigen::Vector3d(0.5, -0.05, 0.15), level, 0.1, options), 0.0);
   EXPECT_LT(PurePursuitTurnRate(line, Eigen::Vector3d(0.5, 0.05, 0.15), level, 0.1, options), 0.0);
   EXPECT_NEAR(PurePursuitTurnRate(line, Eigen::Vector3d(0.5, 0.0, 0.15), level, 0.1, options), 0.0, 1e-12);
-}
-
-std::map<std::string, std::string> Snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (!entry.is_regular_file()) continue;
-    std::ifstream in(entry.path(), std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    files[fs::relative(entry.path(), dir).string()] = s.str();
-  }
-  return files;
 }
 
 TEST(SimScenarios, SameSeedSameBytesWithTheCamera) {
