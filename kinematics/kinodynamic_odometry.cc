@@ -35,22 +35,15 @@ KinodynamicOdometry::KinodynamicOdometry(const RobotModel& robot, const Kinodyna
 }
 
 LegOdometryStatus KinodynamicOdometry::Fail(LegOdometryStatus status, std::string message) {
-  state_.status = status;
-  state_.message = std::move(message);
-  return status;
+  return RecordFailure(&state_, status, std::move(message));
 }
 
 LegOdometryStatus KinodynamicOdometry::Initialize(int64_t t_ns, const Rigid3d& T_w_b, const Eigen::VectorXd& q,
                                                   const FootFlags& stance) {
   initialized_ = false;
-  std::string message;
-  if (CheckJoints(q, robot_.num_joints(), &message) != LegOdometryStatus::kOk) {
-    return Fail(LegOdometryStatus::kBadJoints, message);
+  if (ResetToKnownPose(&state_, t_ns, T_w_b, q, robot_.num_joints()) != LegOdometryStatus::kOk) {
+    return state_.status;
   }
-  state_ = LegOdometryState();
-  state_.t_ns = t_ns;
-  state_.T_w_b = T_w_b;
-  state_.T_w_b.Normalize();
   std::vector<Eigen::Vector3d> stance_centres;
   const std::vector<Eigen::Vector3d> p_b_f = FootPositions<double>(robot_, q);
   for (int i = 0; i < kOdometryLegs; ++i) {

@@ -1,6 +1,7 @@
 #include "kinematics/leg_odometry_input_check.h"
 
 #include <cmath>
+#include <utility>
 
 namespace freedog {
 
@@ -24,6 +25,25 @@ LegOdometryStatus CheckTimestamp(int64_t t_ns, int64_t previous_t_ns, std::strin
                std::to_string(previous_t_ns) + " ns";
     return LegOdometryStatus::kBadTimestamp;
   }
+  return LegOdometryStatus::kOk;
+}
+
+LegOdometryStatus RecordFailure(LegOdometryState* state, LegOdometryStatus status, std::string message) {
+  state->status = status;
+  state->message = std::move(message);
+  return status;
+}
+
+LegOdometryStatus ResetToKnownPose(LegOdometryState* state, int64_t t_ns, const Rigid3d& T_w_b,
+                                   const Eigen::VectorXd& q, int num_joints) {
+  std::string message;
+  if (CheckJoints(q, num_joints, &message) != LegOdometryStatus::kOk) {
+    return RecordFailure(state, LegOdometryStatus::kBadJoints, std::move(message));
+  }
+  *state = LegOdometryState();
+  state->t_ns = t_ns;
+  state->T_w_b = T_w_b;
+  state->T_w_b.Normalize();
   return LegOdometryStatus::kOk;
 }
 

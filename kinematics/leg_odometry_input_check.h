@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "kinematics/leg_odometry.h"
+#include "kinematics/rigid_transform.h"
 
 namespace freedog {
 
@@ -16,6 +17,15 @@ LegOdometryStatus CheckJoints(const Eigen::VectorXd& q, int num_joints, std::str
 
 // kOk, or kBadTimestamp when t_ns <= previous_t_ns.
 LegOdometryStatus CheckTimestamp(int64_t t_ns, int64_t previous_t_ns, std::string* message);
+
+// Records a rejected tick in `state` (status and reason); the pose is left as it was.
+LegOdometryStatus RecordFailure(LegOdometryState* state, LegOdometryStatus status, std::string message);
+
+// The common start of every model's Initialize: checks q, then resets `state` to the known
+// pose T_w_b (normalised) at t_ns. Returns kOk, or kBadJoints recorded in `state` (which is
+// otherwise left untouched).
+LegOdometryStatus ResetToKnownPose(LegOdometryState* state, int64_t t_ns, const Rigid3d& T_w_b,
+                                   const Eigen::VectorXd& q, int num_joints);
 
 }  // namespace freedog
 

@@ -19,22 +19,15 @@ NaiveOdometry::NaiveOdometry(const RobotModel& robot, const NaiveOdometryOptions
 }
 
 LegOdometryStatus NaiveOdometry::Fail(LegOdometryStatus status, std::string message) {
-  state_.status = status;
-  state_.message = std::move(message);
-  return status;
+  return RecordFailure(&state_, status, std::move(message));
 }
 
 LegOdometryStatus NaiveOdometry::Initialize(int64_t t_ns, const Rigid3d& T_w_b, const Eigen::VectorXd& q,
                                             const FootFlags& stance) {
-  std::string message;
-  if (CheckJoints(q, robot_.num_joints(), &message) != LegOdometryStatus::kOk) {
+  if (ResetToKnownPose(&state_, t_ns, T_w_b, q, robot_.num_joints()) != LegOdometryStatus::kOk) {
     initialized_ = false;
-    return Fail(LegOdometryStatus::kBadJoints, message);
+    return state_.status;
   }
-  state_ = LegOdometryState();
-  state_.t_ns = t_ns;
-  state_.T_w_b = T_w_b;
-  state_.T_w_b.Normalize();
   const std::vector<Eigen::Vector3d> p_b_f = FootPositions<double>(robot_, q);
   for (int i = 0; i < kOdometryLegs; ++i) state_.p_w_f[i] = state_.T_w_b * p_b_f[i];
   state_.stance = stance;
