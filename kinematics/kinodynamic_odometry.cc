@@ -72,14 +72,10 @@ LegOdometryStatus KinodynamicOdometry::Initialize(int64_t t_ns, const Rigid3d& T
 }
 
 LegOdometryStatus KinodynamicOdometry::Update(const LegOdometryInput& input) {
-  if (!initialized_) return Fail(LegOdometryStatus::kNotInitialized, "Update before Initialize");
+  if (CheckUpdateInput(initialized_, input, robot_.num_joints(), &state_) != LegOdometryStatus::kOk) {
+    return state_.status;
+  }
   std::string message;
-  if (CheckTimestamp(input.t_ns, state_.t_ns, &message) != LegOdometryStatus::kOk) {
-    return Fail(LegOdometryStatus::kBadTimestamp, message);
-  }
-  if (CheckJoints(input.q, robot_.num_joints(), &message) != LegOdometryStatus::kOk) {
-    return Fail(LegOdometryStatus::kBadJoints, message);
-  }
   const double dt = 1e-9 * static_cast<double>(input.t_ns - state_.t_ns);
   joint_velocity_.Add(input.t_ns, input.q);
   const Eigen::VectorXd& qdot = joint_velocity_.velocity();
@@ -139,13 +135,7 @@ LegOdometryStatus KinodynamicOdometry::Update(const LegOdometryInput& input) {
     state_.p_w_f[i] = state_.T_w_b * p_b_f[i];
   }
   q_prev_ = input.q;
-  state_.stance = input.stance;
-  state_.t_ns = input.t_ns;
-  ++state_.ticks;
-  if (status != LegOdometryStatus::kOk) ++state_.held_ticks;
-  state_.status = status;
-  state_.message = message;
-  return status;
+  return FinishTick(&state_, input, status, std::move(message));
 }
 
 }  // namespace freedog

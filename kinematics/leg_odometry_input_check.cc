@@ -47,4 +47,28 @@ LegOdometryStatus ResetToKnownPose(LegOdometryState* state, int64_t t_ns, const 
   return LegOdometryStatus::kOk;
 }
 
+LegOdometryStatus CheckUpdateInput(bool initialized, const LegOdometryInput& input, int num_joints,
+                                   LegOdometryState* state) {
+  if (!initialized) return RecordFailure(state, LegOdometryStatus::kNotInitialized, "Update before Initialize");
+  std::string message;
+  if (CheckTimestamp(input.t_ns, state->t_ns, &message) != LegOdometryStatus::kOk) {
+    return RecordFailure(state, LegOdometryStatus::kBadTimestamp, std::move(message));
+  }
+  if (CheckJoints(input.q, num_joints, &message) != LegOdometryStatus::kOk) {
+    return RecordFailure(state, LegOdometryStatus::kBadJoints, std::move(message));
+  }
+  return LegOdometryStatus::kOk;
+}
+
+LegOdometryStatus FinishTick(LegOdometryState* state, const LegOdometryInput& input,
+                             LegOdometryStatus status, std::string message) {
+  state->stance = input.stance;
+  state->t_ns = input.t_ns;
+  ++state->ticks;
+  if (status != LegOdometryStatus::kOk) ++state->held_ticks;
+  state->status = status;
+  state->message = std::move(message);
+  return status;
+}
+
 }  // namespace freedog

@@ -27,6 +27,16 @@ LegOdometryStatus RecordFailure(LegOdometryState* state, LegOdometryStatus statu
 LegOdometryStatus ResetToKnownPose(LegOdometryState* state, int64_t t_ns, const Rigid3d& T_w_b,
                                    const Eigen::VectorXd& q, int num_joints);
 
+// The common checks at the start of every model's Update: initialised, a stamp after the last
+// tick, valid joint angles. Returns kOk, or the failure recorded in `state` (pose held).
+LegOdometryStatus CheckUpdateInput(bool initialized, const LegOdometryInput& input, int num_joints,
+                                   LegOdometryState* state);
+
+// The common end of an accepted tick: the input's stance flags and stamp, the tick counters,
+// and the tick's status and message.
+LegOdometryStatus FinishTick(LegOdometryState* state, const LegOdometryInput& input,
+                             LegOdometryStatus status, std::string message);
+
 }  // namespace freedog
 
 #endif  // FREEDOG_KINEMATICS_LEG_ODOMETRY_INPUT_CHECK_H_

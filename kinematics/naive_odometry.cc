@@ -37,14 +37,10 @@ LegOdometryStatus NaiveOdometry::Initialize(int64_t t_ns, const Rigid3d& T_w_b, 
 }
 
 LegOdometryStatus NaiveOdometry::Update(const LegOdometryInput& input) {
-  if (!initialized_) return Fail(LegOdometryStatus::kNotInitialized, "Update before Initialize");
+  if (CheckUpdateInput(initialized_, input, robot_.num_joints(), &state_) != LegOdometryStatus::kOk) {
+    return state_.status;
+  }
   std::string message;
-  if (CheckTimestamp(input.t_ns, state_.t_ns, &message) != LegOdometryStatus::kOk) {
-    return Fail(LegOdometryStatus::kBadTimestamp, message);
-  }
-  if (CheckJoints(input.q, robot_.num_joints(), &message) != LegOdometryStatus::kOk) {
-    return Fail(LegOdometryStatus::kBadJoints, message);
-  }
   const std::vector<Eigen::Vector3d> p_b_f = FootPositions<double>(robot_, input.q);
 
   // §4.1.1: solve R_w_b p_b_f_i + p_w_b = p_w_f_i over the feet that held the ground.
@@ -79,13 +75,7 @@ LegOdometryStatus NaiveOdometry::Update(const LegOdometryInput& input) {
     if (input.stance[i] && state_.stance[i]) continue;
     state_.p_w_f[i] = state_.T_w_b * p_b_f[i];
   }
-  state_.stance = input.stance;
-  state_.t_ns = input.t_ns;
-  ++state_.ticks;
-  if (status != LegOdometryStatus::kOk) ++state_.held_ticks;
-  state_.status = status;
-  state_.message = message;
-  return status;
+  return FinishTick(&state_, input, status, std::move(message));
 }
 
 }  // namespace freedog

@@ -90,14 +90,10 @@ Eigen::Vector3d RollingContactOdometry::RollDisplacement(const Eigen::Matrix3d& 
 }
 
 LegOdometryStatus RollingContactOdometry::Update(const LegOdometryInput& input) {
-  if (!initialized_) return Fail(LegOdometryStatus::kNotInitialized, "Update before Initialize");
+  if (CheckUpdateInput(initialized_, input, robot_.num_joints(), &state_) != LegOdometryStatus::kOk) {
+    return state_.status;
+  }
   std::string message;
-  if (CheckTimestamp(input.t_ns, state_.t_ns, &message) != LegOdometryStatus::kOk) {
-    return Fail(LegOdometryStatus::kBadTimestamp, message);
-  }
-  if (CheckJoints(input.q, robot_.num_joints(), &message) != LegOdometryStatus::kOk) {
-    return Fail(LegOdometryStatus::kBadJoints, message);
-  }
   if (!input.has_orientation || !input.q_w_b.coeffs().allFinite() || input.q_w_b.norm() < 0.5) {
     return Fail(LegOdometryStatus::kBadOrientation,
                 "rolling contact needs a finite body orientation every tick (none given): state held");
@@ -134,13 +130,7 @@ LegOdometryStatus RollingContactOdometry::Update(const LegOdometryInput& input) 
     if (input.stance[i] && state_.stance[i]) continue;
     state_.p_w_f[i] = state_.T_w_b * T_b_f[i].t;
   }
-  state_.stance = input.stance;
-  state_.t_ns = input.t_ns;
-  ++state_.ticks;
-  if (status != LegOdometryStatus::kOk) ++state_.held_ticks;
-  state_.status = status;
-  state_.message = message;
-  return status;
+  return FinishTick(&state_, input, status, std::move(message));
 }
 
 }  // namespace freedog
