@@ -28,6 +28,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
 find_package(glog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 
 # Where the robot descriptions shipped with the source live; compiled into the libraries
 # so that tools and tests find them without a working-directory convention.

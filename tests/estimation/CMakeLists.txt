@@ -15,3 +15,7 @@ if(TARGET freedog::sim)
     SOURCES leg_odometry_estimator_test.cc
     DEPS freedog::estimation freedog::sim)
 endif()
+
+freedog_add_test(estimation_state_blocks_test
+  SOURCES state_blocks_test.cc
+  DEPS freedog::estimation)
