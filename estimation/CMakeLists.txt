@@ -3,11 +3,20 @@
 # sliding-window and batch estimators).
 freedog_add_library(estimation
   SOURCES
+    attitude_factor.cc
     benchmark_report.cc
     benchmark_run.cc
+    contact_cues.cc
     estimator_registry.cc
+    fused_leg_imu_estimator.cc
+    imu_factor.cc
+    imu_preintegration.cc
+    leg_kinematics_factor.cc
     leg_odometry_estimator.cc
     line_plot.cc
+    marginalization.cc
+    prior_factors.cc
+    sliding_window_smoother.cc
     state_blocks.cc
     trajectory_metrics.cc
   DEPS

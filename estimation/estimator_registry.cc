@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "estimation/fused_leg_imu_estimator.h"
 #include "estimation/leg_odometry_estimator.h"
 #include "kinematics/kinodynamic_odometry.h"
 #include "kinematics/naive_odometry.h"
@@ -55,6 +56,15 @@ const std::vector<EstimatorInfo>& BuiltinEstimators() {
                        [](const RobotModel& robot) {
                          return MakeKinodynamic(robot, KinodynamicOdometryOptions::Integrator::kMidpoint);
                        }),
+      {"fused_leg_imu",
+       "IMU preintegration and leg kinematics in a sliding-window factor graph (Ceres), marginalised",
+       []() { return std::make_unique<FusedLegImuEstimator>(); }},
+      {"batch_leg_imu", "the same factors smoothed over the whole run (the window's accuracy reference)",
+       []() {
+         FusedLegImuOptions options;
+         options.batch = true;
+         return std::make_unique<FusedLegImuEstimator>(options);
+       }},
   };
   return estimators;
 }

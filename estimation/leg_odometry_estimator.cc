@@ -1,5 +1,7 @@
 #include "estimation/leg_odometry_estimator.h"
 
+#include "estimation/contact_cues.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -32,23 +34,8 @@ void LegOdometryEstimator::Initialize(const EstimatorSetup& setup) {
   if (!setup.robot) throw std::invalid_argument("LegOdometryEstimator: no robot model");
   robot_ = setup.robot;
   model_ = make_model_(*robot_);
-  const std::vector<std::string>& names = robot_->joint_names();
-  joint_column_.assign(names.size(), -1);
-  for (size_t i = 0; i < names.size(); ++i) {
-    for (size_t c = 0; c < setup.joint_names.size(); ++c) {
-      if (setup.joint_names[c] == names[i]) joint_column_[i] = static_cast<int>(c);
-    }
-    if (joint_column_[i] < 0) {
-      throw std::invalid_argument("dataset has no joint '" + names[i] + "' of robot " +
-                                  robot_->name());
-    }
-  }
-  foot_column_.assign(kOdometryLegs, -1);
-  for (int k = 0; k < kOdometryLegs && k < robot_->num_legs(); ++k) {
-    for (size_t c = 0; c < setup.foot_names.size(); ++c) {
-      if (setup.foot_names[c] == robot_->leg(k).name) foot_column_[k] = static_cast<int>(c);
-    }
-  }
+  joint_column_ = JointColumns(*robot_, setup.joint_names);
+  foot_column_ = FootColumns(*robot_, setup.foot_names);
   if (setup.calibration.T_b_i) {
     q_i_b_ = setup.calibration.T_b_i->rotation.normalized().conjugate();
   } else {
@@ -133,11 +120,7 @@ std::optional<Eigen::Quaterniond> LegOdometryEstimator::OrientationAt(int64_t t_
 
 void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
   if (!robot_ || !model_) throw std::logic_error("LegOdometryEstimator: Add before Initialize");
-  Eigen::VectorXd q(robot_->num_joints());
-  for (int i = 0; i < q.size(); ++i) {
-    const int c = joint_column_[i];
-    q[i] = c < joints.q.size() ? joints.q[c] : std::nan("");
-  }
+  const Eigen::VectorXd q = RobotJoints(joints, joint_column_);
 
   if (!initialized_) {
     // The robot starts standing on all four feet at the known pose (§4.4's trials start
@@ -176,23 +159,18 @@ void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
   Eigen::Quaterniond q_w_b_cue = T_w_b_prev_.q;
   if (latest_imu_ && imu_alignment_) q_w_b_cue = (*imu_alignment_ * latest_imu_->q * q_i_b_).normalized();
   if (!q_prev_cue_) q_prev_cue_ = q_w_b_cue;
-  ContactEvidence evidence;
-  if (q.allFinite() && dt > 0.0) {
-    FootFlags reference;
-    for (int k = 0; k < kOdometryLegs; ++k) reference[k] = contact_detector_.estimate().contact[k];
-    evidence = RelativeContactEvidence(*robot_, *q_prev_cue_, q_prev_, q_w_b_cue, q, dt, reference);
-  }
+  TickCueInput cues;
+  cues.t_ns = joints.t_ns;
+  cues.dt = dt;
+  cues.q_prev = q_prev_;
+  cues.q = q;
+  cues.q_w_b_prev = *q_prev_cue_;
+  cues.q_w_b = q_w_b_cue;
+  cues.force = options_.use_foot_force && latest_force_ ? &*latest_force_ : nullptr;
+  cues.max_force_age_s = options_.max_force_age_s;
+  cues.foot_column = &foot_column_;
+  const ContactEvidence evidence = TickContactEvidence(*robot_, contact_detector_.estimate(), cues);
   q_prev_cue_ = q_w_b_cue;
-  const int64_t max_force_age_ns = static_cast<int64_t>(options_.max_force_age_s * 1e9);
-  if (options_.use_foot_force && latest_force_ &&
-      std::abs(joints.t_ns - latest_force_->t_ns) <= max_force_age_ns) {
-    for (int k = 0; k < kOdometryLegs; ++k) {
-      const int c = foot_column_[k];
-      if (c >= 0 && c < latest_force_->force.size() && std::isfinite(latest_force_->force[c])) {
-        evidence[k].force_n = latest_force_->force[c];
-      }
-    }
-  }
   const ContactEstimate& contact = contact_detector_.Update(evidence);
 
   LegOdometryInput input;

@@ -19,3 +19,21 @@ endif()
 freedog_add_test(estimation_state_blocks_test
   SOURCES state_blocks_test.cc
   DEPS freedog::estimation)
+
+freedog_add_test(estimation_marginalization_test
+  SOURCES marginalization_test.cc
+  DEPS freedog::estimation)
+
+freedog_add_test(estimation_imu_test
+  SOURCES imu_preintegration_test.cc imu_factor_test.cc
+  DEPS freedog::estimation)
+
+freedog_add_test(estimation_factors_test
+  SOURCES leg_kinematics_factor_test.cc
+  DEPS freedog::estimation)
+
+if(TARGET freedog::sim)
+  freedog_add_test(estimation_fused_faults_test
+    SOURCES fused_faults_test.cc
+    DEPS freedog::estimation freedog::sim)
+endif()

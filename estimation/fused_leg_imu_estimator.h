@@ -1,0 +1,190 @@
+// fused_leg_imu and batch_leg_imu: the IMU and the legs fused in one factor graph, where the
+// thesis ran each odometry model alone (§4.5: "some form of filtering or other sort of
+// optimal estimation should be used ... This was not done").
+//
+// Front end (this class), per measurement in time order:
+//   * IMU samples (rotated into B) are preintegrated between nodes (midpoint of consecutive
+//     samples; zero-order hold up to a node stamp). A gap longer than max_imu_gap_s, a
+//     duplicate, an out-of-order or a non-finite sample is flagged; an interval with a gap
+//     is bridged by a random-walk factor instead of preintegration.
+//   * Joint ticks (100 Hz) run the contact detector (foot force fused with kinematic cues,
+//     as the leg-odometry estimators do) and, every node_period_s, create a node: every
+//     stance foot observes its foothold (opened at touchdown, closed at liftoff) through a
+//     leg-kinematics factor, the window is solved, and footholds whose residual exceeds
+//     slip_release_sigma are released (the foot slipped: it starts a new foothold).
+//   * An encoder jump (a joint moving more than max_joint_step_rad in one tick) is flagged
+//     and that leg's foothold released, so the offset is absorbed by a fresh foothold.
+// Output: a pose per joint tick, the newest node propagated by the IMU between solves.
+// Batch mode keeps everything and re-solves the whole run jointly in Finish().
+#ifndef FREEDOG_ESTIMATION_FUSED_LEG_IMU_ESTIMATOR_H_
+#define FREEDOG_ESTIMATION_FUSED_LEG_IMU_ESTIMATOR_H_
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "estimation/attitude_factor.h"
+#include "estimation/estimator.h"
+#include "estimation/imu_preintegration.h"
+#include "estimation/leg_kinematics_factor.h"
+#include "estimation/sliding_window_smoother.h"
+#include "kinematics/contact_detection.h"
+#include "kinematics/leg_odometry.h"
+
+namespace freedog {
+
+struct FusedLegImuOptions {
+  // Node rate: 10 Hz, ten joint ticks per node. The crawl moves ~1.5 cm/s, so a node every
+  // 0.1 s sees each stance several times while keeping the window small.
+  double node_period_s = 0.1;
+  SlidingWindowOptions window;
+  // Relative-attitude factors from the IMU's onboard orientation estimate (imu.csv qw..qz)
+  // between consecutive nodes; noise from calibration.yaml when it states it.
+  bool use_imu_orientation = true;
+  AttitudeNoiseOptions attitude;
+  // Ablation: ignore the IMU (every node interval bridged by the random-walk factor), leaving
+  // the legs alone in the graph.
+  bool use_imu = true;
+  // Batch (full smoothing) instead of the window's latest estimate.
+  bool batch = false;
+  LegNoiseOptions leg_noise;  // encoder figures are taken from calibration.yaml when present
+  // §4.2 rolling-contact correction of the foothold (the centre of a rolling sphere moves).
+  bool rolling_correction = false;
+  ContactDetectorOptions contact;
+  bool use_foot_force = true;
+  double max_force_age_s = 0.02;
+  // Priors at the known start (§4.4): pose as given, at rest, biases unknown within a MEMS
+  // unit's turn-on spread.
+  double initial_position_sigma_m = 1e-3;
+  double initial_rotation_sigma_rad = 1e-3;
+  double initial_velocity_sigma_mps = 0.02;
+  double initial_gyro_bias_sigma = 0.01;   // rad/s
+  double initial_accel_bias_sigma = 0.1;   // m/s^2
+  // Longest IMU interval integrated; beyond it the node interval is a gap [s].
+  double max_imu_gap_s = 0.05;
+  // A joint moving more than this in one 10 ms tick is an encoder jump [rad] (the crawl's
+  // joints move < 0.05 rad per tick).
+  double max_joint_step_rad = 0.2;
+  // Whitened leg residual norm (sigma) above which a foothold is released as slipped.
+  double slip_release_sigma = 8.0;
+  // Pose covariance (ceres::Covariance) is computed every this many nodes (0: never).
+  int covariance_every_nodes = 10;
+
+  bool IsValid(std::string* error) const;
+};
+
+// What the fused estimator saw, beyond EstimatorHealth's totals.
+struct FusedLegImuHealth {
+  size_t imu_duplicates = 0;
+  size_t imu_out_of_order = 0;
+  size_t imu_non_finite = 0;
+  size_t imu_gaps = 0;
+  size_t joint_rejected = 0;
+  size_t encoder_jumps = 0;
+  size_t slips_released = 0;
+  size_t solves = 0;
+  size_t solver_time_limit_hits = 0;
+  size_t unusable_solves = 0;
+};
+
+struct StampedCovariance {
+  int64_t t_ns = 0;
+  Matrix6d covariance;  // [dp (W); dphi (B)], PoseManifold tangent
+};
+
+class FusedLegImuEstimator : public Estimator {
+ public:
+  explicit FusedLegImuEstimator(const FusedLegImuOptions& options = {});
+
+  void Initialize(const EstimatorSetup& setup) override;
+  void Add(const Measurement& measurement) override;
+  void Finish() override;
+  const std::vector<StampedPose>& trajectory() const override { return trajectory_; }
+  const EstimatorHealth& health() const override { return health_; }
+  const std::vector<ContactDecision>* contact_decisions() const override { return &contacts_; }
+
+  // --- Embeddable API -------------------------------------------------------------------
+  bool initialized() const { return smoother_ && smoother_->initialized(); }
+  // The newest node's state (after its solve).
+  NodeState latest_node() const { return smoother_->newest(); }
+  // The latest output pose (IMU-propagated beyond the newest node).
+  const StampedPose& latest_pose() const { return trajectory_.back(); }
+  // Marginal covariance of the newest node's pose (computed now).
+  std::optional<Matrix6d> LatestPoseCovariance() {
+    return initialized() ? smoother_->NewestPoseCovariance() : std::nullopt;
+  }
+  const SlidingWindowSmoother* smoother() const { return smoother_.get(); }
+  const std::vector<StampedCovariance>& covariances() const { return covariances_; }
+  const FusedLegImuHealth& fused_health() const { return fused_health_; }
+  // Wall time of every window solve (Ceres + marginalisation) [s], for latency statistics.
+  const std::vector<double>& solve_times_s() const { return solve_times_s_; }
+  const FusedLegImuOptions& options() const { return options_; }
+
+ private:
+  void AddImu(const ImuSample& imu);
+  void ProcessTick(const JointSample& joints);
+  void StartGraph(int64_t t_ns, const Eigen::VectorXd& q);
+  void MakeNode(int64_t t_ns, const Eigen::VectorXd& q, const FootFlags& stance, const FootFlags& usable);
+  void ExtendPreintegrationTo(int64_t t_ns);
+  void ResetPreintegration(int64_t t_ns);
+  NodeState Propagated() const;
+  void Note(const std::string& note);
+  Eigen::Vector3d LegAngles(const Eigen::VectorXd& q, int leg) const;
+  std::optional<Eigen::Quaterniond> OrientationAt(int64_t t_ns) const;
+  // The ground's force on each stance foot in B, the weight shared evenly (for backlash).
+  Eigen::Vector3d StanceLoad(const Eigen::Quaterniond& q_w_b, int stance_feet) const;
+
+  FusedLegImuOptions options_;
+  std::unique_ptr<SlidingWindowSmoother> smoother_;  // made in Initialize (IMU noise from calibration)
+  const RobotModel* robot_ = nullptr;
+  ContactDetector contact_detector_;
+  std::vector<int> joint_column_;
+  std::vector<int> foot_column_;
+  StampedPose initial_pose_;
+  Eigen::Quaterniond q_b_i_ = Eigen::Quaterniond::Identity();
+  LegNoiseOptions leg_noise_;
+  AttitudeNoiseOptions attitude_;
+  struct TimedOrientation {
+    int64_t t_ns = 0;
+    Eigen::Quaterniond q_w_b;
+  };
+  std::optional<TimedOrientation> latest_orientation_;  // onboard estimate, as R_w_b
+  std::optional<Eigen::Quaterniond> node_orientation_;  // ... at the newest node
+
+  // IMU front end
+  std::optional<ImuSample> last_imu_;            // last accepted sample (gyro, accel in B)
+  std::shared_ptr<ImuPreintegration> preint_;    // since the newest node
+  int64_t preint_end_ns_ = 0;                    // integrated up to here
+  bool gap_in_interval_ = false;
+
+  // Leg front end
+  std::optional<JointSample> pending_;
+  std::optional<FootForceSample> latest_force_;
+  int64_t last_joint_t_ns_ = 0;
+  bool have_joints_ = false;
+  Eigen::VectorXd q_prev_;   // last finite joint vector
+  int64_t t_prev_ns_ = 0;
+  Eigen::VectorXd q_last_;   // last tick's joints and contact (for the closing node)
+  FootFlags stance_last_{};
+  int64_t t_last_ns_ = 0;
+  std::optional<Eigen::Quaterniond> q_prev_cue_;
+  std::array<int64_t, kOdometryLegs> foothold_{};   // open foothold per leg, -1 none
+  std::array<Eigen::Vector3d, kOdometryLegs> d_roll_{};
+  std::array<Eigen::Matrix3d, kOdometryLegs> R_w_f_prev_{};
+  FootFlags jump_{};                                // encoder jump seen since the last node
+  int64_t last_node_t_ns_ = 0;
+  int nodes_since_covariance_ = 0;
+
+  std::vector<StampedPose> trajectory_;
+  std::vector<ContactDecision> contacts_;
+  std::vector<StampedCovariance> covariances_;
+  std::vector<double> solve_times_s_;
+  EstimatorHealth health_;
+  FusedLegImuHealth fused_health_;
+};
+
+}  // namespace freedog
+
+#endif  // FREEDOG_ESTIMATION_FUSED_LEG_IMU_ESTIMATOR_H_

@@ -1,0 +1,95 @@
+#include "estimation/leg_kinematics_factor.h"
+
+#include <cmath>
+
+#include <ceres/autodiff_cost_function.h>
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include "estimation/state_blocks.h"
+#include "kinematics/leg_kinematics.h"
+
+namespace freedog {
+namespace {
+
+struct LegKinematicsResidual {
+  LegKinematicsResidual(const LegKinematicsMeasurement& m, const Eigen::Vector3d& d_roll_w)
+      : p_b_f(m.p_b_f), sqrt_information(m.sqrt_information), d_roll(d_roll_w) {}
+
+  template <typename T>
+  bool operator()(const T* pose, const T* foothold, T* residual) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> p_w_b(pose);
+    const Eigen::Map<const Eigen::Quaternion<T>> q_w_b(pose + 3);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> p_w_f(foothold);
+    const Eigen::Matrix<T, 3, 1> centre_w = p_w_f + d_roll.cast<T>();
+    const Eigen::Matrix<T, 3, 1> predicted_b = q_w_b.conjugate() * (centre_w - p_w_b);
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+    r = sqrt_information.cast<T>() * (predicted_b - p_b_f.cast<T>());
+    return true;
+  }
+
+  Eigen::Vector3d p_b_f;
+  Eigen::Matrix3d sqrt_information;
+  Eigen::Vector3d d_roll;
+};
+
+double UniformVariance(double width) { return width * width / 12.0; }
+
+}  // namespace
+
+bool LegNoiseOptions::IsValid(std::string* error) const {
+  if (!(encoder_resolution_rad >= 0.0) || !(backlash_rad >= 0.0) || !(foot_sigma_m > 0.0) ||
+      !(backlash_torque_nm >= 0.0) || !(backlash_spread >= 0.0 && backlash_spread <= 1.0) ||
+      !std::isfinite(encoder_resolution_rad + backlash_rad + foot_sigma_m + backlash_torque_nm)) {
+    if (error)
+      *error = "encoder_resolution_rad, backlash_rad, backlash_torque_nm must be >= 0, foot_sigma_m > 0, "
+               "backlash_spread in [0, 1], all finite";
+    return false;
+  }
+  return true;
+}
+
+LegNoiseOptions LegNoiseOptions::FromCalibration(const Calibration& calibration,
+                                                 const LegNoiseOptions& defaults) {
+  LegNoiseOptions options = defaults;
+  if (auto it = calibration.noise.find("encoder_resolution"); it != calibration.noise.end())
+    options.encoder_resolution_rad = it->second;
+  if (auto it = calibration.noise.find("encoder_backlash"); it != calibration.noise.end())
+    options.backlash_rad = it->second;
+  return options;
+}
+
+LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const Eigen::Vector3d& q_leg,
+                                                      const LegNoiseOptions& noise,
+                                                      const Eigen::Vector3d* ground_force_b) {
+  LegKinematicsMeasurement m;
+  Eigen::Vector3d q = q_leg;
+  Eigen::Vector3d joint_variance =
+      Eigen::Vector3d::Constant(UniformVariance(noise.encoder_resolution_rad) + UniformVariance(noise.backlash_rad));
+  if (noise.backlash_compensation && ground_force_b && noise.backlash_rad > 0.0) {
+    const Eigen::Vector3d tau = -FootJacobian<double>(leg, q_leg).transpose() * *ground_force_b;
+    for (int j = 0; j < 3; ++j) {
+      if (std::abs(tau[j]) <= noise.backlash_torque_nm) continue;
+      q[j] -= 0.5 * noise.backlash_rad * (tau[j] > 0.0 ? 1.0 : -1.0);
+      joint_variance[j] = UniformVariance(noise.encoder_resolution_rad) +
+                          UniformVariance(noise.backlash_spread * noise.backlash_rad);
+    }
+  }
+  m.p_b_f = FootPosition<double>(leg, q);
+  const Eigen::Matrix3d J = FootJacobian<double>(leg, q);
+  m.covariance = J * joint_variance.asDiagonal() * J.transpose() +
+                 noise.foot_sigma_m * noise.foot_sigma_m * Eigen::Matrix3d::Identity();
+  // Sigma^-1 = U^T U with U = L^T from the Cholesky factor of Sigma^-1; r = U e then has
+  // unit covariance.
+  const Eigen::Matrix3d information = m.covariance.inverse();
+  m.sqrt_information = Eigen::LLT<Eigen::Matrix3d>(information).matrixU();
+  return m;
+}
+
+ceres::CostFunction* MakeLegKinematicsFactor(const LegKinematicsMeasurement& measurement,
+                                             const Eigen::Vector3d& d_roll_w) {
+  return new ceres::AutoDiffCostFunction<LegKinematicsResidual, 3, kPoseSize, kFootholdSize>(
+      new LegKinematicsResidual(measurement, d_roll_w));
+}
+
+}  // namespace freedog

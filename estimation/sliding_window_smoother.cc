@@ -1,0 +1,394 @@
+#include "estimation/sliding_window_smoother.h"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <unordered_set>
+
+#include "estimation/imu_factor.h"
+
+namespace freedog {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+ceres::Problem::Options ProblemOptions() {
+  // The smoother owns every factor (they outlive a solve and move into the prior); the
+  // problem only borrows them.
+  ceres::Problem::Options o;
+  o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  o.enable_fast_removal = false;
+  return o;
+}
+
+// Re-linearise an IMU factor when the bias estimate has left the region where Forster's
+// first-order bias correction is accurate (his §VI-A; VINS-Mono uses the same test).
+constexpr double kRelinearizeGyroBias = 2e-3;   // rad/s
+constexpr double kRelinearizeAccelBias = 0.05;  // m/s^2
+
+}  // namespace
+
+bool SlidingWindowOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (window_nodes < 2) return fail("window_nodes must be >= 2");
+  if (max_iterations < 1 || batch_max_iterations < 1) return fail("iteration limits must be >= 1");
+  if (!(max_solver_time_s > 0.0)) return fail("max_solver_time_s must be > 0");
+  if (!(leg_loss_scale > 0.0)) return fail("leg_loss_scale must be > 0");
+  if (!(gap_velocity_random_walk > 0.0)) return fail("gap_velocity_random_walk must be > 0");
+  if (!imu.IsValid(error)) return false;
+  return true;
+}
+
+SlidingWindowSmoother::SlidingWindowSmoother(const SlidingWindowOptions& options) : options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("SlidingWindowOptions: " + error);
+  switch (options_.leg_loss) {
+    case SlidingWindowOptions::Loss::kNone:
+      break;
+    case SlidingWindowOptions::Loss::kHuber:
+      leg_loss_ = std::make_unique<ceres::HuberLoss>(options_.leg_loss_scale);
+      break;
+    case SlidingWindowOptions::Loss::kCauchy:
+      leg_loss_ = std::make_unique<ceres::CauchyLoss>(options_.leg_loss_scale);
+      break;
+  }
+}
+
+void SlidingWindowSmoother::Initialize(const NodeState& start, const Matrix6d& pose_sqrt_information,
+                                       const Matrix9d& speed_bias_sqrt_information) {
+  nodes_.clear();
+  footholds_.clear();
+  factors_.clear();
+  prior_.reset();
+  archived_nodes_.clear();
+  archived_footholds_.clear();
+  archived_factors_.clear();
+  next_node_id_ = 0;
+  next_foothold_id_ = 0;
+
+  auto node = std::make_unique<Node>();
+  node->id = next_node_id_++;
+  node->t_ns = start.t_ns;
+  SetPoseBlock(start.T_w_b, node->pose);
+  Eigen::Map<Vector9d> sb(node->speed_bias);
+  sb << start.v_w_b, start.gyro_bias, start.accel_bias;
+
+  Factor pose_prior;
+  pose_prior.cost.reset(MakePosePriorFactor(start.T_w_b, pose_sqrt_information));
+  pose_prior.blocks = {node->pose};
+  pose_prior.oldest_node_id = node->id;
+  factors_.push_back(pose_prior);
+  Factor sb_prior;
+  sb_prior.cost.reset(MakeSpeedBiasPriorFactor(Vector9d(sb), speed_bias_sqrt_information));
+  sb_prior.blocks = {node->speed_bias};
+  sb_prior.oldest_node_id = node->id;
+  factors_.push_back(sb_prior);
+  nodes_.push_back(std::move(node));
+}
+
+int64_t SlidingWindowSmoother::AddNode(const NodeState& guess, std::shared_ptr<const ImuPreintegration> imu) {
+  if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::AddNode before Initialize");
+  Node& prev = *nodes_.back();
+  if (guess.t_ns <= prev.t_ns) throw std::invalid_argument("SlidingWindowSmoother::AddNode: time must increase");
+  auto node = std::make_unique<Node>();
+  node->id = next_node_id_++;
+  node->t_ns = guess.t_ns;
+  SetPoseBlock(guess.T_w_b, node->pose);
+  Eigen::Map<Vector9d>(node->speed_bias) << guess.v_w_b, guess.gyro_bias, guess.accel_bias;
+
+  Factor f;
+  f.oldest_node_id = prev.id;
+  if (imu) {
+    f.cost.reset(MakeImuFactor(imu));
+    f.imu = std::move(imu);
+    f.blocks = {prev.pose, prev.speed_bias, node->pose, node->speed_bias};
+  } else {
+    const double dt = 1e-9 * static_cast<double>(guess.t_ns - prev.t_ns);
+    f.cost.reset(MakeImuGapFactor(dt, options_.gap_velocity_random_walk, options_.imu.gyro_bias_random_walk,
+                                  options_.imu.accel_bias_random_walk));
+    f.blocks = {prev.speed_bias, node->speed_bias};
+  }
+  factors_.push_back(std::move(f));
+  nodes_.push_back(std::move(node));
+  return nodes_.back()->id;
+}
+
+int64_t SlidingWindowSmoother::AddFoothold(int leg, const Eigen::Vector3d& p_w_f) {
+  auto f = std::make_unique<Foothold>();
+  f->id = next_foothold_id_++;
+  f->leg = leg;
+  Eigen::Map<Eigen::Vector3d>(f->p_w_f) = p_w_f;
+  footholds_.push_back(std::move(f));
+  return footholds_.back()->id;
+}
+
+SlidingWindowSmoother::Foothold* SlidingWindowSmoother::FindFoothold(int64_t id) const {
+  for (const auto& f : footholds_) {
+    if (f->id == id) return f.get();
+  }
+  return nullptr;
+}
+
+void SlidingWindowSmoother::CloseFoothold(int64_t foothold_id) {
+  if (Foothold* f = FindFoothold(foothold_id)) f->open = false;
+}
+
+bool SlidingWindowSmoother::IsFootholdOpen(int64_t foothold_id) const {
+  const Foothold* f = FindFoothold(foothold_id);
+  return f != nullptr && f->open;
+}
+
+size_t SlidingWindowSmoother::num_open_footholds() const {
+  return static_cast<size_t>(std::count_if(footholds_.begin(), footholds_.end(),
+                                           [](const auto& f) { return f->open; }));
+}
+
+void SlidingWindowSmoother::AddLegObservation(int64_t foothold_id, const LegKinematicsMeasurement& measurement,
+                                              const Eigen::Vector3d& d_roll_w) {
+  Foothold* foothold = FindFoothold(foothold_id);
+  if (!foothold || !foothold->open) {
+    throw std::invalid_argument("SlidingWindowSmoother::AddLegObservation: foothold " +
+                                std::to_string(foothold_id) + " is not open");
+  }
+  Node& node = *nodes_.back();
+  Factor f;
+  f.cost.reset(MakeLegKinematicsFactor(measurement, d_roll_w));
+  f.loss = leg_loss_.get();
+  f.blocks = {node.pose, foothold->p_w_f};
+  f.oldest_node_id = node.id;
+  f.node_id = node.id;
+  f.foothold_id = foothold_id;
+  foothold->last_node_id = node.id;
+  factors_.push_back(std::move(f));
+}
+
+void SlidingWindowSmoother::AddFactorBetweenNewestPoses(ceres::CostFunction* cost) {
+  std::shared_ptr<ceres::CostFunction> owned(cost);
+  if (nodes_.size() < 2) throw std::logic_error("SlidingWindowSmoother: fewer than two nodes");
+  Node& prev = *nodes_[nodes_.size() - 2];
+  Factor f;
+  f.cost = std::move(owned);
+  f.blocks = {prev.pose, nodes_.back()->pose};
+  f.oldest_node_id = prev.id;
+  factors_.push_back(std::move(f));
+}
+
+void SlidingWindowSmoother::AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors,
+                                       bool skip_marginal_prior) {
+  for (const Factor& f : factors) {
+    if (skip_marginal_prior && f.marginal_prior) continue;
+    problem->AddResidualBlock(f.cost.get(), const_cast<ceres::LossFunction*>(f.loss), f.blocks);
+  }
+}
+
+void SlidingWindowSmoother::SetManifolds(ceres::Problem* problem) {
+  auto set = [&](Node& n) {
+    if (problem->HasParameterBlock(n.pose)) problem->SetManifold(n.pose, &pose_manifold_);
+  };
+  for (const auto& n : archived_nodes_) set(*n);
+  for (const auto& n : nodes_) set(*n);
+}
+
+void SlidingWindowSmoother::RelinearizeImuFactors() {
+  for (Factor& f : factors_) {
+    if (!f.imu) continue;
+    const Eigen::Map<const Vector9d> sb(f.blocks[1]);
+    const Eigen::Vector3d bg = sb.segment<3>(3);
+    const Eigen::Vector3d ba = sb.segment<3>(6);
+    if ((bg - f.imu->linearization_gyro_bias()).norm() < kRelinearizeGyroBias &&
+        (ba - f.imu->linearization_accel_bias()).norm() < kRelinearizeAccelBias) {
+      continue;
+    }
+    auto copy = std::make_shared<ImuPreintegration>(*f.imu);
+    copy->Repropagate(bg, ba);
+    f.imu = copy;
+    f.cost.reset(MakeImuFactor(f.imu));
+  }
+}
+
+WindowSolveSummary SlidingWindowSmoother::RunSolver(ceres::Problem* problem, const ceres::Solver::Options& options) {
+  ceres::Solver::Summary summary;
+  const Clock::time_point start = Clock::now();
+  ceres::Solve(options, problem, &summary);
+  WindowSolveSummary out;
+  out.solve_time_s = Seconds(Clock::now() - start);
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.usable = summary.IsSolutionUsable();
+  out.initial_cost = summary.initial_cost;
+  out.final_cost = summary.final_cost;
+  out.message = summary.message;
+  out.hit_time_limit = summary.termination_type == ceres::NO_CONVERGENCE &&
+                       summary.message.find("time") != std::string::npos;
+  return out;
+}
+
+WindowSolveSummary SlidingWindowSmoother::Solve() {
+  if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::Solve before Initialize");
+  RelinearizeImuFactors();
+  ceres::Problem problem(ProblemOptions());
+  AddFactors(&problem, factors_, false);
+  SetManifolds(&problem);
+  ceres::Solver::Options options;
+  options.linear_solver_type = options_.linear_solver;
+  options.max_num_iterations = options_.max_iterations;
+  options.max_solver_time_in_seconds = options_.max_solver_time_s;
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  WindowSolveSummary summary = RunSolver(&problem, options);
+
+  const Clock::time_point start = Clock::now();
+  while (static_cast<int>(nodes_.size()) > options_.window_nodes) MarginalizeOldest();
+  summary.marginalization_time_s = Seconds(Clock::now() - start);
+  return summary;
+}
+
+WindowSolveSummary SlidingWindowSmoother::SolveBatch() {
+  if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::SolveBatch before Initialize");
+  RelinearizeImuFactors();
+  ceres::Problem problem(ProblemOptions());
+  AddFactors(&problem, archived_factors_, true);
+  AddFactors(&problem, factors_, true);
+  SetManifolds(&problem);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.max_num_iterations = options_.batch_max_iterations;
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  return RunSolver(&problem, options);
+}
+
+void SlidingWindowSmoother::MarginalizeOldest() {
+  std::unique_ptr<Node> oldest = std::move(nodes_.front());
+  nodes_.pop_front();
+
+  // Footholds no later node sees go with the node.
+  std::unordered_set<const double*> drop = {oldest->pose, oldest->speed_bias};
+  std::vector<double*> marginalize = {oldest->pose, oldest->speed_bias};
+  for (const auto& f : footholds_) {
+    if (f->last_node_id <= oldest->id) {
+      drop.insert(f->p_w_f);
+      marginalize.push_back(f->p_w_f);
+    }
+  }
+
+  Marginalizer marginalizer(options_.marginalization);
+  std::unordered_set<const double*> declared;
+  auto declare = [&](double* block) {
+    if (!declared.insert(block).second) return;
+    for (const auto& n : nodes_) {
+      if (block == n->pose) return marginalizer.AddParameterBlock(block, kPoseSize, &pose_manifold_);
+      if (block == n->speed_bias) return marginalizer.AddParameterBlock(block, kSpeedBiasSize);
+    }
+    if (block == oldest->pose) return marginalizer.AddParameterBlock(block, kPoseSize, &pose_manifold_);
+    if (block == oldest->speed_bias) return marginalizer.AddParameterBlock(block, kSpeedBiasSize);
+    marginalizer.AddParameterBlock(block, kFootholdSize);
+  };
+
+  for (double* b : marginalize) declare(b);
+  std::vector<Factor> kept;
+  std::vector<Factor> folded;
+  for (Factor& f : factors_) {
+    const bool touches = std::any_of(f.blocks.begin(), f.blocks.end(),
+                                     [&](const double* b) { return drop.count(b) > 0; });
+    (touches ? folded : kept).push_back(std::move(f));
+  }
+  for (const Factor& f : folded) {
+    for (double* b : f.blocks) declare(b);
+    marginalizer.AddResidualBlock(f.cost.get(), f.loss, f.blocks);
+  }
+  prior_ = marginalizer.Marginalize(marginalize);
+
+  factors_ = std::move(kept);
+  if (prior_ && !prior_->blocks().empty()) {
+    Factor p;
+    p.cost.reset(prior_->MakeCostFunction());
+    p.blocks = prior_->blocks();
+    p.marginal_prior = true;
+    factors_.push_back(std::move(p));
+  }
+
+  // Archive (batch) or forget what was marginalised.
+  std::deque<std::unique_ptr<Foothold>> alive;
+  for (auto& f : footholds_) {
+    if (drop.count(f->p_w_f)) {
+      if (options_.keep_history) archived_footholds_.push_back(std::move(f));
+    } else {
+      alive.push_back(std::move(f));
+    }
+  }
+  footholds_ = std::move(alive);
+  if (options_.keep_history) {
+    for (Factor& f : folded) {
+      if (!f.marginal_prior) archived_factors_.push_back(std::move(f));
+    }
+    archived_nodes_.push_back(std::move(oldest));
+  }
+}
+
+NodeState SlidingWindowSmoother::StateOf(const Node& node) const {
+  NodeState s;
+  s.t_ns = node.t_ns;
+  s.T_w_b = PoseFromBlock(node.pose);
+  const Eigen::Map<const Vector9d> sb(node.speed_bias);
+  s.v_w_b = sb.head<3>();
+  s.gyro_bias = sb.segment<3>(3);
+  s.accel_bias = sb.tail<3>();
+  return s;
+}
+
+NodeState SlidingWindowSmoother::newest() const {
+  if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::newest before Initialize");
+  return StateOf(*nodes_.back());
+}
+
+int64_t SlidingWindowSmoother::newest_id() const {
+  return nodes_.empty() ? -1 : nodes_.back()->id;
+}
+
+std::vector<NodeState> SlidingWindowSmoother::AllNodes() const {
+  std::vector<NodeState> out;
+  out.reserve(archived_nodes_.size() + nodes_.size());
+  for (const auto& n : archived_nodes_) out.push_back(StateOf(*n));
+  for (const auto& n : nodes_) out.push_back(StateOf(*n));
+  return out;
+}
+
+std::optional<double> SlidingWindowSmoother::NewestLegResidualNorm(int64_t foothold_id) const {
+  if (nodes_.empty()) return std::nullopt;
+  const int64_t newest = nodes_.back()->id;
+  for (auto it = factors_.rbegin(); it != factors_.rend(); ++it) {
+    if (it->foothold_id != foothold_id || it->node_id != newest) continue;
+    double r[3];
+    if (!it->cost->Evaluate(it->blocks.data(), r, nullptr)) return std::nullopt;
+    return Eigen::Map<const Eigen::Vector3d>(r).norm();
+  }
+  return std::nullopt;
+}
+
+std::optional<Matrix6d> SlidingWindowSmoother::NewestPoseCovariance() {
+  if (nodes_.empty()) return std::nullopt;
+  ceres::Problem problem(ProblemOptions());
+  AddFactors(&problem, factors_, false);
+  SetManifolds(&problem);
+  double* pose = nodes_.back()->pose;
+  if (!problem.HasParameterBlock(pose)) return std::nullopt;
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::SPARSE_QR;
+  options.num_threads = 1;
+  ceres::Covariance covariance(options);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{pose, pose}};
+  if (!covariance.Compute(blocks, &problem)) return std::nullopt;
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
+  if (!covariance.GetCovarianceBlockInTangentSpace(pose, pose, C.data())) return std::nullopt;
+  if (!C.allFinite()) return std::nullopt;
+  return Matrix6d(C);
+}
+
+}  // namespace freedog
