@@ -9,6 +9,7 @@ set(_datasets_sources
   dataset_reader.cc
   dataset_writer.cc
   example_dataset.cc
+  fault_injection.cc
   number_format.cc
   png_file.cc
   replay.cc

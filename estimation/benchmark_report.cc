@@ -100,6 +100,9 @@ std::string ResultsJson(const std::vector<BenchmarkRecord>& records) {
         << ", \"contact_min_recall\": " << JsonNumber(r.contact_min_recall)
         << ", \"wall_s\": " << JsonNumber(r.wall_s)
         << ", \"realtime_factor\": " << JsonNumber(r.realtime_factor)
+        << ", \"nees_samples\": " << r.nees_samples
+        << ", \"nees_pose_mean\": " << JsonNumber(r.nees_pose_mean)
+        << ", \"nees_position_mean\": " << JsonNumber(r.nees_position_mean)
         << ", \"rejected\": " << r.health.rejected << ", \"degraded\": " << r.health.degraded
         << ", \"notes\": [";
     for (size_t k = 0; k < r.health.notes.size(); ++k) {
@@ -176,6 +179,34 @@ std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records) {
         << Cell(collect(&BenchmarkRecord::rpe_trans_pct), 1.0, 2) << " | "
         << Cell(collect(&BenchmarkRecord::yaw_drift_rad), 180.0 / M_PI, 2) << " | "
         << Cell(collect(&BenchmarkRecord::realtime_factor), 1.0, 0) << " |\n";
+  }
+  // Consistency: the mean NEES over every covariance-reporting run of a group, against the
+  // 95 % bounds of a mean of that many chi-square variables.
+  bool header = false;
+  for (const auto& key : keys) {
+    double pose_sum = 0.0, position_sum = 0.0;
+    size_t n = 0;
+    for (const BenchmarkRecord* r : groups[key]) {
+      if (r->nees_samples == 0) continue;
+      pose_sum += r->nees_pose_mean * static_cast<double>(r->nees_samples);
+      position_sum += r->nees_position_mean * static_cast<double>(r->nees_samples);
+      n += r->nees_samples;
+    }
+    if (n == 0) continue;
+    if (!header) {
+      out << "\nConsistency of the reported pose covariance (NEES, mean over all runs' samples; "
+             "ideal: 6 for the pose, 3 for the position):\n\n"
+             "| scenario | estimator | samples | pose NEES | 95 % bounds | position NEES | 95 % bounds |\n"
+             "|---|---|---|---|---|---|---|\n";
+      header = true;
+    }
+    double lo6, hi6, lo3, hi3;
+    MeanChiSquareBounds(6, n, &lo6, &hi6);
+    MeanChiSquareBounds(3, n, &lo3, &hi3);
+    char line[256];
+    std::snprintf(line, sizeof(line), "| %s | %s | %zu | %.2f | %.2f–%.2f | %.2f | %.2f–%.2f |\n",
+                  key.first.c_str(), key.second.c_str(), n, pose_sum / n, lo6, hi6, position_sum / n, lo3, hi3);
+    out << line;
   }
   return out.str();
 }

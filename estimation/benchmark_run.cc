@@ -1,8 +1,11 @@
 #include "estimation/benchmark_run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+
+#include "kinematics/rotation.h"
 
 namespace freedog {
 
@@ -148,12 +151,51 @@ BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_nam
     }
   }
 
+  if (const std::vector<StampedPoseCovariance>* covariances = estimator.pose_covariances()) {
+    PoseNees(*covariances, reference, &r.nees_samples, &r.nees_pose_mean, &r.nees_position_mean);
+  }
+
   const int64_t t0 = reference.front().t_ns;
   for (const PosePair& pair : pairs) {
     run.error_time_s.push_back(1e-9 * static_cast<double>(pair.t_ns - t0));
     run.error_m.push_back((pair.reference.t - pair.estimate.t).norm());
   }
   return run;
+}
+
+void PoseNees(const std::vector<StampedPoseCovariance>& covariances, const std::vector<StampedPose>& reference,
+              size_t* samples, double* pose_mean, double* position_mean) {
+  std::vector<StampedPose> at;
+  for (const StampedPoseCovariance& c : covariances) at.push_back({c.t_ns, c.p, c.q});
+  const std::vector<PosePair> pairs = AssociatePoses(at, reference);
+  double pose_sum = 0.0, position_sum = 0.0;
+  size_t n = 0;
+  for (const PosePair& pair : pairs) {
+    const auto it = std::find_if(covariances.begin(), covariances.end(),
+                                 [&](const StampedPoseCovariance& c) { return c.t_ns == pair.t_ns; });
+    if (it == covariances.end() || !it->covariance.allFinite()) continue;
+    Eigen::Matrix<double, 6, 1> d;
+    d.head<3>() = pair.reference.t - pair.estimate.t;
+    d.tail<3>() = QuaternionLog<double>(Eigen::Quaterniond(pair.estimate.q.conjugate() * pair.reference.q));
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> full(it->covariance);
+    const Eigen::LDLT<Eigen::Matrix3d> position(it->covariance.topLeftCorner<3, 3>());
+    if (full.info() != Eigen::Success || position.info() != Eigen::Success) continue;
+    pose_sum += d.dot(full.solve(d));
+    position_sum += d.head<3>().dot(position.solve(Eigen::Vector3d(d.head<3>())));
+    ++n;
+  }
+  *samples = n;
+  *pose_mean = n > 0 ? pose_sum / static_cast<double>(n) : std::nan("");
+  *position_mean = n > 0 ? position_sum / static_cast<double>(n) : std::nan("");
+}
+
+void MeanChiSquareBounds(int dof, size_t n, double* lower, double* upper) {
+  // Wilson-Hilferty: (X/k)^(1/3) ~ N(1 - 2/(9k), 2/(9k)) for X ~ chi2(k), k = n dof.
+  const double k = static_cast<double>(dof) * static_cast<double>(std::max<size_t>(n, 1));
+  const double z = 1.959963984540054;
+  const double m = 1.0 - 2.0 / (9.0 * k), s = std::sqrt(2.0 / (9.0 * k));
+  *lower = k * std::pow(m - z * s, 3) / static_cast<double>(std::max<size_t>(n, 1));
+  *upper = k * std::pow(m + z * s, 3) / static_cast<double>(std::max<size_t>(n, 1));
 }
 
 }  // namespace freedog

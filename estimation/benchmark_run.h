@@ -45,6 +45,11 @@ struct BenchmarkRecord {
   std::vector<double> contact_recall;
   double contact_min_precision = std::nan("");
   double contact_min_recall = std::nan("");
+  // Consistency of the reported pose covariance (estimators that report one): mean NEES of
+  // the 6-dof pose and of the 3-dof position over nees_samples instants; NaN otherwise.
+  size_t nees_samples = 0;
+  double nees_pose_mean = std::nan("");
+  double nees_position_mean = std::nan("");
   double wall_s = 0.0;         // estimator time only (Initialize … Finish)
   double realtime_factor = 0.0;  // dataset duration / wall_s
   EstimatorHealth health;
@@ -57,6 +62,16 @@ struct BenchmarkRun {
   std::vector<double> error_time_s;     // time since the start of the reference
   std::vector<double> error_m;          // unaligned position error (the thesis's plot)
 };
+
+// NEES of pose covariances against a reference: the error d = [p_ref - p; Log(q^-1 q_ref)]
+// (the covariance's tangent), d^T Sigma^-1 d for the pose (6 dof) and for the position
+// block (3 dof), averaged over the instants the reference covers. Sets *samples.
+void PoseNees(const std::vector<StampedPoseCovariance>& covariances, const std::vector<StampedPose>& reference,
+              size_t* samples, double* pose_mean, double* position_mean);
+
+// Two-sided 95 % bounds of the mean of n independent chi-square(dof) variables,
+// chi2_{n dof}(0.025, 0.975) / n (Wilson-Hilferty approximation, Bar-Shalom et al. 2001 §5.4).
+void MeanChiSquareBounds(int dof, size_t n, double* lower, double* upper);
 
 // The reference T_w_b trajectory of a dataset: mocap poses of object "body" if there are
 // any, else truth/body.csv. Sets *source to "mocap" or "truth". Throws std::invalid_argument

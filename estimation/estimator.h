@@ -48,6 +48,15 @@ struct ContactDecision {
   std::vector<bool> contact;
 };
 
+// A pose estimate with its covariance, [dp (W); dphi (B)] with q_true = q * Exp(dphi): the
+// PoseManifold tangent of state_blocks.h. For consistency checks (NEES).
+struct StampedPoseCovariance {
+  int64_t t_ns = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+};
+
 class Estimator {
  public:
   virtual ~Estimator() = default;
@@ -66,6 +75,8 @@ class Estimator {
   // Contact decisions per tick, for estimators that make them (scored against truth by
   // freedog-bench); nullptr otherwise.
   virtual const std::vector<ContactDecision>* contact_decisions() const { return nullptr; }
+  // Pose covariances at some instants, for estimators that report them; nullptr otherwise.
+  virtual const std::vector<StampedPoseCovariance>* pose_covariances() const { return nullptr; }
 };
 
 }  // namespace freedog

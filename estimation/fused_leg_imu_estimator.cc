@@ -67,6 +67,7 @@ void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   last_imu_.reset();
   preint_.reset();
   gap_in_interval_ = false;
+  imu_silent_ = false;
   pending_.reset();
   latest_force_.reset();
   have_joints_ = false;
@@ -150,7 +151,7 @@ void FusedLegImuEstimator::AddImu(const ImuSample& raw) {
   if (last_imu_ && preint_) {
     const double dt = 1e-9 * static_cast<double>(s.t_ns - last_imu_->t_ns);
     if (dt > options_.max_imu_gap_s) {
-      if (!gap_in_interval_) {
+      if (!imu_silent_) {
         ++fused_health_.imu_gaps;
         Note("IMU gap of " + std::to_string(dt) + " s ending at " + Seconds(s.t_ns) +
              ": bridged by a random-walk factor");
@@ -166,6 +167,7 @@ void FusedLegImuEstimator::AddImu(const ImuSample& raw) {
     preint_end_ns_ = std::max(preint_end_ns_, s.t_ns);
   }
   last_imu_ = s;
+  imu_silent_ = false;
 }
 
 void FusedLegImuEstimator::ExtendPreintegrationTo(int64_t t_ns) {
@@ -173,9 +175,10 @@ void FusedLegImuEstimator::ExtendPreintegrationTo(int64_t t_ns) {
   if (!preint_ || gap_in_interval_) return;
   if (!last_imu_ || 1e-9 * static_cast<double>(t_ns - last_imu_->t_ns) > options_.max_imu_gap_s) {
     // The IMU fell silent: the dropout shows at the node, before any later sample comes.
-    ++fused_health_.imu_gaps;
-    Note("no IMU sample for over " + std::to_string(options_.max_imu_gap_s) + " s before " + Seconds(t_ns) +
+    if (!imu_silent_) ++fused_health_.imu_gaps;
+    if (!imu_silent_) Note("no IMU sample for over " + std::to_string(options_.max_imu_gap_s) + " s before " + Seconds(t_ns) +
          ": bridged by a random-walk factor");
+    imu_silent_ = true;
     gap_in_interval_ = true;
     return;
   }
@@ -212,6 +215,9 @@ std::optional<Eigen::Quaterniond> FusedLegImuEstimator::OrientationAt(int64_t t_
 }
 
 Eigen::Vector3d FusedLegImuEstimator::StanceLoad(const Eigen::Quaterniond& q_w_b, int stance_feet) const {
+  // The static weight shared evenly between the stance feet. (Adding the body's measured
+  // acceleration, m f from the accelerometer, was tried: it helps the crawl a little and
+  // misleads the trot, whose diagonal pair shares the load unevenly.)
   const double share = robot_->total_mass() * 9.81 / std::max(1, stance_feet);
   return q_w_b.conjugate() * Eigen::Vector3d(0.0, 0.0, share);
 }
@@ -280,7 +286,8 @@ void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
       continue;
     }
     const Eigen::Vector3d q_leg_prev = LegAngles(q_prev_, k);
-    if ((q_leg - q_leg_prev).cwiseAbs().maxCoeff() > options_.max_joint_step_rad) {
+    if (contact_detector_.estimate().contact[k] &&
+        (q_leg - q_leg_prev).cwiseAbs().maxCoeff() > options_.max_joint_step_rad) {
       usable[k] = false;
       ++fused_health_.encoder_jumps;
       Note("encoder jump on leg " + robot_->leg(k).name + " at " + Seconds(joints.t_ns) +
@@ -418,7 +425,8 @@ void FusedLegImuEstimator::MakeNode(int64_t t_ns, const Eigen::VectorXd& q, cons
       ++nodes_since_covariance_ >= options_.covariance_every_nodes) {
     nodes_since_covariance_ = 0;
     if (const std::optional<Matrix6d> C = smoother_->NewestPoseCovariance()) {
-      covariances_.push_back({t_ns, *C});
+      const NodeState n = smoother_->newest();
+      covariances_.push_back({t_ns, n.T_w_b.t, n.T_w_b.q, *C});
     }
   }
   ResetPreintegration(t_ns);

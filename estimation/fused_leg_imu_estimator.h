@@ -64,9 +64,12 @@ struct FusedLegImuOptions {
   double initial_accel_bias_sigma = 0.1;   // m/s^2
   // Longest IMU interval integrated; beyond it the node interval is a gap [s].
   double max_imu_gap_s = 0.05;
-  // A joint moving more than this in one 10 ms tick is an encoder jump [rad] (the crawl's
-  // joints move < 0.05 rad per tick).
-  double max_joint_step_rad = 0.2;
+  // A joint of a stance leg moving more than this in one tick is an encoder jump [rad]. In
+  // stance the joints move only with the body (< 0.01 rad per 10 ms tick) plus a backlash
+  // flank change (up to 1.3 x 0.035 rad): the simulated crawl and trot stay below 0.045.
+  // Swing legs are not checked: a trot swing moves a joint up to 0.08 rad per tick, and a
+  // swing foot has no foothold to corrupt.
+  double max_joint_step_rad = 0.07;
   // Whitened leg residual norm (sigma) above which a foothold is released as slipped.
   double slip_release_sigma = 8.0;
   // Pose covariance (ceres::Covariance) is computed every this many nodes (0: never).
@@ -89,11 +92,6 @@ struct FusedLegImuHealth {
   size_t unusable_solves = 0;
 };
 
-struct StampedCovariance {
-  int64_t t_ns = 0;
-  Matrix6d covariance;  // [dp (W); dphi (B)], PoseManifold tangent
-};
-
 class FusedLegImuEstimator : public Estimator {
  public:
   explicit FusedLegImuEstimator(const FusedLegImuOptions& options = {});
@@ -104,6 +102,8 @@ class FusedLegImuEstimator : public Estimator {
   const std::vector<StampedPose>& trajectory() const override { return trajectory_; }
   const EstimatorHealth& health() const override { return health_; }
   const std::vector<ContactDecision>* contact_decisions() const override { return &contacts_; }
+  // The newest node's pose covariance every covariance_every_nodes nodes (window mode).
+  const std::vector<StampedPoseCovariance>* pose_covariances() const override { return &covariances_; }
 
   // --- Embeddable API -------------------------------------------------------------------
   bool initialized() const { return smoother_ && smoother_->initialized(); }
@@ -116,7 +116,7 @@ class FusedLegImuEstimator : public Estimator {
     return initialized() ? smoother_->NewestPoseCovariance() : std::nullopt;
   }
   const SlidingWindowSmoother* smoother() const { return smoother_.get(); }
-  const std::vector<StampedCovariance>& covariances() const { return covariances_; }
+  const std::vector<StampedPoseCovariance>& covariances() const { return covariances_; }
   const FusedLegImuHealth& fused_health() const { return fused_health_; }
   // Wall time of every window solve (Ceres + marginalisation) [s], for latency statistics.
   const std::vector<double>& solve_times_s() const { return solve_times_s_; }
@@ -158,6 +158,7 @@ class FusedLegImuEstimator : public Estimator {
   std::shared_ptr<ImuPreintegration> preint_;    // since the newest node
   int64_t preint_end_ns_ = 0;                    // integrated up to here
   bool gap_in_interval_ = false;
+  bool imu_silent_ = false;                      // in a dropout already counted
 
   // Leg front end
   std::optional<JointSample> pending_;
@@ -179,7 +180,7 @@ class FusedLegImuEstimator : public Estimator {
 
   std::vector<StampedPose> trajectory_;
   std::vector<ContactDecision> contacts_;
-  std::vector<StampedCovariance> covariances_;
+  std::vector<StampedPoseCovariance> covariances_;
   std::vector<double> solve_times_s_;
   EstimatorHealth health_;
   FusedLegImuHealth fused_health_;

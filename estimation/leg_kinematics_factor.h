@@ -42,9 +42,11 @@ struct LegNoiseOptions {
   // leg that torque balances the ground reaction, tau = -J^T F_b; where |tau| exceeds
   // backlash_torque_nm the flank is known and q_link = q_motor - s b/2, leaving only the
   // joint-to-joint spread of b (uniform within +-backlash_spread b/2). Elsewhere the full
-  // deadband stays in the covariance.
+  // deadband stays in the covariance. The static load ignores the horizontal forces that
+  // accelerate the body: in the trot (~1 m/s^2, two feet, ~0.1 m levers) they shift joint
+  // torques by ~0.15 N m, so only torques above 0.2 N m are trusted for the flank.
   bool backlash_compensation = true;
-  double backlash_torque_nm = 0.05;
+  double backlash_torque_nm = 0.2;
   double backlash_spread = 0.3;
 
   bool IsValid(std::string* error) const;

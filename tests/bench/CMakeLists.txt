@@ -19,3 +19,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_odometry.cc)
   target_sources(bench_odometry PRIVATE ${PROJECT_SOURCE_DIR}/tests/kinematics/synthetic_crawl.cc)
   target_include_directories(bench_odometry PRIVATE ${PROJECT_SOURCE_DIR}/tests/kinematics)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_estimator.cc AND TARGET freedog::sim)
+  freedog_add_benchmark(bench_estimator DEPS freedog::estimation freedog::sim)
+endif()

@@ -9,3 +9,7 @@ freedog_add_test(datasets_test
   DEPS
     freedog::datasets
 )
+
+freedog_add_test(datasets_fault_injection_test
+  SOURCES fault_injection_test.cc
+  DEPS freedog::datasets)

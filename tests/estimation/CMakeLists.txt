@@ -29,11 +29,17 @@ freedog_add_test(estimation_imu_test
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_factors_test
-  SOURCES leg_kinematics_factor_test.cc
+  SOURCES leg_kinematics_factor_test.cc attitude_factor_test.cc
   DEPS freedog::estimation)
 
 if(TARGET freedog::sim)
   freedog_add_test(estimation_fused_faults_test
     SOURCES fused_faults_test.cc
+    DEPS freedog::estimation freedog::sim)
+endif()
+
+if(TARGET freedog::sim)
+  freedog_add_test(estimation_fused_test
+    SOURCES fused_leg_imu_estimator_test.cc
     DEPS freedog::estimation freedog::sim)
 endif()

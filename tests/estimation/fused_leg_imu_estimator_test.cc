@@ -1,0 +1,119 @@
+// The fused estimators on simulated data (MuJoCo physics, encoder backlash, IMU noise and
+// biases, foot creep), through the same runner as freedog-bench.
+#include "estimation/fused_leg_imu_estimator.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "datasets/replay.h"
+#include "datasets/sim/sim_scenario_options.h"
+#include "datasets/sim/simulation.h"
+#include "estimation/benchmark_run.h"
+#include "estimation/estimator_registry.h"
+
+namespace freedog {
+namespace {
+
+// 8 crawl steps of walk_straight (11 s, ~16 cm), as the leg-odometry tests use.
+const Dataset& ShortWalk() {
+  static const Dataset dataset = [] {
+    SimScenarioOptions options = ScenarioPreset("walk_straight");
+    options.gait.steps = 8;
+    return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
+  }();
+  return dataset;
+}
+
+// 8 trot cycles (4 s): two diagonal feet in stance, where odometry I has too few feet.
+const Dataset& ShortTrot() {
+  static const Dataset dataset = [] {
+    SimScenarioOptions options = ScenarioPreset("trot_straight");
+    options.trot.cycles = 8;
+    return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
+  }();
+  return dataset;
+}
+
+BenchmarkRecord RunEstimator(const Dataset& dataset, const std::string& name) {
+  const RobotModel robot = RobotModel::LittleDog();
+  std::unique_ptr<Estimator> estimator = MakeEstimator(name);
+  return RunBenchmark(dataset, "short", robot, name, *estimator).record;
+}
+
+TEST(FusedLegImuEstimatorTest, BeatsEveryOdometryModelOnTheShortWalk) {
+  // 40-step medians over seeds 0-9: fused 1.8 cm, rolling 4.5 cm, naive 13.6 cm. Over 8
+  // steps the fused error must stay under 1 cm and below each single model's.
+  const BenchmarkRecord fused = RunEstimator(ShortWalk(), "fused_leg_imu");
+  ASSERT_TRUE(std::isfinite(fused.final_error_m));
+  EXPECT_LT(fused.final_error_m, 0.01);
+  EXPECT_GT(fused.displacement_m, 0.1);
+  for (const char* other : {"naive", "rolling", "kinodynamic"}) {
+    const BenchmarkRecord r = RunEstimator(ShortWalk(), other);
+    EXPECT_LT(fused.final_error_m, r.final_error_m) << other;
+  }
+  // Yaw: the onboard attitude and the legs hold it within 0.5 degree over 11 s.
+  EXPECT_LT(std::abs(fused.yaw_drift_rad), 0.5 * M_PI / 180.0);
+}
+
+TEST(FusedLegImuEstimatorTest, BatchIsNoWorseThanTheWindow) {
+  // Full smoothing uses every factor the window saw; 2 mm of slack for the solver's
+  // tolerance and the end-point interpolation.
+  const BenchmarkRecord window = RunEstimator(ShortWalk(), "fused_leg_imu");
+  const BenchmarkRecord batch = RunEstimator(ShortWalk(), "batch_leg_imu");
+  EXPECT_LT(batch.final_error_m, window.final_error_m + 0.002);
+  EXPECT_LE(batch.ate_rmse_m, window.ate_rmse_m + 0.001);
+}
+
+TEST(FusedLegImuEstimatorTest, TracksTheTrotOnTwoFeet) {
+  // The trot advances ~0.35 m in 4 s on two feet at a time; naive odometry needs three and
+  // holds still or fails. The full 16-cycle trot ends at 3.5 cm median (seeds 0-9), so 2 cm
+  // bounds the first half.
+  const BenchmarkRecord fused = RunEstimator(ShortTrot(), "fused_leg_imu");
+  ASSERT_TRUE(std::isfinite(fused.final_error_m));
+  EXPECT_GT(fused.displacement_m, 0.2);
+  EXPECT_LT(fused.final_error_m, 0.02);
+}
+
+TEST(FusedLegImuEstimatorTest, WindowStaysBoundedAndCovarianceIsConsistent) {
+  const RobotModel robot = RobotModel::LittleDog();
+  FusedLegImuEstimator estimator;
+  const Dataset& ds = ShortWalk();
+  EstimatorSetup setup;
+  setup.robot = &robot;
+  setup.calibration = ds.calibration;
+  setup.joint_names = ds.joint_names;
+  setup.foot_names = ds.foot_names;
+  setup.initial_pose = {ds.truth.body.front().t_ns, ds.truth.body.front().p_w_b, ds.truth.body.front().q_w_b};
+  estimator.Initialize(setup);
+  DatasetReplay replay(ds);
+  Measurement m;
+  size_t max_nodes = 0, max_footholds = 0;
+  while (replay.Next(&m)) {
+    estimator.Add(m);
+    if (estimator.initialized()) {
+      max_nodes = std::max(max_nodes, estimator.smoother()->num_window_nodes());
+      max_footholds = std::max(max_footholds, estimator.smoother()->num_footholds());
+    }
+  }
+  estimator.Finish();
+  // The window holds window_nodes after each solve (+1 while the next node is added), and
+  // only the footholds its nodes see: at most 4 feet x (window_nodes) stance phases, in
+  // practice a handful.
+  EXPECT_LE(max_nodes, static_cast<size_t>(estimator.options().window.window_nodes + 1));
+  EXPECT_LE(max_footholds, 12u);
+  ASSERT_FALSE(estimator.covariances().empty());
+  for (const StampedPoseCovariance& c : estimator.covariances()) {
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(c.covariance);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+    // Position sigma stays within 5 cm over 11 s from a 1 mm start prior.
+    EXPECT_LT(std::sqrt(c.covariance.topLeftCorner<3, 3>().trace()), 0.05);
+  }
+  const std::optional<Matrix6d> latest = estimator.LatestPoseCovariance();
+  ASSERT_TRUE(latest.has_value());
+  EXPECT_TRUE(latest->allFinite());
+  EXPECT_EQ(estimator.fused_health().unusable_solves, 0u);
+}
+
+}  // namespace
+}  // namespace freedog
