@@ -11,6 +11,7 @@ freedog_add_library(estimation
     fused_leg_imu_estimator.cc
     imu_factor.cc
     imu_preintegration.cc
+    joint_force_pairing.cc
     leg_kinematics_factor.cc
     leg_odometry_estimator.cc
     line_plot.cc

@@ -52,13 +52,25 @@ std::vector<int> JointColumns(const RobotModel& robot, const std::vector<std::st
   return column;
 }
 
-Eigen::VectorXd RobotJoints(const JointSample& joints, const std::vector<int>& joint_column) {
-  Eigen::VectorXd q(static_cast<Eigen::Index>(joint_column.size()));
-  for (Eigen::Index i = 0; i < q.size(); ++i) {
+namespace {
+
+Eigen::VectorXd ToRobotOrder(const Eigen::VectorXd& values, const std::vector<int>& joint_column) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(joint_column.size()));
+  for (Eigen::Index i = 0; i < out.size(); ++i) {
     const int c = joint_column[i];
-    q[i] = c >= 0 && c < joints.q.size() ? joints.q[c] : std::nan("");
+    out[i] = c >= 0 && c < values.size() ? values[c] : std::nan("");
   }
-  return q;
+  return out;
+}
+
+}  // namespace
+
+Eigen::VectorXd RobotJoints(const JointSample& joints, const std::vector<int>& joint_column) {
+  return ToRobotOrder(joints.q, joint_column);
+}
+
+Eigen::VectorXd RobotTorques(const JointSample& joints, const std::vector<int>& joint_column) {
+  return ToRobotOrder(joints.tau, joint_column);
 }
 
 }  // namespace freedog

@@ -39,8 +39,9 @@ std::vector<int> FootColumns(const RobotModel& robot, const std::vector<std::str
 // Robot joint i -> column of `names`; throws std::invalid_argument naming a missing joint.
 std::vector<int> JointColumns(const RobotModel& robot, const std::vector<std::string>& names);
 
-// The robot-ordered joint vector of a sample (NaN where the column is missing).
+// The robot-ordered joint angles / torques of a sample (NaN where the column is missing).
 Eigen::VectorXd RobotJoints(const JointSample& joints, const std::vector<int>& joint_column);
+Eigen::VectorXd RobotTorques(const JointSample& joints, const std::vector<int>& joint_column);
 
 }  // namespace freedog
 

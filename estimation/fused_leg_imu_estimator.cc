@@ -68,9 +68,7 @@ void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   preint_.reset();
   gap_in_interval_ = false;
   imu_silent_ = false;
-  pending_.reset();
-  latest_force_.reset();
-  have_joints_ = false;
+  pairing_ = JointForcePairing(options_.use_foot_force);
   q_prev_cue_.reset();
   foothold_.fill(-1);
   jump_.fill(false);
@@ -94,30 +92,20 @@ void FusedLegImuEstimator::Add(const Measurement& measurement) {
   if (const auto* imu = std::get_if<const ImuSample*>(&measurement)) {
     AddImu(**imu);
   } else if (const auto* feet = std::get_if<const FootForceSample*>(&measurement)) {
-    latest_force_ = **feet;
-    if (pending_ && latest_force_->t_ns >= pending_->t_ns) {
-      ProcessTick(*pending_);
-      pending_.reset();
-    }
+    if (std::optional<JointSample> tick = pairing_.AddForce(**feet)) ProcessTick(*tick);
   } else if (const auto* joints = std::get_if<const JointSample*>(&measurement)) {
-    if (pending_) {
-      ProcessTick(*pending_);  // its force sample never came
-      pending_.reset();
-    }
-    if (have_joints_ && (*joints)->t_ns <= last_joint_t_ns_) {
+    std::optional<JointSample> overdue, ready;
+    const JointForcePairing::Verdict verdict = pairing_.AddJoints(**joints, &overdue, &ready);
+    if (overdue) ProcessTick(*overdue);  // its force sample never came
+    if (verdict != JointForcePairing::Verdict::kAccepted) {
       ++health_.rejected;
       ++fused_health_.joint_rejected;
       Note(std::string("joint sample at ") + Seconds((*joints)->t_ns) +
-           ((*joints)->t_ns == last_joint_t_ns_ ? " repeats the previous stamp" : " is out of order") + ": ignored");
+           (verdict == JointForcePairing::Verdict::kRepeatedStamp ? " repeats the previous stamp" : " is out of order") +
+           ": ignored");
       return;
     }
-    have_joints_ = true;
-    last_joint_t_ns_ = (*joints)->t_ns;
-    if (options_.use_foot_force && latest_force_) {
-      pending_ = **joints;
-    } else {
-      ProcessTick(**joints);
-    }
+    if (ready) ProcessTick(*ready);
   }
 }
 
@@ -244,7 +232,9 @@ void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
     const Eigen::Vector3d q_leg = LegAngles(q, k);
     const LegModel& leg = robot_->leg(k);
     const Rigid3d T_b_f = FootPose<double>(leg, q_leg);
-    const LegKinematicsMeasurement m = MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load);
+    const Eigen::Vector3d tau_leg = tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
+    const LegKinematicsMeasurement m =
+        MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
     foothold_[k] = smoother_->AddFoothold(k, start.T_w_b * m.p_b_f);
     d_roll_[k].setZero();
     R_w_f_prev_[k] = (start.T_w_b.q * T_b_f.q).toRotationMatrix();
@@ -265,6 +255,7 @@ void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
 
 void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
   const Eigen::VectorXd q = RobotJoints(joints, joint_column_);
+  tau_ = joints.tau.size() == joints.q.size() ? RobotTorques(joints, joint_column_) : Eigen::VectorXd();
   if (!initialized()) {
     if (joints.t_ns < initial_pose_.t_ns) return;  // before the known start
     if (!q.allFinite()) {
@@ -312,7 +303,7 @@ void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
   cues.q = q;
   cues.q_w_b_prev = *q_prev_cue_;
   cues.q_w_b = q_cue;
-  cues.force = options_.use_foot_force && latest_force_ ? &*latest_force_ : nullptr;
+  cues.force = options_.use_foot_force ? pairing_.latest_force() : nullptr;
   cues.max_force_age_s = options_.max_force_age_s;
   cues.foot_column = &foot_column_;
   q_prev_cue_ = q_cue;
@@ -383,7 +374,9 @@ void FusedLegImuEstimator::MakeNode(int64_t t_ns, const Eigen::VectorXd& q, cons
     const Eigen::Vector3d q_leg = LegAngles(q, k);
     const Rigid3d T_b_f = FootPose<double>(leg, q_leg);
     const Eigen::Matrix3d R_w_f = (guess.T_w_b.q * T_b_f.q).toRotationMatrix();
-    const LegKinematicsMeasurement m = MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load);
+    const Eigen::Vector3d tau_leg = tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
+    const LegKinematicsMeasurement m =
+        MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
     if (foothold_[k] < 0 || !smoother_->IsFootholdOpen(foothold_[k])) {
       foothold_[k] = smoother_->AddFoothold(k, guess.T_w_b * m.p_b_f);
       d_roll_[k].setZero();
@@ -434,10 +427,7 @@ void FusedLegImuEstimator::MakeNode(int64_t t_ns, const Eigen::VectorXd& q, cons
 }
 
 void FusedLegImuEstimator::Finish() {
-  if (pending_) {
-    ProcessTick(*pending_);
-    pending_.reset();
-  }
+  if (std::optional<JointSample> tick = pairing_.Flush()) ProcessTick(*tick);
   if (!initialized()) return;
   // A closing node at the last tick, so the run ends on a solved state.
   if (t_last_ns_ > last_node_t_ns_ && q_last_.size() > 0) {

@@ -28,6 +28,7 @@
 #include "estimation/attitude_factor.h"
 #include "estimation/estimator.h"
 #include "estimation/imu_preintegration.h"
+#include "estimation/joint_force_pairing.h"
 #include "estimation/leg_kinematics_factor.h"
 #include "estimation/sliding_window_smoother.h"
 #include "kinematics/contact_detection.h"
@@ -161,12 +162,10 @@ class FusedLegImuEstimator : public Estimator {
   bool imu_silent_ = false;                      // in a dropout already counted
 
   // Leg front end
-  std::optional<JointSample> pending_;
-  std::optional<FootForceSample> latest_force_;
-  int64_t last_joint_t_ns_ = 0;
-  bool have_joints_ = false;
+  JointForcePairing pairing_;  // joint ticks wait for their foot-force sample
   Eigen::VectorXd q_prev_;   // last finite joint vector
   int64_t t_prev_ns_ = 0;
+  Eigen::VectorXd tau_;      // this tick's actuator torques in robot order (empty: none)
   Eigen::VectorXd q_last_;   // last tick's joints and contact (for the closing node)
   FootFlags stance_last_{};
   int64_t t_last_ns_ = 0;

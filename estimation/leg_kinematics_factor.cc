@@ -39,7 +39,7 @@ double UniformVariance(double width) { return width * width / 12.0; }
 
 bool LegNoiseOptions::IsValid(std::string* error) const {
   if (!(encoder_resolution_rad >= 0.0) || !(backlash_rad >= 0.0) || !(foot_sigma_m > 0.0) ||
-      !(backlash_torque_nm >= 0.0) || !(backlash_spread >= 0.0 && backlash_spread <= 1.0) ||
+      !(backlash_torque_nm >= 0.0) || !(measured_torque_nm >= 0.0) || !(backlash_spread >= 0.0 && backlash_spread <= 1.0) ||
       !std::isfinite(encoder_resolution_rad + backlash_rad + foot_sigma_m + backlash_torque_nm)) {
     if (error)
       *error = "encoder_resolution_rad, backlash_rad, backlash_torque_nm must be >= 0, foot_sigma_m > 0, "
@@ -61,15 +61,19 @@ LegNoiseOptions LegNoiseOptions::FromCalibration(const Calibration& calibration,
 
 LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const Eigen::Vector3d& q_leg,
                                                       const LegNoiseOptions& noise,
-                                                      const Eigen::Vector3d* ground_force_b) {
+                                                      const Eigen::Vector3d* ground_force_b,
+                                                      const Eigen::Vector3d* tau_leg) {
   LegKinematicsMeasurement m;
   Eigen::Vector3d q = q_leg;
   Eigen::Vector3d joint_variance =
       Eigen::Vector3d::Constant(UniformVariance(noise.encoder_resolution_rad) + UniformVariance(noise.backlash_rad));
-  if (noise.backlash_compensation && ground_force_b && noise.backlash_rad > 0.0) {
-    const Eigen::Vector3d tau = -FootJacobian<double>(leg, q_leg).transpose() * *ground_force_b;
+  const bool measured = tau_leg != nullptr && tau_leg->allFinite();
+  if (noise.backlash_compensation && (measured || ground_force_b) && noise.backlash_rad > 0.0) {
+    const Eigen::Vector3d tau =
+        measured ? *tau_leg : Eigen::Vector3d(-FootJacobian<double>(leg, q_leg).transpose() * *ground_force_b);
+    const double threshold = measured ? noise.measured_torque_nm : noise.backlash_torque_nm;
     for (int j = 0; j < 3; ++j) {
-      if (std::abs(tau[j]) <= noise.backlash_torque_nm) continue;
+      if (std::abs(tau[j]) <= threshold) continue;
       q[j] -= 0.5 * noise.backlash_rad * (tau[j] > 0.0 ? 1.0 : -1.0);
       joint_variance[j] = UniformVariance(noise.encoder_resolution_rad) +
                           UniformVariance(noise.backlash_spread * noise.backlash_rad);

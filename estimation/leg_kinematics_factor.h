@@ -34,8 +34,12 @@ struct LegNoiseOptions {
   double encoder_resolution_rad = 1e-4;
   // Gear backlash deadband [rad]: LITTLEDOG.md, "up to several degrees" (§4.1.2 2b); 2 deg.
   double backlash_rad = 0.035;
-  // Foot-centre motion the kinematic model does not explain [m], per axis.
-  double foot_sigma_m = 0.002;
+  // Foot-centre motion the kinematic model does not explain [m], per axis: the foot creeping
+  // within its contact patch and the rubber's compliance. The simulated crawl moves a stance
+  // foot centre by 1.7 mm on average and up to 12 mm; 4 mm covers the bulk of that, and it
+  // keeps the legs from outweighing the IMU's attitude in yaw (with 2 mm the 10-minute walk
+  // drifted 15 degrees, with 4 mm 5).
+  double foot_sigma_m = 0.004;
   // Backlash compensation (§4.5's proposal: "variable angle offsets depending on the
   // estimated direction and magnitude of force on the leg"). The encoders sit on the motor
   // side, so q_motor = q_link + s b/2 with s the sign of the actuator torque. For a stance
@@ -45,8 +49,12 @@ struct LegNoiseOptions {
   // deadband stays in the covariance. The static load ignores the horizontal forces that
   // accelerate the body: in the trot (~1 m/s^2, two feet, ~0.1 m levers) they shift joint
   // torques by ~0.15 N m, so only torques above 0.2 N m are trusted for the flank.
+  // When the dataset reports the actuator torques (joints.csv tau_ columns, the motor
+  // current the controller sees) their sign decides the flank directly; it is trusted above
+  // measured_torque_nm (3 sigma of the simulator's 0.02 N m torque noise).
   bool backlash_compensation = true;
   double backlash_torque_nm = 0.2;
+  double measured_torque_nm = 0.06;
   double backlash_spread = 0.3;
 
   bool IsValid(std::string* error) const;
@@ -62,11 +70,13 @@ struct LegKinematicsMeasurement {
 };
 
 // FK and covariance of leg `leg` at its three measured joint angles q_leg. With
-// ground_force_b (the ground's force on the foot, in B; e.g. the foot's share of the weight)
-// and noise.backlash_compensation, the backlash offset is removed first.
+// noise.backlash_compensation the backlash offset is removed first, its flank taken from the
+// measured actuator torques tau_leg when given, else from ground_force_b (the ground's force
+// on the foot, in B; e.g. the foot's share of the weight) through -J^T F.
 LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const Eigen::Vector3d& q_leg,
                                                       const LegNoiseOptions& noise,
-                                                      const Eigen::Vector3d* ground_force_b = nullptr);
+                                                      const Eigen::Vector3d* ground_force_b = nullptr,
+                                                      const Eigen::Vector3d* tau_leg = nullptr);
 
 // A new cost function over [pose (7), foothold (3)] with 3 residuals (state_blocks.h).
 // d_roll_w: rolling displacement of the centre since touchdown, in W.

@@ -43,14 +43,12 @@ void LegOdometryEstimator::Initialize(const EstimatorSetup& setup) {
   }
   initial_pose_ = setup.initial_pose;
   contact_detector_.Reset();
-  pending_.reset();
-  latest_force_.reset();
+  pairing_ = JointForcePairing(options_.use_foot_force);
   latest_imu_.reset();
   latest_mocap_.reset();
   imu_alignment_.reset();
   q_prev_cue_.reset();
   initialized_ = false;
-  last_joint_t_ns_ = 0;
   trajectory_.clear();
   contacts_.clear();
   health_ = EstimatorHealth();
@@ -72,37 +70,23 @@ void LegOdometryEstimator::Add(const Measurement& measurement) {
       latest_mocap_ = TimedQuaternion{(*mocap)->t_ns, (*mocap)->q.normalized()};
     }
   } else if (const auto* feet = std::get_if<const FootForceSample*>(&measurement)) {
-    latest_force_ = **feet;
-    // The tick waiting for this sample (same stamp, or the stream runs late) goes now.
-    if (pending_ && latest_force_->t_ns >= pending_->t_ns) {
-      ProcessTick(*pending_);
-      pending_.reset();
-    }
+    if (std::optional<JointSample> tick = pairing_.AddForce(**feet)) ProcessTick(*tick);
   } else if (const auto* joints = std::get_if<const JointSample*>(&measurement)) {
-    if (pending_) {
-      ProcessTick(*pending_);  // its force sample never came
-      pending_.reset();
-    }
-    if (initialized_ && (*joints)->t_ns <= last_joint_t_ns_) {
+    std::optional<JointSample> overdue, ready;
+    const JointForcePairing::Verdict verdict = pairing_.AddJoints(**joints, &overdue, &ready);
+    if (overdue) ProcessTick(*overdue);  // its force sample never came
+    if (verdict != JointForcePairing::Verdict::kAccepted) {
       ++health_.rejected;
       health_.Note("joint sample at " + std::to_string((*joints)->t_ns) +
                    " ns is not after the previous one: ignored");
       return;
     }
-    const bool wait_for_force = options_.use_foot_force && latest_force_.has_value();
-    if (wait_for_force) {
-      pending_ = **joints;
-    } else {
-      ProcessTick(**joints);
-    }
+    if (ready) ProcessTick(*ready);
   }
 }
 
 void LegOdometryEstimator::Finish() {
-  if (pending_) {
-    ProcessTick(*pending_);
-    pending_.reset();
-  }
+  if (std::optional<JointSample> tick = pairing_.Flush()) ProcessTick(*tick);
 }
 
 std::optional<Eigen::Quaterniond> LegOdometryEstimator::OrientationAt(int64_t t_ns) const {
@@ -141,7 +125,6 @@ void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
     }
     contact_detector_.SetContact(all_down);
     initialized_ = true;
-    last_joint_t_ns_ = joints.t_ns;
     q_prev_ = q;
     T_w_b_prev_ = T_w_b0;
     t_prev_ns_ = joints.t_ns;
@@ -149,7 +132,6 @@ void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
     contacts_.push_back({joints.t_ns, std::vector<bool>(all_down.begin(), all_down.end())});
     return;
   }
-  last_joint_t_ns_ = joints.t_ns;
 
   // Contact cues: kinematics from the last pose (the new one is what we are about to
   // compute), foot force when a fresh sample is there.
@@ -166,7 +148,7 @@ void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
   cues.q = q;
   cues.q_w_b_prev = *q_prev_cue_;
   cues.q_w_b = q_w_b_cue;
-  cues.force = options_.use_foot_force && latest_force_ ? &*latest_force_ : nullptr;
+  cues.force = options_.use_foot_force ? pairing_.latest_force() : nullptr;
   cues.max_force_age_s = options_.max_force_age_s;
   cues.foot_column = &foot_column_;
   const ContactEvidence evidence = TickContactEvidence(*robot_, contact_detector_.estimate(), cues);

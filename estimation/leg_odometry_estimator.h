@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "estimation/estimator.h"
+#include "estimation/joint_force_pairing.h"
 #include "kinematics/contact_detection.h"
 #include "kinematics/leg_odometry.h"
 
@@ -71,12 +72,10 @@ class LegOdometryEstimator : public Estimator {
   StampedPose initial_pose_;
   Eigen::Quaterniond q_i_b_ = Eigen::Quaterniond::Identity();  // IMU -> body rotation
 
-  std::optional<JointSample> pending_;  // joint tick waiting for its foot-force sample
-  std::optional<FootForceSample> latest_force_;
+  JointForcePairing pairing_;  // joint ticks wait for their foot-force sample
   std::optional<TimedQuaternion> latest_imu_;
   std::optional<TimedQuaternion> latest_mocap_;
   std::optional<Eigen::Quaterniond> imu_alignment_;  // R_w_b0 (R_imu0 R_i_b)^-1
-  int64_t last_joint_t_ns_ = 0;
   bool initialized_ = false;
   Eigen::VectorXd q_prev_;
   Rigid3d T_w_b_prev_;

@@ -14,6 +14,7 @@ bool JointEncoderOptions::IsValid(std::string* error) const {
     return fail("backlash_spread must be in [0, 1]");
   if (!std::isfinite(backlash_switch_torque_nm) || backlash_switch_torque_nm < 0.0)
     return fail("backlash_switch_torque_nm must be >= 0");
+  if (!std::isfinite(torque_sigma_nm) || torque_sigma_nm < 0.0) return fail("torque_sigma_nm must be >= 0");
   if (!std::isfinite(resolution_rad) || resolution_rad < 0.0)
     return fail("resolution_rad must be >= 0");
   if (!std::isfinite(missed_count_rate_hz) || missed_count_rate_hz < 0.0)
@@ -28,6 +29,7 @@ JointEncoderModel::JointEncoderModel(const JointEncoderOptions& options, int num
                                      uint64_t seed)
     : options_(options),
       rng_(seed, "joint_encoders"),
+      torque_rng_(seed, "joint_torques"),
       backlash_rad_(num_joints),
       side_(Eigen::VectorXd::Zero(num_joints)),
       missed_offset_rad_(Eigen::VectorXd::Zero(num_joints)) {
@@ -35,6 +37,12 @@ JointEncoderModel::JointEncoderModel(const JointEncoderOptions& options, int num
     const double spread = options_.backlash_spread;
     backlash_rad_[j] = options_.backlash_rad * rng_.Uniform(1.0 - spread, 1.0 + spread);
   }
+}
+
+Eigen::VectorXd JointEncoderModel::MeasureTorque(const Eigen::VectorXd& tau) {
+  Eigen::VectorXd out(tau.size());
+  for (Eigen::Index j = 0; j < tau.size(); ++j) out[j] = tau[j] + torque_rng_.Gaussian(options_.torque_sigma_nm);
+  return out;
 }
 
 Eigen::VectorXd JointEncoderModel::backlash_offset_rad() const {

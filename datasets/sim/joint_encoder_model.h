@@ -41,6 +41,11 @@ struct JointEncoderOptions {
   double missed_count_rate_hz = 0.0;
   // Largest jump of one event, in encoder counts (each event draws 1..max, random sign).
   int missed_count_max = 20;
+  // The actuator torque as the joint controller knows it (motor current times the torque
+  // constant), written as joints.csv tau_ columns: the true actuator torque plus white noise
+  // of this sigma [N m]. Its sign is what tells an estimator which gear flank carries the load.
+  bool report_torque = true;
+  double torque_sigma_nm = 0.02;
 
   bool IsValid(std::string* error) const;
 };
@@ -55,6 +60,10 @@ class JointEncoderModel {
   Eigen::VectorXd Measure(const Eigen::VectorXd& q_link, const Eigen::VectorXd& tau,
                           double dt_s);
 
+  // The reported actuator torques for the true ones (report_torque), from a noise stream of
+  // their own so that the angle readings do not change with this option.
+  Eigen::VectorXd MeasureTorque(const Eigen::VectorXd& tau);
+
   // True per-joint backlash widths b_j [rad].
   const Eigen::VectorXd& backlash_rad() const { return backlash_rad_; }
   // Current backlash offset s_j b_j / 2 of each joint [rad] (reading minus link angle,
@@ -66,6 +75,7 @@ class JointEncoderModel {
  private:
   JointEncoderOptions options_;
   SimRandom rng_;
+  SimRandom torque_rng_;
   Eigen::VectorXd backlash_rad_;
   Eigen::VectorXd side_;  // s_j in {-1, 0, +1}; 0 until the first load is seen
   Eigen::VectorXd missed_offset_rad_;

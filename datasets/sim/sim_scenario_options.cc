@@ -193,6 +193,8 @@ const std::vector<Field>& Fields() {
       // Encoders.
       DoubleField("encoders.backlash_spread", &O::encoders, &JointEncoderOptions::backlash_spread, "per-joint backlash variation (fraction)"),
       DoubleField("encoders.backlash_switch_torque", &O::encoders, &JointEncoderOptions::backlash_switch_torque_nm, "torque that flips the backlash side [N m]"),
+      BoolField("encoders.report_torque", &O::encoders, &JointEncoderOptions::report_torque, "write the actuator torques as joints.csv tau_ columns"),
+      DoubleField("encoders.torque_sigma", &O::encoders, &JointEncoderOptions::torque_sigma_nm, "noise of the reported actuator torques [N m]"),
       DoubleField("encoders.resolution", &O::encoders, &JointEncoderOptions::resolution_rad, "encoder resolution at the joint [rad]"),
       DoubleField("encoders.missed_count_rate", &O::encoders, &JointEncoderOptions::missed_count_rate_hz, "missed-count events per joint [1/s]"),
       IntField("encoders.missed_count_max", &O::encoders, &JointEncoderOptions::missed_count_max, "largest missed-count jump [counts]"),

@@ -49,6 +49,7 @@ std::map<std::string, double> NominalNoise(const SimScenarioOptions& o) {
       {"imu_orientation_tilt_sigma", o.imu.orientation_tilt_sigma},
       {"encoder_resolution", o.encoders.resolution_rad},
       {"encoder_backlash", o.encoders.backlash_rad},
+      {"joint_torque_sigma", o.encoders.torque_sigma_nm},
       {"foot_force_noise_sigma", o.foot_force.noise_sigma_n},
       {"mocap_position_sigma", o.mocap.position_sigma_m},
       {"mocap_orientation_sigma", o.mocap.orientation_sigma_rad},
@@ -309,6 +310,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       // The torques are those of the previous physics step (Step2 computes this step's):
       // the load that decides the backlash side, 1 ms old.
       joints.q = encoders.Measure(sim.JointAngles(), sim.ActuatorTorques(), command_every * dt);
+      if (options.encoders.report_torque) joints.tau = encoders.MeasureTorque(sim.ActuatorTorques());
       ds.joints.push_back(joints);
       // Line following (§3.3): the steering scalar from the line ahead of the true pose.
       if (!line_w.empty()) {

@@ -11,29 +11,10 @@
 #include "datasets/sim/simulation.h"
 #include "estimation/benchmark_run.h"
 #include "estimation/estimator_registry.h"
+#include "tests/estimation/short_runs.h"
 
 namespace freedog {
 namespace {
-
-// 8 crawl steps of walk_straight (11 s, ~16 cm), as the leg-odometry tests use.
-const Dataset& ShortWalk() {
-  static const Dataset dataset = [] {
-    SimScenarioOptions options = ScenarioPreset("walk_straight");
-    options.gait.steps = 8;
-    return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
-  }();
-  return dataset;
-}
-
-// 8 trot cycles (4 s): two diagonal feet in stance, where odometry I has too few feet.
-const Dataset& ShortTrot() {
-  static const Dataset dataset = [] {
-    SimScenarioOptions options = ScenarioPreset("trot_straight");
-    options.trot.cycles = 8;
-    return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
-  }();
-  return dataset;
-}
 
 BenchmarkRecord RunEstimator(const Dataset& dataset, const std::string& name) {
   const RobotModel robot = RobotModel::LittleDog();

@@ -13,20 +13,10 @@
 #include "datasets/sim/simulation.h"
 #include "estimation/benchmark_run.h"
 #include "estimation/estimator_registry.h"
+#include "tests/estimation/short_runs.h"
 
 namespace freedog {
 namespace {
-
-// 8 crawl steps (two gait cycles, 11 s, about 16 cm) of walk_straight: short enough for a
-// unit test, long enough for every foot to swing twice.
-const Dataset& ShortWalk() {
-  static const Dataset dataset = [] {
-    SimScenarioOptions options = ScenarioPreset("walk_straight");
-    options.gait.steps = 8;
-    return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
-  }();
-  return dataset;
-}
 
 BenchmarkRecord RunOnShortWalk(const std::string& estimator_name) {
   const RobotModel robot = RobotModel::LittleDog();
