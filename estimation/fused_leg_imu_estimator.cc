@@ -71,7 +71,7 @@ void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   pairing_ = JointForcePairing(options_.use_foot_force);
   q_prev_cue_.reset();
   foothold_.fill(-1);
-  jump_.fill(false);
+  joint_offset_ = Eigen::VectorXd::Zero(robot_->num_joints());
   trajectory_.clear();
   contacts_.clear();
   covariances_.clear();
@@ -254,7 +254,8 @@ void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
 }
 
 void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
-  const Eigen::VectorXd q = RobotJoints(joints, joint_column_);
+  Eigen::VectorXd q = RobotJoints(joints, joint_column_);
+  if (joint_offset_.size() == q.size()) q -= joint_offset_;
   tau_ = joints.tau.size() == joints.q.size() ? RobotTorques(joints, joint_column_) : Eigen::VectorXd();
   if (!initialized()) {
     if (joints.t_ns < initial_pose_.t_ns) return;  // before the known start
@@ -277,14 +278,27 @@ void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
       continue;
     }
     const Eigen::Vector3d q_leg_prev = LegAngles(q_prev_, k);
-    if (contact_detector_.estimate().contact[k] &&
-        (q_leg - q_leg_prev).cwiseAbs().maxCoeff() > options_.max_joint_step_rad) {
-      usable[k] = false;
+    const Eigen::Vector3d step = q_leg - q_leg_prev;
+    if (contact_detector_.estimate().contact[k] && step.cwiseAbs().maxCoeff() > options_.max_joint_step_rad) {
       ++fused_health_.encoder_jumps;
-      Note("encoder jump on leg " + robot_->leg(k).name + " at " + Seconds(joints.t_ns) +
-           ": its foothold is released");
-      if (foothold_[k] >= 0) smoother_->CloseFoothold(foothold_[k]);
-      foothold_[k] = -1;
+      if (options_.correct_encoder_jumps) {
+        // Missed counts persist (§4.1.2 2a): the step itself is the new offset of the joint,
+        // since a stance joint moves well under the threshold in one tick.
+        const int first = robot_->leg(k).first_joint_index;
+        for (int j = 0; j < 3; ++j) {
+          if (std::abs(step[j]) <= options_.max_joint_step_rad) continue;
+          joint_offset_[first + j] += step[j];
+          q[first + j] -= step[j];
+          Note("encoder jump of " + std::to_string(step[j]) + " rad on " + robot_->joint_names()[first + j] +
+               " at " + Seconds(joints.t_ns) + ": subtracted from then on");
+        }
+      } else {
+        usable[k] = false;
+        Note("encoder jump on leg " + robot_->leg(k).name + " at " + Seconds(joints.t_ns) +
+             ": its foothold is released");
+        if (foothold_[k] >= 0) smoother_->CloseFoothold(foothold_[k]);
+        foothold_[k] = -1;
+      }
     }
   }
   if (!q.allFinite()) {

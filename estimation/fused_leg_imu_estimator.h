@@ -12,8 +12,8 @@
 //     stance foot observes its foothold (opened at touchdown, closed at liftoff) through a
 //     leg-kinematics factor, the window is solved, and footholds whose residual exceeds
 //     slip_release_sigma are released (the foot slipped: it starts a new foothold).
-//   * An encoder jump (a joint moving more than max_joint_step_rad in one tick) is flagged
-//     and that leg's foothold released, so the offset is absorbed by a fresh foothold.
+//   * An encoder jump (a stance joint moving more than max_joint_step_rad in one tick) is
+//     flagged and, as missed counts persist, subtracted from that joint's later readings.
 // Output: a pose per joint tick, the newest node propagated by the IMU between solves.
 // Batch mode keeps everything and re-solves the whole run jointly in Finish().
 #ifndef FREEDOG_ESTIMATION_FUSED_LEG_IMU_ESTIMATOR_H_
@@ -71,6 +71,9 @@ struct FusedLegImuOptions {
   // Swing legs are not checked: a trot swing moves a joint up to 0.08 rad per tick, and a
   // swing foot has no foothold to corrupt.
   double max_joint_step_rad = 0.07;
+  // Treat a jump as missed counts that persist and subtract it from that joint from then on
+  // (else the leg's foothold is released and the offset stays in its readings).
+  bool correct_encoder_jumps = true;
   // Whitened leg residual norm (sigma) above which a foothold is released as slipped.
   double slip_release_sigma = 8.0;
   // Pose covariance (ceres::Covariance) is computed every this many nodes (0: never).
@@ -173,7 +176,7 @@ class FusedLegImuEstimator : public Estimator {
   std::array<int64_t, kOdometryLegs> foothold_{};   // open foothold per leg, -1 none
   std::array<Eigen::Vector3d, kOdometryLegs> d_roll_{};
   std::array<Eigen::Matrix3d, kOdometryLegs> R_w_f_prev_{};
-  FootFlags jump_{};                                // encoder jump seen since the last node
+  Eigen::VectorXd joint_offset_;                    // encoder-jump corrections, robot order
   int64_t last_node_t_ns_ = 0;
   int nodes_since_covariance_ = 0;
 

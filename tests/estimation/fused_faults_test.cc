@@ -127,9 +127,10 @@ const Outcome& RunFaulty(const std::string& name, const FaultInjectionOptions& f
 const Outcome& Clean() { return RunFaulty("clean", FaultInjectionOptions()); }
 
 // Common checks: no throw, finite trajectory, final error within the bound of the clean run.
-// Bound: clean + 2 cm. Measured (seed 0, 12 steps, 0.39 m in 17.5 s): clean 0.45 cm;
-// dropout, duplicates, swaps and NaNs cost < 0.2 cm, the 0.1 rad knee jump +0.2 cm, all
-// faults together +0.3 cm, and the 0.3 rad jump +1.0 cm: a persistent offset corrupts every later foothold of that leg, which a fresh
+// Bound: clean + 2 cm. Measured (seed 0, 12 steps, 0.39 m in 17.5 s): clean 0.25 cm;
+// dropout +0.17 cm, duplicates, swaps and NaNs < 0.1 cm, encoder jumps (subtracted once
+// detected) nothing, all faults together +0.16 cm. Without the jump correction a 0.3 rad
+// jump cost +1.4 cm: a persistent offset corrupts every later foothold of that leg, which a fresh
 // foothold cannot absorb. 2 cm is about twice the worst case (5 % of the distance walked);
 // a fault that really corrupted the window (a NaN reaching the solver, the dropout
 // integrating garbage) costs far more.
@@ -201,14 +202,17 @@ TEST(FusedFaultsTest, EncoderJumpIsFlaggedAndAbsorbed) {
   EXPECT_GT(o.health.encoder_jumps, 0u)
       << "a 0.1 rad jump is below max_joint_step_rad = " << FusedLegImuOptions().max_joint_step_rad;
   ExpectTracks(o);
+  // The jump is subtracted once detected: the run ends within 1 mm of the clean one.
+  EXPECT_LT(o.record.final_error_m, Clean().record.final_error_m + 0.001);
 }
 
 TEST(FusedFaultsTest, EncoderJumpAboveTheThresholdIsFlaggedAndAbsorbed) {
   FaultInjectionOptions faults = EncoderJump();
-  faults.encoder_jump_rad = 0.3;  // a larger jump: flagged alike, costs more
+  faults.encoder_jump_rad = 0.3;  // a larger jump: flagged and subtracted alike
   const Outcome& o = RunFaulty("encoder_jump_0.3rad", faults);
   EXPECT_GT(o.health.encoder_jumps, 0u);
   ExpectTracks(o);
+  EXPECT_LT(o.record.final_error_m, Clean().record.final_error_m + 0.001);
 }
 
 TEST(FusedFaultsTest, NanImuSamplesAreFlagged) {
