@@ -72,6 +72,8 @@ void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   q_prev_cue_.reset();
   foothold_.fill(-1);
   joint_offset_ = Eigen::VectorXd::Zero(robot_->num_joints());
+  jump_candidate_ = Eigen::VectorXd::Zero(robot_->num_joints());
+  previous_step_ = Eigen::VectorXd::Zero(robot_->num_joints());
   trajectory_.clear();
   contacts_.clear();
   covariances_.clear();
@@ -210,6 +212,45 @@ Eigen::Vector3d FusedLegImuEstimator::StanceLoad(const Eigen::Quaterniond& q_w_b
   return q_w_b.conjugate() * Eigen::Vector3d(0.0, 0.0, share);
 }
 
+void FusedLegImuEstimator::DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags* usable) {
+  // A missed-count jump is a step in one reading between two quiet ones: |step| above
+  // max_joint_step_rad with the previous and the next step below half of it. Real motion is
+  // smooth at 100 Hz (a trot's knee reaches 0.075 rad per tick at touchdown and liftoff, but
+  // with the neighbouring steps as large), so it is confirmed one tick late; the leg sits out
+  // the suspect tick.
+  const double threshold = options_.max_joint_step_rad;
+  for (int i = 0; i < q->size(); ++i) {
+    if (!std::isfinite((*q)[i]) || !std::isfinite(q_prev_[i])) continue;
+    const double step = (*q)[i] - q_prev_[i];
+    int leg = -1;
+    for (int k = 0; k < kOdometryLegs; ++k) {
+      if (i >= robot_->leg(k).first_joint_index && i < robot_->leg(k).first_joint_index + 3) leg = k;
+    }
+    if (jump_candidate_[i] != 0.0) {
+      const double jump = jump_candidate_[i];
+      jump_candidate_[i] = 0.0;
+      if (std::abs(step) < 0.5 * threshold) {
+        ++fused_health_.encoder_jumps;
+        if (options_.correct_encoder_jumps) {
+          // Missed counts persist (§4.1.2 2a): the step is the joint's new offset.
+          joint_offset_[i] += jump;
+          (*q)[i] -= jump;
+          Note("encoder jump of " + std::to_string(jump) + " rad on " + robot_->joint_names()[i] + " at " +
+               Seconds(t_ns) + ": subtracted from then on");
+        } else {
+          Note("encoder jump on " + robot_->joint_names()[i] + " at " + Seconds(t_ns) + ": foothold released");
+          if (leg >= 0 && foothold_[leg] >= 0) smoother_->CloseFoothold(foothold_[leg]);
+          if (leg >= 0) foothold_[leg] = -1;
+        }
+      }
+    } else if (std::abs(step) > threshold && std::abs(previous_step_[i]) < 0.5 * threshold) {
+      jump_candidate_[i] = step;
+      if (leg >= 0) (*usable)[leg] = false;
+    }
+    previous_step_[i] = step;
+  }
+}
+
 void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
   NodeState start;
   start.t_ns = t_ns;
@@ -268,39 +309,13 @@ void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
     return;
   }
 
-  // Per-leg usability: finite angles and no encoder jump this tick.
+  // Per-leg usability: finite angles and no suspected encoder jump this tick.
   FootFlags usable;
   usable.fill(true);
   for (int k = 0; k < kOdometryLegs; ++k) {
-    const Eigen::Vector3d q_leg = LegAngles(q, k);
-    if (!q_leg.allFinite()) {
-      usable[k] = false;
-      continue;
-    }
-    const Eigen::Vector3d q_leg_prev = LegAngles(q_prev_, k);
-    const Eigen::Vector3d step = q_leg - q_leg_prev;
-    if (contact_detector_.estimate().contact[k] && step.cwiseAbs().maxCoeff() > options_.max_joint_step_rad) {
-      ++fused_health_.encoder_jumps;
-      if (options_.correct_encoder_jumps) {
-        // Missed counts persist (§4.1.2 2a): the step itself is the new offset of the joint,
-        // since a stance joint moves well under the threshold in one tick.
-        const int first = robot_->leg(k).first_joint_index;
-        for (int j = 0; j < 3; ++j) {
-          if (std::abs(step[j]) <= options_.max_joint_step_rad) continue;
-          joint_offset_[first + j] += step[j];
-          q[first + j] -= step[j];
-          Note("encoder jump of " + std::to_string(step[j]) + " rad on " + robot_->joint_names()[first + j] +
-               " at " + Seconds(joints.t_ns) + ": subtracted from then on");
-        }
-      } else {
-        usable[k] = false;
-        Note("encoder jump on leg " + robot_->leg(k).name + " at " + Seconds(joints.t_ns) +
-             ": its foothold is released");
-        if (foothold_[k] >= 0) smoother_->CloseFoothold(foothold_[k]);
-        foothold_[k] = -1;
-      }
-    }
+    if (!LegAngles(q, k).allFinite()) usable[k] = false;
   }
+  DetectEncoderJumps(joints.t_ns, &q, &usable);
   if (!q.allFinite()) {
     ++health_.degraded;
     Note("joint sample at " + Seconds(joints.t_ns) + " has non-finite angles: those legs are skipped");

@@ -65,11 +65,9 @@ struct FusedLegImuOptions {
   double initial_accel_bias_sigma = 0.1;   // m/s^2
   // Longest IMU interval integrated; beyond it the node interval is a gap [s].
   double max_imu_gap_s = 0.05;
-  // A joint of a stance leg moving more than this in one tick is an encoder jump [rad]. In
-  // stance the joints move only with the body (< 0.01 rad per 10 ms tick) plus a backlash
-  // flank change (up to 1.3 x 0.035 rad): the simulated crawl and trot stay below 0.045.
-  // Swing legs are not checked: a trot swing moves a joint up to 0.08 rad per tick, and a
-  // swing foot has no foothold to corrupt.
+  // A reading that steps by more than this between two quiet ticks (steps under half of it)
+  // is an encoder jump [rad]. A backlash flank change steps up to 1.3 x 0.035 rad; the
+  // simulated crawl's joints step at most 0.045 rad per tick, a trot's 0.08 but smoothly.
   double max_joint_step_rad = 0.07;
   // Treat a jump as missed counts that persist and subtract it from that joint from then on
   // (else the leg's foothold is released and the offset stays in its readings).
@@ -130,6 +128,7 @@ class FusedLegImuEstimator : public Estimator {
   void AddImu(const ImuSample& imu);
   void ProcessTick(const JointSample& joints);
   void StartGraph(int64_t t_ns, const Eigen::VectorXd& q);
+  void DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags* usable);
   void MakeNode(int64_t t_ns, const Eigen::VectorXd& q, const FootFlags& stance, const FootFlags& usable);
   void ExtendPreintegrationTo(int64_t t_ns);
   void ResetPreintegration(int64_t t_ns);
@@ -177,6 +176,8 @@ class FusedLegImuEstimator : public Estimator {
   std::array<Eigen::Vector3d, kOdometryLegs> d_roll_{};
   std::array<Eigen::Matrix3d, kOdometryLegs> R_w_f_prev_{};
   Eigen::VectorXd joint_offset_;                    // encoder-jump corrections, robot order
+  Eigen::VectorXd jump_candidate_;                  // step of a suspected jump (0: none)
+  Eigen::VectorXd previous_step_;                   // last tick's step per joint
   int64_t last_node_t_ns_ = 0;
   int nodes_since_covariance_ = 0;
 

@@ -56,6 +56,28 @@ TEST(FusedLegImuEstimatorTest, TracksTheTrotOnTwoFeet) {
   EXPECT_LT(fused.final_error_m, 0.02);
 }
 
+TEST(FusedLegImuEstimatorTest, TrotSwingsAreNotTakenForEncoderJumps) {
+  // The trot's knees step up to 0.08 rad per tick around touchdown and liftoff, above
+  // max_joint_step_rad, but smoothly: the two-sided test must not flag them (a false jump
+  // would shift that joint's readings for the rest of the run).
+  const RobotModel robot = RobotModel::LittleDog();
+  FusedLegImuEstimator estimator;
+  const Dataset& ds = ShortTrot();
+  EstimatorSetup setup;
+  setup.robot = &robot;
+  setup.calibration = ds.calibration;
+  setup.joint_names = ds.joint_names;
+  setup.foot_names = ds.foot_names;
+  setup.initial_pose = {ds.truth.body.front().t_ns, ds.truth.body.front().p_w_b, ds.truth.body.front().q_w_b};
+  estimator.Initialize(setup);
+  DatasetReplay replay(ds);
+  Measurement m;
+  while (replay.Next(&m)) estimator.Add(m);
+  estimator.Finish();
+  EXPECT_EQ(estimator.fused_health().encoder_jumps, 0u);
+  EXPECT_EQ(estimator.fused_health().imu_gaps, 0u);
+}
+
 TEST(FusedLegImuEstimatorTest, WindowStaysBoundedAndCovarianceIsConsistent) {
   const RobotModel robot = RobotModel::LittleDog();
   FusedLegImuEstimator estimator;
