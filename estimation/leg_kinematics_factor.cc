@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "estimation/state_blocks.h"
+#include "kinematics/backlash_compensation.h"
 #include "kinematics/leg_kinematics.h"
 
 namespace freedog {
@@ -32,8 +33,6 @@ struct LegKinematicsResidual {
   Eigen::Matrix3d sqrt_information;
   Eigen::Vector3d d_roll;
 };
-
-double UniformVariance(double width) { return width * width / 12.0; }
 
 }  // namespace
 
@@ -64,20 +63,20 @@ LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const
                                                       const Eigen::Vector3d* ground_force_b,
                                                       const Eigen::Vector3d* tau_leg) {
   LegKinematicsMeasurement m;
+  BacklashModel model;
+  model.backlash_rad = noise.backlash_rad;
+  model.spread = noise.backlash_spread;
+  model.resolution_rad = noise.encoder_resolution_rad;
   Eigen::Vector3d q = q_leg;
-  Eigen::Vector3d joint_variance =
-      Eigen::Vector3d::Constant(UniformVariance(noise.encoder_resolution_rad) + UniformVariance(noise.backlash_rad));
+  Eigen::Vector3d joint_variance = UncompensatedVariance(3, model);
   const bool measured = tau_leg != nullptr && tau_leg->allFinite();
-  if (noise.backlash_compensation && (measured || ground_force_b) && noise.backlash_rad > 0.0) {
+  if (noise.backlash_compensation && (measured || ground_force_b)) {
     const Eigen::Vector3d tau =
         measured ? *tau_leg : Eigen::Vector3d(-FootJacobian<double>(leg, q_leg).transpose() * *ground_force_b);
-    const double threshold = measured ? noise.measured_torque_nm : noise.backlash_torque_nm;
-    for (int j = 0; j < 3; ++j) {
-      if (std::abs(tau[j]) <= threshold) continue;
-      q[j] -= 0.5 * noise.backlash_rad * (tau[j] > 0.0 ? 1.0 : -1.0);
-      joint_variance[j] = UniformVariance(noise.encoder_resolution_rad) +
-                          UniformVariance(noise.backlash_spread * noise.backlash_rad);
-    }
+    const CompensatedJoints c =
+        CompensateBacklash(q_leg, tau, model, measured ? noise.measured_torque_nm : noise.backlash_torque_nm);
+    q = c.q;
+    joint_variance = c.variance;
   }
   m.p_b_f = FootPosition<double>(leg, q);
   const Eigen::Matrix3d J = FootJacobian<double>(leg, q);

@@ -42,6 +42,11 @@ void LegOdometryEstimator::Initialize(const EstimatorSetup& setup) {
     q_i_b_ = robot_->T_b_i().q.conjugate();
   }
   initial_pose_ = setup.initial_pose;
+  backlash_ = BacklashModel();
+  if (auto it = setup.calibration.noise.find("encoder_backlash"); it != setup.calibration.noise.end())
+    backlash_.backlash_rad = it->second;
+  if (auto it = setup.calibration.noise.find("encoder_resolution"); it != setup.calibration.noise.end())
+    backlash_.resolution_rad = it->second;
   contact_detector_.Reset();
   pairing_ = JointForcePairing(options_.use_foot_force);
   latest_imu_.reset();
@@ -104,7 +109,10 @@ std::optional<Eigen::Quaterniond> LegOdometryEstimator::OrientationAt(int64_t t_
 
 void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
   if (!robot_ || !model_) throw std::logic_error("LegOdometryEstimator: Add before Initialize");
-  const Eigen::VectorXd q = RobotJoints(joints, joint_column_);
+  Eigen::VectorXd q = RobotJoints(joints, joint_column_);
+  if (options_.compensate_backlash && joints.tau.size() == joints.q.size()) {
+    q = CompensateBacklash(q, RobotTorques(joints, joint_column_), backlash_, options_.backlash_torque_nm).q;
+  }
 
   if (!initialized_) {
     // The robot starts standing on all four feet at the known pose (§4.4's trials start

@@ -13,6 +13,7 @@
 
 #include "estimation/estimator.h"
 #include "estimation/joint_force_pairing.h"
+#include "kinematics/backlash_compensation.h"
 #include "kinematics/contact_detection.h"
 #include "kinematics/leg_odometry.h"
 
@@ -26,6 +27,12 @@ struct LegOdometryEstimatorOptions {
   };
   Orientation orientation = Orientation::kNone;
   ContactDetectorOptions contact;
+  // Remove the gear backlash from the encoder readings where the dataset reports actuator
+  // torques (joints.csv tau_ columns) whose sign gives the flank (kinematics/
+  // backlash_compensation.h; deadband from calibration.yaml encoder_backlash). Off reproduces
+  // the thesis's models on raw encoders.
+  bool compensate_backlash = true;
+  double backlash_torque_nm = 0.06;
   // Use the foot-force cue when the dataset has feet.csv (the kinematic cue is always used).
   bool use_foot_force = true;
   // A foot-force sample older than this at a joint tick is not used for that tick (s).
@@ -71,6 +78,7 @@ class LegOdometryEstimator : public Estimator {
   std::vector<int> foot_column_;   // robot leg k is dataset force column foot_column_[k] (-1: none)
   StampedPose initial_pose_;
   Eigen::Quaterniond q_i_b_ = Eigen::Quaterniond::Identity();  // IMU -> body rotation
+  BacklashModel backlash_;
 
   JointForcePairing pairing_;  // joint ticks wait for their foot-force sample
   std::optional<TimedQuaternion> latest_imu_;

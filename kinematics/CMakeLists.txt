@@ -16,6 +16,7 @@ target_compile_definitions(freedog_kinematics PRIVATE FREEDOG_DATA_DIR="${FREEDO
 
 # Leg odometry (§4.1-4.3), rigid registration, ground plane, contact and slip detection.
 target_sources(freedog_kinematics PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/backlash_compensation.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/contact_detection.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/ground_plane.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_velocity_filter.cc

@@ -11,7 +11,7 @@ freedog_add_test(kinematics_leg_test
   DEPS freedog::kinematics Ceres::ceres)
 
 freedog_add_test(kinematics_robot_model_test
-  SOURCES robot_model_test.cc
+  SOURCES robot_model_test.cc backlash_compensation_test.cc
   DEPS freedog::kinematics)
 
 freedog_add_test(kinematics_odometry_test
