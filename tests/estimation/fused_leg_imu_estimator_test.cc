@@ -2,7 +2,9 @@
 // biases, foot creep), through the same runner as freedog-bench.
 #include "estimation/fused_leg_imu_estimator.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -20,6 +22,27 @@ BenchmarkRecord RunEstimator(const Dataset& dataset, const std::string& name) {
   const RobotModel robot = RobotModel::LittleDog();
   std::unique_ptr<Estimator> estimator = MakeEstimator(name);
   return RunBenchmark(dataset, "short", robot, name, *estimator).record;
+}
+
+// Drives an estimator through a dataset from its true start, calling after_each (if any)
+// after every measurement.
+void RunThrough(const Dataset& ds, FusedLegImuEstimator* estimator,
+                const std::function<void()>& after_each = nullptr) {
+  static const RobotModel robot = RobotModel::LittleDog();
+  EstimatorSetup setup;
+  setup.robot = &robot;
+  setup.calibration = ds.calibration;
+  setup.joint_names = ds.joint_names;
+  setup.foot_names = ds.foot_names;
+  setup.initial_pose = {ds.truth.body.front().t_ns, ds.truth.body.front().p_w_b, ds.truth.body.front().q_w_b};
+  estimator->Initialize(setup);
+  DatasetReplay replay(ds);
+  Measurement m;
+  while (replay.Next(&m)) {
+    estimator->Add(m);
+    if (after_each) after_each();
+  }
+  estimator->Finish();
 }
 
 TEST(FusedLegImuEstimatorTest, BeatsEveryOdometryModelOnTheShortWalk) {
@@ -60,46 +83,21 @@ TEST(FusedLegImuEstimatorTest, TrotSwingsAreNotTakenForEncoderJumps) {
   // The trot's knees step up to 0.08 rad per tick around touchdown and liftoff, above
   // max_joint_step_rad, but smoothly: the two-sided test must not flag them (a false jump
   // would shift that joint's readings for the rest of the run).
-  const RobotModel robot = RobotModel::LittleDog();
   FusedLegImuEstimator estimator;
-  const Dataset& ds = ShortTrot();
-  EstimatorSetup setup;
-  setup.robot = &robot;
-  setup.calibration = ds.calibration;
-  setup.joint_names = ds.joint_names;
-  setup.foot_names = ds.foot_names;
-  setup.initial_pose = {ds.truth.body.front().t_ns, ds.truth.body.front().p_w_b, ds.truth.body.front().q_w_b};
-  estimator.Initialize(setup);
-  DatasetReplay replay(ds);
-  Measurement m;
-  while (replay.Next(&m)) estimator.Add(m);
-  estimator.Finish();
+  RunThrough(ShortTrot(), &estimator);
   EXPECT_EQ(estimator.fused_health().encoder_jumps, 0u);
   EXPECT_EQ(estimator.fused_health().imu_gaps, 0u);
 }
 
 TEST(FusedLegImuEstimatorTest, WindowStaysBoundedAndCovarianceIsConsistent) {
-  const RobotModel robot = RobotModel::LittleDog();
   FusedLegImuEstimator estimator;
-  const Dataset& ds = ShortWalk();
-  EstimatorSetup setup;
-  setup.robot = &robot;
-  setup.calibration = ds.calibration;
-  setup.joint_names = ds.joint_names;
-  setup.foot_names = ds.foot_names;
-  setup.initial_pose = {ds.truth.body.front().t_ns, ds.truth.body.front().p_w_b, ds.truth.body.front().q_w_b};
-  estimator.Initialize(setup);
-  DatasetReplay replay(ds);
-  Measurement m;
   size_t max_nodes = 0, max_footholds = 0;
-  while (replay.Next(&m)) {
-    estimator.Add(m);
+  RunThrough(ShortWalk(), &estimator, [&] {
     if (estimator.initialized()) {
       max_nodes = std::max(max_nodes, estimator.smoother()->num_window_nodes());
       max_footholds = std::max(max_footholds, estimator.smoother()->num_footholds());
     }
-  }
-  estimator.Finish();
+  });
   // The window holds window_nodes after each solve (+1 while the next node is added), and
   // only the footholds its nodes see: at most 4 feet x (window_nodes) stance phases, in
   // practice a handful.
