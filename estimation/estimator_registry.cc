@@ -14,10 +14,11 @@ namespace {
 using Orientation = LegOdometryEstimatorOptions::Orientation;
 
 EstimatorInfo LegOdometryEntry(std::string name, std::string description, Orientation orientation,
-                               LegOdometryEstimator::ModelFactory factory) {
-  return {std::move(name), std::move(description), [orientation, factory]() {
+                               LegOdometryEstimator::ModelFactory factory, bool compensate_backlash = false) {
+  return {std::move(name), std::move(description), [orientation, factory, compensate_backlash]() {
             LegOdometryEstimatorOptions options;
             options.orientation = orientation;
+            options.compensate_backlash = compensate_backlash;
             return std::make_unique<LegOdometryEstimator>(factory, options);
           }};
 }
@@ -40,6 +41,10 @@ const std::vector<EstimatorInfo>& BuiltinEstimators() {
           "rolling", "§4.2 odometry II: rolling spherical feet, orientation from the IMU's estimate",
           Orientation::kImu,
           [](const RobotModel& robot) { return std::make_unique<RollingContactOdometry>(robot); }),
+      LegOdometryEntry(
+          "rolling_bc", "§4.2 odometry II on backlash-compensated encoders (flank from the joint torques)",
+          Orientation::kImu,
+          [](const RobotModel& robot) { return std::make_unique<RollingContactOdometry>(robot); }, true),
       LegOdometryEntry(
           "rolling_mocap", "§4.2 odometry II with the mocap orientation (the thesis's comparison)",
           Orientation::kMocap,
