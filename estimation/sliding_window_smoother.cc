@@ -180,6 +180,28 @@ void SlidingWindowSmoother::AddFactorBetweenNewestPoses(ceres::CostFunction* cos
   factors_.push_back(std::move(f));
 }
 
+void SlidingWindowSmoother::AddStaticBlock(double* block, int ambient_size, const ceres::Manifold* manifold) {
+  if (!block || ambient_size < 1) throw std::invalid_argument("SlidingWindowSmoother::AddStaticBlock: bad block");
+  static_blocks_.push_back({block, ambient_size, manifold});
+}
+
+void SlidingWindowSmoother::AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss,
+                                      const std::vector<double*>& blocks) {
+  std::shared_ptr<ceres::CostFunction> owned(cost);
+  if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::AddFactor before Initialize");
+  Factor f;
+  f.cost = std::move(owned);
+  f.loss = loss;
+  f.blocks = blocks;
+  f.oldest_node_id = nodes_.back()->id;
+  for (const auto& n : nodes_) {
+    for (const double* b : blocks) {
+      if (b == n->pose || b == n->speed_bias) f.oldest_node_id = std::min(f.oldest_node_id, n->id);
+    }
+  }
+  factors_.push_back(std::move(f));
+}
+
 void SlidingWindowSmoother::AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors,
                                        bool skip_marginal_prior) {
   for (const Factor& f : factors) {
@@ -194,6 +216,11 @@ void SlidingWindowSmoother::SetManifolds(ceres::Problem* problem) {
   };
   for (const auto& n : archived_nodes_) set(*n);
   for (const auto& n : nodes_) set(*n);
+  for (const StaticBlock& b : static_blocks_) {
+    if (b.manifold && problem->HasParameterBlock(b.block)) {
+      problem->SetManifold(b.block, const_cast<ceres::Manifold*>(b.manifold));
+    }
+  }
 }
 
 void SlidingWindowSmoother::RelinearizeImuFactors() {
@@ -288,6 +315,9 @@ void SlidingWindowSmoother::MarginalizeOldest() {
     }
     if (block == oldest->pose) return marginalizer.AddParameterBlock(block, kPoseSize, &pose_manifold_);
     if (block == oldest->speed_bias) return marginalizer.AddParameterBlock(block, kSpeedBiasSize);
+    for (const StaticBlock& b : static_blocks_) {
+      if (block == b.block) return marginalizer.AddParameterBlock(block, b.size, b.manifold);
+    }
     marginalizer.AddParameterBlock(block, kFootholdSize);
   };
 

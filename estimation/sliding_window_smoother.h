@@ -114,6 +114,18 @@ class SlidingWindowSmoother {
   // A factor between the two newest nodes' poses (e.g. the relative attitude), owned here.
   void AddFactorBetweenNewestPoses(ceres::CostFunction* cost);
 
+  // Blocks that outlive the window and are never marginalised: calibration (T_b_c, the
+  // camera time offset td) and map landmarks (marker poses). Owned by the caller, which
+  // must keep them alive as long as the smoother; manifold nullptr = Euclidean.
+  void AddStaticBlock(double* block, int ambient_size, const ceres::Manifold* manifold = nullptr);
+  // A factor (owned here) on window blocks (newest_pose_block(), node blocks still in the
+  // window, open footholds) and static blocks, e.g. a marker-corner reprojection residual
+  // over [pose, T_b_c, td, marker]. It is folded into the prior with the oldest node it
+  // touches; static blocks stay in the prior.
+  void AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss, const std::vector<double*>& blocks);
+  double* newest_pose_block() { return nodes_.back()->pose; }
+  double* newest_speed_bias_block() { return nodes_.back()->speed_bias; }
+
   // Solves the window, then marginalises the nodes beyond window_nodes.
   WindowSolveSummary Solve();
   // Batch mode (keep_history): solves all nodes ever added jointly.
@@ -179,6 +191,12 @@ class SlidingWindowSmoother {
   std::shared_ptr<const MarginalizationPrior> prior_;
   int64_t next_node_id_ = 0;
   int64_t next_foothold_id_ = 0;
+  struct StaticBlock {
+    double* block = nullptr;
+    int size = 0;
+    const ceres::Manifold* manifold = nullptr;
+  };
+  std::vector<StaticBlock> static_blocks_;
   // keep_history archive
   std::vector<std::unique_ptr<Node>> archived_nodes_;
   std::vector<std::unique_ptr<Foothold>> archived_footholds_;

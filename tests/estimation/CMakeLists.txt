@@ -43,3 +43,7 @@ if(TARGET freedog::sim)
     SOURCES fused_leg_imu_estimator_test.cc
     DEPS freedog::estimation freedog::sim)
 endif()
+
+freedog_add_test(estimation_smoother_test
+  SOURCES sliding_window_smoother_test.cc
+  DEPS freedog::estimation)
