@@ -251,6 +251,13 @@ void FusedLegImuEstimator::DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, 
   }
 }
 
+NodeState FusedLegImuEstimator::ImuRateState() const {
+  if (!initialized()) throw std::logic_error("FusedLegImuEstimator::ImuRateState before the first node");
+  NodeState n = Propagated();
+  n.t_ns = preint_ && !gap_in_interval_ ? preint_end_ns_ : smoother_->newest().t_ns;
+  return n;
+}
+
 void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
   NodeState start;
   start.t_ns = t_ns;

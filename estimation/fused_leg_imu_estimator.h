@@ -111,8 +111,12 @@ class FusedLegImuEstimator : public Estimator {
   bool initialized() const { return smoother_ && smoother_->initialized(); }
   // The newest node's state (after its solve).
   NodeState latest_node() const { return smoother_->newest(); }
-  // The latest output pose (IMU-propagated beyond the newest node).
+  // The latest output pose (IMU-propagated beyond the newest node), at the last joint tick.
   const StampedPose& latest_pose() const { return trajectory_.back(); }
+  // The state at the newest IMU sample: the newest node propagated through the samples
+  // integrated since (between solves, at the IMU rate). The newest node itself during an
+  // IMU gap.
+  NodeState ImuRateState() const;
   // Marginal covariance of the newest node's pose (computed now).
   std::optional<Matrix6d> LatestPoseCovariance() {
     return initialized() ? smoother_->NewestPoseCovariance() : std::nullopt;

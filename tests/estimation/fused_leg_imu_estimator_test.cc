@@ -79,6 +79,27 @@ TEST(FusedLegImuEstimatorTest, TracksTheTrotOnTwoFeet) {
   EXPECT_LT(fused.final_error_m, 0.02);
 }
 
+TEST(FusedLegImuEstimatorTest, ImuRateStateFollowsTheTruthBetweenNodes) {
+  // Between two solves the IMU propagates the newest node: at every IMU sample the state's
+  // stamp is that sample's, and it stays within 1 cm of the truth (the walk's fused error is
+  // a few mm; 0.1 s of IMU propagation adds well under 1 mm).
+  FusedLegImuEstimator estimator;
+  const Dataset& ds = ShortWalk();
+  size_t checked = 0;
+  double worst = 0.0;
+  size_t truth_index = 0;
+  RunThrough(ds, &estimator, [&] {
+    if (!estimator.initialized()) return;
+    const NodeState s = estimator.ImuRateState();
+    while (truth_index + 1 < ds.truth.body.size() && ds.truth.body[truth_index + 1].t_ns <= s.t_ns) ++truth_index;
+    if (ds.truth.body[truth_index].t_ns != s.t_ns) return;  // truth at 1 kHz has every IMU stamp
+    worst = std::max(worst, (s.T_w_b.t - ds.truth.body[truth_index].p_w_b).norm());
+    ++checked;
+  });
+  EXPECT_GT(checked, 1000u);
+  EXPECT_LT(worst, 0.01);
+}
+
 TEST(FusedLegImuEstimatorTest, TrotSwingsAreNotTakenForEncoderJumps) {
   // The trot's knees step up to 0.08 rad per tick around touchdown and liftoff, above
   // max_joint_step_rad, but smoothly: the two-sided test must not flag them (a false jump
