@@ -72,7 +72,7 @@ std::string Cell(const Spread& s, double scale, int decimals) {
 
 std::optional<double> ThesisFinalErrorM(const std::string& estimator) {
   if (estimator == "naive") return 0.14;
-  if (estimator == "rolling" || estimator == "rolling_mocap") return 0.06;
+  if (estimator == "rolling" || estimator == "rolling_bc" || estimator == "rolling_mocap") return 0.06;
   if (estimator == "kinodynamic" || estimator == "kinodynamic_euler") return 0.19;
   return std::nullopt;
 }
