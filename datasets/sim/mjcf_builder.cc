@@ -54,6 +54,8 @@ bool MjcfOptions::IsValid(std::string* error) const {
   if (!positive(timestep_s) || timestep_s > 0.01) return fail("timestep_s must be in (0, 0.01]");
   if (!std::isfinite(friction) || friction < 0.0 || friction > 5.0)
     return fail("friction must be in [0, 5]");
+  if (!std::isfinite(foot_radius_m) || foot_radius_m < 0.0 || foot_radius_m > 0.05)
+    return fail("foot_radius_m must be in [0, 0.05]");
   if (!positive(kp)) return fail("kp must be > 0");
   if (!std::isfinite(damping) || damping < 0.0) return fail("damping must be >= 0");
   if (!std::isfinite(armature) || armature < 0.0) return fail("armature must be >= 0");
@@ -164,7 +166,8 @@ std::string BuildMjcf(const RobotModel& robot, const MjcfOptions& options) {
         << ">\n"
         << indent << "  " << inertial_of(leg.foot_link) << "\n"
         << indent << "  <geom name=\"" << leg.foot_link << "\" type=\"sphere\" size=\""
-        << Num(leg.foot_radius) << "\" contype=\"2\" conaffinity=\"1\" condim=\"3\" friction=\""
+        << Num(options.foot_radius_m > 0.0 ? options.foot_radius_m : leg.foot_radius)
+        << "\" contype=\"2\" conaffinity=\"1\" condim=\"3\" friction=\""
         << friction << "\" solref=\"" << solref << "\"/>\n"
         << indent << "</body>\n";
     for (int k = 2; k >= 0; --k) {

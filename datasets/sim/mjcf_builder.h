@@ -18,6 +18,10 @@ struct MjcfOptions {
   // Sliding friction coefficient of the feet on the ground. 0.8 walked the crawl with a few
   // mm of slip per step; 0.3 slips more (LITTLEDOG.md, "MuJoCo 2.2.2 facts").
   double friction = 0.8;
+  // Collision radius of the foot spheres [m]; 0 takes the robot description's (1.03 cm).
+  // A small value (1 mm) makes near-point feet for the ablation of §4.5: the estimators still
+  // use the robot model's radius, so it also measures what a wrong foot model costs.
+  double foot_radius_m = 0.0;
   // Position-servo stiffness of every joint [N m/rad], about that of the robot's joint PD.
   double kp = 20.0;
   // Joint damping [N m s/rad], the D term of the joint PD. With the leg inertias of the URDF

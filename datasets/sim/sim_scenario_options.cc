@@ -162,6 +162,7 @@ const std::vector<Field>& Fields() {
       DoubleField("backlash", &O::encoders, &JointEncoderOptions::backlash_rad, "total gear backlash per joint [rad]"),
       // Physics.
       DoubleField("physics.kp", &O::physics, &MjcfOptions::kp, "joint servo stiffness [N m/rad]"),
+      DoubleField("physics.foot_radius", &O::physics, &MjcfOptions::foot_radius_m, "foot sphere radius [m], 0: the robot description's"),
       DoubleField("physics.damping", &O::physics, &MjcfOptions::damping, "joint damping [N m s/rad]"),
       DoubleField("physics.armature", &O::physics, &MjcfOptions::armature, "reflected rotor inertia [kg m^2]"),
       DoubleField("physics.torque_limit", &O::physics, &MjcfOptions::torque_limit_nm, "actuator torque limit [N m]"),
