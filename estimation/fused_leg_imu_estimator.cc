@@ -57,6 +57,12 @@ void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   attitude_ = AttitudeNoiseOptions::FromCalibration(setup.calibration, options_.attitude);
   SlidingWindowOptions window = options_.window;
   window.imu = ImuNoiseOptions::FromCalibration(setup.calibration);
+  // A calibration may state an ideal IMU (zero noise or bias walk); the factors need a
+  // finite weight, so such figures are floored (1e-9 is far below any real unit).
+  for (double* v : {&window.imu.gyro_noise_density, &window.imu.accel_noise_density,
+                    &window.imu.gyro_bias_random_walk, &window.imu.accel_bias_random_walk}) {
+    if (std::isfinite(*v) && *v >= 0.0 && *v < 1e-9) *v = 1e-9;
+  }
   window.keep_history = options_.batch;
   smoother_ = std::make_unique<SlidingWindowSmoother>(window);
   initial_pose_ = setup.initial_pose;
