@@ -67,6 +67,7 @@ LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const
   model.backlash_rad = noise.backlash_rad;
   model.spread = noise.backlash_spread;
   model.resolution_rad = noise.encoder_resolution_rad;
+  if (tau_leg != nullptr && tau_leg->allFinite()) model.torque_sigma_nm = noise.torque_sigma_nm;
   Eigen::Vector3d q = q_leg;
   Eigen::Vector3d joint_variance = UncompensatedVariance(3, model);
   const bool measured = tau_leg != nullptr && tau_leg->allFinite();

@@ -55,6 +55,11 @@ struct LegNoiseOptions {
   bool backlash_compensation = true;
   double backlash_torque_nm = 0.2;
   double measured_torque_nm = 0.06;
+  // > 0: weigh the flank by its probability given torques of this noise [N m] instead of
+  // thresholding (kinematics/backlash_compensation.h). Off: on seeds 0-2 it helped the walk
+  // (0.3/0.9/0.5 -> 0.1/0.6/0.4 cm) but hurt the trot (1.5/0.6/1.7 -> 5.0/3.0/2.9 cm), whose
+  // near-zero torques sit inside the gear's hysteresis where the sign says little.
+  double torque_sigma_nm = 0.0;
   double backlash_spread = 0.3;
 
   bool IsValid(std::string* error) const;

@@ -47,6 +47,8 @@ void LegOdometryEstimator::Initialize(const EstimatorSetup& setup) {
     backlash_.backlash_rad = it->second;
   if (auto it = setup.calibration.noise.find("encoder_resolution"); it != setup.calibration.noise.end())
     backlash_.resolution_rad = it->second;
+  if (auto it = setup.calibration.noise.find("joint_torque_sigma"); it != setup.calibration.noise.end())
+    backlash_.torque_sigma_nm = it->second;
   contact_detector_.Reset();
   pairing_ = JointForcePairing(options_.use_foot_force);
   latest_imu_.reset();

@@ -30,11 +30,11 @@ struct LegOdometryEstimatorOptions {
   // Remove the gear backlash from the encoder readings where the dataset reports actuator
   // torques (joints.csv tau_ columns) whose sign gives the flank (kinematics/
   // backlash_compensation.h; deadband from calibration.yaml encoder_backlash). Off by
-  // default, the thesis's models on raw encoders: it helps the crawl (rolling 4.5 -> 2.8 cm)
-  // but hurts the trot (4.3 -> 8.0 cm), whose torques hover near zero where the flank is
-  // ambiguous and every misjudged flank is integrated as a step. (A hysteretic flank tracker
-  // was tried and was worse on both.) The fused estimator, which measures each node
-  // absolutely, uses it.
+  // default, the thesis's models on raw encoders: it helps the crawl (rolling 4.5 -> 2.1 cm)
+  // but hurts the trot (4.3 -> 6.5 cm), whose torques hover near zero where the flank is
+  // ambiguous and every misjudged flank is integrated as a step. The flank is weighed by its
+  // probability when calibration.yaml states joint_torque_sigma (soft), else thresholded at
+  // backlash_torque_nm. (A hysteretic flank tracker was tried and was worse on both gaits.)
   bool compensate_backlash = false;
   double backlash_torque_nm = 0.06;
   // Use the foot-force cue when the dataset has feet.csv (the kinematic cue is always used).

@@ -18,6 +18,12 @@ struct BacklashModel {
   double backlash_rad = 0.035;      // nominal deadband width b [rad]
   double spread = 0.3;              // joint-to-joint variation of b, as a fraction (uniform)
   double resolution_rad = 1e-4;     // encoder quantisation at the joint [rad]
+  // Noise of the measured torques [N m]. When > 0 the flank is weighed instead of decided:
+  // with s = +-1 and tau ~ N(tau_true, sigma^2), E[s] = erf(tau / (sigma sqrt 2)) and the
+  // reading is corrected by E[s] b/2 with the leftover (b/2)^2 (1 - E[s]^2) as variance.
+  // A hard threshold instead toggles the correction by b/2 whenever a noisy torque crosses
+  // it, which an odometry integrating increments takes for motion.
+  double torque_sigma_nm = 0.0;
 };
 
 struct CompensatedJoints {
@@ -26,8 +32,9 @@ struct CompensatedJoints {
   int compensated = 0;       // joints whose flank was known
 };
 
-// Readings q_motor and actuator torques tau (same order; a NaN torque counts as unknown);
-// |tau| must exceed torque_threshold_nm for its sign to be trusted.
+// Readings q_motor and actuator torques tau (same order; a NaN torque counts as unknown).
+// With model.torque_sigma_nm > 0 the correction is the expectation above; otherwise |tau|
+// must exceed torque_threshold_nm for its sign to be trusted.
 CompensatedJoints CompensateBacklash(const Eigen::VectorXd& q_motor, const Eigen::VectorXd& tau,
                                      const BacklashModel& model, double torque_threshold_nm);
 
