@@ -111,6 +111,13 @@ StoredTransform StoredTransform::FromIsometry(const Eigen::Isometry3d& T) {
   return stored;
 }
 
+bool ReadNoise(const Calibration& calibration, const std::string& key, double* value) {
+  const auto it = calibration.noise.find(key);
+  if (it == calibration.noise.end()) return false;
+  *value = it->second;
+  return true;
+}
+
 int64_t CameraTrueTimeNs(int64_t stamp_ns, double td_s) {
   return stamp_ns + static_cast<int64_t>(std::llround(td_s * 1e9));
 }

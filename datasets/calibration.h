@@ -62,6 +62,10 @@ struct Calibration {
   std::map<std::string, double> noise;   // noise figures, e.g. "accel_noise_density"
 };
 
+// Sets *value to the noise figure `key` of calibration.yaml when the file states it (else
+// leaves it); returns whether it did. The estimators' Options::FromCalibration use it.
+bool ReadNoise(const Calibration& calibration, const std::string& key, double* value);
+
 // The time a camera image was really taken, from its stamp and the offset td_s:
 // t_true = t_stamp + td_s (ARCHITECTURE.md, "Conventions"). Rounded to the nanosecond.
 int64_t CameraTrueTimeNs(int64_t stamp_ns, double td_s);

@@ -39,10 +39,8 @@ bool AttitudeNoiseOptions::IsValid(std::string* error) const {
 AttitudeNoiseOptions AttitudeNoiseOptions::FromCalibration(const Calibration& calibration,
                                                            const AttitudeNoiseOptions& defaults) {
   AttitudeNoiseOptions o = defaults;
-  if (auto it = calibration.noise.find("imu_orientation_yaw_random_walk"); it != calibration.noise.end())
-    o.yaw_random_walk = it->second;
-  if (auto it = calibration.noise.find("imu_orientation_tilt_sigma"); it != calibration.noise.end())
-    o.tilt_sigma = it->second;
+  ReadNoise(calibration, "imu_orientation_yaw_random_walk", &o.yaw_random_walk);
+  ReadNoise(calibration, "imu_orientation_tilt_sigma", &o.tilt_sigma);
   return o;
 }
 

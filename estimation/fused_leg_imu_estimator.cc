@@ -78,6 +78,10 @@ void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   q_prev_cue_.reset();
   foothold_.fill(-1);
   joint_offset_ = Eigen::VectorXd::Zero(robot_->num_joints());
+  joint_leg_.assign(robot_->num_joints(), -1);
+  for (int k = 0; k < kOdometryLegs; ++k) {
+    for (int j = 0; j < 3; ++j) joint_leg_[robot_->leg(k).first_joint_index + j] = k;
+  }
   jump_candidate_ = Eigen::VectorXd::Zero(robot_->num_joints());
   previous_step_ = Eigen::VectorXd::Zero(robot_->num_joints());
   trajectory_.clear();
@@ -171,9 +175,11 @@ void FusedLegImuEstimator::ExtendPreintegrationTo(int64_t t_ns) {
   if (!preint_ || gap_in_interval_) return;
   if (!last_imu_ || 1e-9 * static_cast<double>(t_ns - last_imu_->t_ns) > options_.max_imu_gap_s) {
     // The IMU fell silent: the dropout shows at the node, before any later sample comes.
-    if (!imu_silent_) ++fused_health_.imu_gaps;
-    if (!imu_silent_) Note("no IMU sample for over " + std::to_string(options_.max_imu_gap_s) + " s before " + Seconds(t_ns) +
-         ": bridged by a random-walk factor");
+    if (!imu_silent_) {
+      ++fused_health_.imu_gaps;
+      Note("no IMU sample for over " + std::to_string(options_.max_imu_gap_s) + " s before " + Seconds(t_ns) +
+           ": bridged by a random-walk factor");
+    }
     imu_silent_ = true;
     gap_in_interval_ = true;
     return;
@@ -228,10 +234,7 @@ void FusedLegImuEstimator::DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, 
   for (int i = 0; i < q->size(); ++i) {
     if (!std::isfinite((*q)[i]) || !std::isfinite(q_prev_[i])) continue;
     const double step = (*q)[i] - q_prev_[i];
-    int leg = -1;
-    for (int k = 0; k < kOdometryLegs; ++k) {
-      if (i >= robot_->leg(k).first_joint_index && i < robot_->leg(k).first_joint_index + 3) leg = k;
-    }
+    const int leg = joint_leg_[i];
     if (jump_candidate_[i] != 0.0) {
       const double jump = jump_candidate_[i];
       jump_candidate_[i] = 0.0;
@@ -264,6 +267,27 @@ NodeState FusedLegImuEstimator::ImuRateState() const {
   return n;
 }
 
+void FusedLegImuEstimator::ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3d& T_w_b,
+                                            const Eigen::Vector3d& load) {
+  const LegModel& leg = robot_->leg(k);
+  const Eigen::Vector3d q_leg = LegAngles(q, k);
+  const Eigen::Matrix3d R_w_f = (T_w_b.q * FootPose<double>(leg, q_leg).q).toRotationMatrix();
+  const Eigen::Vector3d tau_leg = tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
+  const LegKinematicsMeasurement m =
+      MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
+  if (foothold_[k] < 0 || !smoother_->IsFootholdOpen(foothold_[k])) {
+    // Touchdown (or a released foothold): a new foothold where the legs put the foot.
+    foothold_[k] = smoother_->AddFoothold(k, T_w_b * m.p_b_f);
+    d_roll_[k].setZero();
+  } else if (options_.rolling_correction) {
+    // §4.2: a sphere rolling without slip moves its centre by dphi x (r n).
+    const Eigen::Vector3d dphi = LogSO3<double>(Eigen::Matrix3d(R_w_f * R_w_f_prev_[k].transpose()));
+    d_roll_[k] += dphi.cross(leg.foot_radius * Eigen::Vector3d::UnitZ());
+  }
+  R_w_f_prev_[k] = R_w_f;
+  smoother_->AddLegObservation(foothold_[k], m, d_roll_[k]);
+}
+
 void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
   NodeState start;
   start.t_ns = t_ns;
@@ -282,18 +306,7 @@ void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
   all_down.fill(true);
   contact_detector_.SetContact(all_down);
   const Eigen::Vector3d load = StanceLoad(start.T_w_b.q, kOdometryLegs);
-  for (int k = 0; k < kOdometryLegs; ++k) {
-    const Eigen::Vector3d q_leg = LegAngles(q, k);
-    const LegModel& leg = robot_->leg(k);
-    const Rigid3d T_b_f = FootPose<double>(leg, q_leg);
-    const Eigen::Vector3d tau_leg = tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
-    const LegKinematicsMeasurement m =
-        MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
-    foothold_[k] = smoother_->AddFoothold(k, start.T_w_b * m.p_b_f);
-    d_roll_[k].setZero();
-    R_w_f_prev_[k] = (start.T_w_b.q * T_b_f.q).toRotationMatrix();
-    smoother_->AddLegObservation(foothold_[k], m, d_roll_[k]);
-  }
+  for (int k = 0; k < kOdometryLegs; ++k) ObserveStanceLeg(k, q, start.T_w_b, load);
   node_orientation_ = OrientationAt(t_ns);
   ResetPreintegration(t_ns);
   last_node_t_ns_ = t_ns;
@@ -411,24 +424,7 @@ void FusedLegImuEstimator::MakeNode(int64_t t_ns, const Eigen::VectorXd& q, cons
       foothold_[k] = -1;
       continue;
     }
-    if (!usable[k]) continue;
-    const LegModel& leg = robot_->leg(k);
-    const Eigen::Vector3d q_leg = LegAngles(q, k);
-    const Rigid3d T_b_f = FootPose<double>(leg, q_leg);
-    const Eigen::Matrix3d R_w_f = (guess.T_w_b.q * T_b_f.q).toRotationMatrix();
-    const Eigen::Vector3d tau_leg = tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
-    const LegKinematicsMeasurement m =
-        MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
-    if (foothold_[k] < 0 || !smoother_->IsFootholdOpen(foothold_[k])) {
-      foothold_[k] = smoother_->AddFoothold(k, guess.T_w_b * m.p_b_f);
-      d_roll_[k].setZero();
-    } else if (options_.rolling_correction) {
-      // §4.2: a sphere rolling without slip moves its centre by dphi x (r n).
-      const Eigen::Vector3d dphi = LogSO3<double>(Eigen::Matrix3d(R_w_f * R_w_f_prev_[k].transpose()));
-      d_roll_[k] += dphi.cross(leg.foot_radius * Eigen::Vector3d::UnitZ());
-    }
-    R_w_f_prev_[k] = R_w_f;
-    smoother_->AddLegObservation(foothold_[k], m, d_roll_[k]);
+    if (usable[k]) ObserveStanceLeg(k, q, guess.T_w_b, load);
   }
 
   const WindowSolveSummary summary = smoother_->Solve();

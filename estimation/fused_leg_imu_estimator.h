@@ -133,6 +133,8 @@ class FusedLegImuEstimator : public Estimator {
   void ProcessTick(const JointSample& joints);
   void StartGraph(int64_t t_ns, const Eigen::VectorXd& q);
   void DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags* usable);
+  // Leg k in stance at the newest node: opens a foothold at touchdown, then observes it.
+  void ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3d& T_w_b, const Eigen::Vector3d& load);
   void MakeNode(int64_t t_ns, const Eigen::VectorXd& q, const FootFlags& stance, const FootFlags& usable);
   void ExtendPreintegrationTo(int64_t t_ns);
   void ResetPreintegration(int64_t t_ns);
@@ -181,6 +183,7 @@ class FusedLegImuEstimator : public Estimator {
   std::array<Eigen::Matrix3d, kOdometryLegs> R_w_f_prev_{};
   Eigen::VectorXd joint_offset_;                    // encoder-jump corrections, robot order
   Eigen::VectorXd jump_candidate_;                  // step of a suspected jump (0: none)
+  std::vector<int> joint_leg_;                      // robot joint -> its leg
   Eigen::VectorXd previous_step_;                   // last tick's step per joint
   int64_t last_node_t_ns_ = 0;
   int nodes_since_covariance_ = 0;

@@ -25,14 +25,10 @@ bool ImuNoiseOptions::IsValid(std::string* error) const {
 
 ImuNoiseOptions ImuNoiseOptions::FromCalibration(const Calibration& calibration) {
   ImuNoiseOptions options;
-  const auto take = [&calibration](const char* key, double* value) {
-    const auto it = calibration.noise.find(key);
-    if (it != calibration.noise.end()) *value = it->second;
-  };
-  take("gyro_noise_density", &options.gyro_noise_density);
-  take("accel_noise_density", &options.accel_noise_density);
-  take("gyro_bias_random_walk", &options.gyro_bias_random_walk);
-  take("accel_bias_random_walk", &options.accel_bias_random_walk);
+  ReadNoise(calibration, "gyro_noise_density", &options.gyro_noise_density);
+  ReadNoise(calibration, "accel_noise_density", &options.accel_noise_density);
+  ReadNoise(calibration, "gyro_bias_random_walk", &options.gyro_bias_random_walk);
+  ReadNoise(calibration, "accel_bias_random_walk", &options.accel_bias_random_walk);
   return options;
 }
 

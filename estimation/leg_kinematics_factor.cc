@@ -51,10 +51,8 @@ bool LegNoiseOptions::IsValid(std::string* error) const {
 LegNoiseOptions LegNoiseOptions::FromCalibration(const Calibration& calibration,
                                                  const LegNoiseOptions& defaults) {
   LegNoiseOptions options = defaults;
-  if (auto it = calibration.noise.find("encoder_resolution"); it != calibration.noise.end())
-    options.encoder_resolution_rad = it->second;
-  if (auto it = calibration.noise.find("encoder_backlash"); it != calibration.noise.end())
-    options.backlash_rad = it->second;
+  ReadNoise(calibration, "encoder_resolution", &options.encoder_resolution_rad);
+  ReadNoise(calibration, "encoder_backlash", &options.backlash_rad);
   return options;
 }
 

@@ -43,12 +43,9 @@ void LegOdometryEstimator::Initialize(const EstimatorSetup& setup) {
   }
   initial_pose_ = setup.initial_pose;
   backlash_ = BacklashModel();
-  if (auto it = setup.calibration.noise.find("encoder_backlash"); it != setup.calibration.noise.end())
-    backlash_.backlash_rad = it->second;
-  if (auto it = setup.calibration.noise.find("encoder_resolution"); it != setup.calibration.noise.end())
-    backlash_.resolution_rad = it->second;
-  if (auto it = setup.calibration.noise.find("joint_torque_sigma"); it != setup.calibration.noise.end())
-    backlash_.torque_sigma_nm = it->second;
+  ReadNoise(setup.calibration, "encoder_backlash", &backlash_.backlash_rad);
+  ReadNoise(setup.calibration, "encoder_resolution", &backlash_.resolution_rad);
+  ReadNoise(setup.calibration, "joint_torque_sigma", &backlash_.torque_sigma_nm);
   contact_detector_.Reset();
   pairing_ = JointForcePairing(options_.use_foot_force);
   latest_imu_.reset();
