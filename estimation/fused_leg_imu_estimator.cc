@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "estimation/contact_cues.h"
+#include "kinematics/foot_contact.h"
 #include "kinematics/leg_kinematics.h"
 #include "kinematics/rotation.h"
 
@@ -282,7 +283,7 @@ void FusedLegImuEstimator::ObserveStanceLeg(int k, const Eigen::VectorXd& q, con
   } else if (options_.rolling_correction) {
     // §4.2: a sphere rolling without slip moves its centre by dphi x (r n).
     const Eigen::Vector3d dphi = LogSO3<double>(Eigen::Matrix3d(R_w_f * R_w_f_prev_[k].transpose()));
-    d_roll_[k] += dphi.cross(leg.foot_radius * Eigen::Vector3d::UnitZ());
+    d_roll_[k] += RollingCentreDisplacement<double>(dphi, Eigen::Vector3d::UnitZ(), leg.foot_radius);
   }
   R_w_f_prev_[k] = R_w_f;
   smoother_->AddLegObservation(foothold_[k], m, d_roll_[k]);

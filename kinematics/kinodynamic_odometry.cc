@@ -5,7 +5,6 @@
 #include <utility>
 #include <vector>
 
-#include "kinematics/ground_plane.h"
 #include "kinematics/leg_kinematics.h"
 #include "kinematics/leg_odometry_input_check.h"
 #include "kinematics/rotation.h"
@@ -50,16 +49,9 @@ LegOdometryStatus KinodynamicOdometry::Initialize(int64_t t_ns, const Rigid3d& T
     state_.p_w_f[i] = state_.T_w_b * p_b_f[i];
     if (stance[i]) stance_centres.push_back(state_.p_w_f[i]);
   }
-  if (options_.ground_normal == KinodynamicOdometryOptions::GroundNormal::kGiven) {
-    n_w_ = options_.ground_normal_w.normalized();
-  } else {
-    if (stance_centres.size() < 3) {
-      return Fail(LegOdometryStatus::kTooFewStanceFeet,
-                  std::to_string(stance_centres.size()) + " stance feet at initialisation; the ground-plane fit needs 3");
-    }
-    const GroundPlaneFitResult fit = FitGroundPlane(stance_centres, state_.T_w_b.q * Eigen::Vector3d::UnitZ());
-    if (!fit.ok) return Fail(LegOdometryStatus::kDegenerate, "ground-plane fit failed: " + fit.message);
-    n_w_ = fit.plane.normal;
+  if (InitialGroundNormal(options_.ground_normal == KinodynamicOdometryOptions::GroundNormal::kGiven, options_.ground_normal_w,
+                          stance_centres, state_.T_w_b.q, &state_, &n_w_) != LegOdometryStatus::kOk) {
+    return state_.status;
   }
   joint_velocity_.Reset();
   joint_velocity_.Add(t_ns, q);

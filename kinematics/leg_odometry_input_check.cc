@@ -3,6 +3,8 @@
 #include <cmath>
 #include <utility>
 
+#include "kinematics/ground_plane.h"
+
 namespace freedog {
 
 LegOdometryStatus CheckJoints(const Eigen::VectorXd& q, int num_joints, std::string* message) {
@@ -69,6 +71,26 @@ LegOdometryStatus FinishTick(LegOdometryState* state, const LegOdometryInput& in
   state->status = status;
   state->message = std::move(message);
   return status;
+}
+
+LegOdometryStatus InitialGroundNormal(bool use_given, const Eigen::Vector3d& given_normal_w,
+                                      const std::vector<Eigen::Vector3d>& stance_centres_w,
+                                      const Eigen::Quaterniond& q_w_b, LegOdometryState* state,
+                                      Eigen::Vector3d* n_w) {
+  if (use_given) {
+    *n_w = given_normal_w.normalized();
+    return LegOdometryStatus::kOk;
+  }
+  if (stance_centres_w.size() < 3) {
+    return RecordFailure(state, LegOdometryStatus::kTooFewStanceFeet,
+                         std::to_string(stance_centres_w.size()) +
+                             " stance feet at initialisation; the ground-plane fit needs 3");
+  }
+  // The normal points away from the ground, i.e. towards the body.
+  const GroundPlaneFitResult fit = FitGroundPlane(stance_centres_w, q_w_b * Eigen::Vector3d::UnitZ());
+  if (!fit.ok) return RecordFailure(state, LegOdometryStatus::kDegenerate, "ground-plane fit failed: " + fit.message);
+  *n_w = fit.plane.normal;
+  return LegOdometryStatus::kOk;
 }
 
 }  // namespace freedog

@@ -4,8 +4,10 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "kinematics/leg_odometry.h"
 #include "kinematics/rigid_transform.h"
@@ -26,6 +28,14 @@ LegOdometryStatus RecordFailure(LegOdometryState* state, LegOdometryStatus statu
 // otherwise left untouched).
 LegOdometryStatus ResetToKnownPose(LegOdometryState* state, int64_t t_ns, const Rigid3d& T_w_b,
                                    const Eigen::VectorXd& q, int num_joints);
+
+// The ground normal at Initialize (§4.2.1): `given_normal_w` (normalised) when use_given,
+// else the plane fitted to the stance foot centres, pointing towards the body (q_w_b's z).
+// Returns kOk, or kTooFewStanceFeet (fewer than 3) / kDegenerate recorded in `state`.
+LegOdometryStatus InitialGroundNormal(bool use_given, const Eigen::Vector3d& given_normal_w,
+                                      const std::vector<Eigen::Vector3d>& stance_centres_w,
+                                      const Eigen::Quaterniond& q_w_b, LegOdometryState* state,
+                                      Eigen::Vector3d* n_w);
 
 // The common checks at the start of every model's Update: initialised, a stamp after the last
 // tick, valid joint angles. Returns kOk, or the failure recorded in `state` (pose held).

@@ -49,17 +49,9 @@ LegOdometryStatus RollingContactOdometry::Initialize(int64_t t_ns, const Rigid3d
     R_w_f_[i] = T_w_f.Rotation();
     if (stance[i]) stance_centres.push_back(T_w_f.t);
   }
-  if (options_.ground_normal == RollingContactOdometryOptions::GroundNormal::kGiven) {
-    n_w_ = options_.ground_normal_w.normalized();
-  } else {
-    if (stance_centres.size() < 3) {
-      return Fail(LegOdometryStatus::kTooFewStanceFeet,
-                  std::to_string(stance_centres.size()) + " stance feet at initialisation; the ground-plane fit needs 3");
-    }
-    // The normal points away from the ground, i.e. towards the body.
-    const GroundPlaneFitResult fit = FitGroundPlane(stance_centres, state_.T_w_b.q * Eigen::Vector3d::UnitZ());
-    if (!fit.ok) return Fail(LegOdometryStatus::kDegenerate, "ground-plane fit failed: " + fit.message);
-    n_w_ = fit.plane.normal;
+  if (InitialGroundNormal(options_.ground_normal == RollingContactOdometryOptions::GroundNormal::kGiven, options_.ground_normal_w,
+                          stance_centres, state_.T_w_b.q, &state_, &n_w_) != LegOdometryStatus::kOk) {
+    return state_.status;
   }
   state_.stance = stance;
   state_.status = LegOdometryStatus::kOk;
