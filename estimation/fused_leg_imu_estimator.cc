@@ -504,7 +504,8 @@ void FusedLegImuEstimator::Finish() {
           << " out-of-order IMU samples, " << h.imu_non_finite << " non-finite, " << h.joint_rejected
           << " joint samples rejected, " << h.encoder_jumps << " encoder jumps, " << h.slips_released
           << " footholds released as slipped";
-  Note(summary.str());
+  // The totals always make the report, even when the first kMaxNotes notes filled it.
+  health_.notes.push_back(summary.str());
 }
 
 }  // namespace freedog
