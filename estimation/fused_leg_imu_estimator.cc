@@ -161,8 +161,12 @@ void FusedLegImuEstimator::AddImu(const ImuSample& raw) {
     } else if (!gap_in_interval_) {
       const int64_t from = std::max(last_imu_->t_ns, preint_end_ns_);
       if (s.t_ns > from) {
-        preint_->Integrate(1e-9 * static_cast<double>(s.t_ns - from), 0.5 * (last_imu_->gyro + s.gyro),
-                           0.5 * (last_imu_->accel + s.accel));
+        const double dt = 1e-9 * static_cast<double>(s.t_ns - from);
+        if (options_.imu_interval_mean) {
+          preint_->Integrate(dt, s.gyro, s.accel);
+        } else {
+          preint_->Integrate(dt, 0.5 * (last_imu_->gyro + s.gyro), 0.5 * (last_imu_->accel + s.accel));
+        }
       }
     }
     preint_end_ns_ = std::max(preint_end_ns_, s.t_ns);

@@ -20,6 +20,7 @@ freedog_add_library(sim
     sim_random.cc
     joint_encoder_model.cc
     imu_model.cc
+    imu_increments.cc
     foot_force_model.cc
     mocap_model.cc
     mjcf_builder.cc

@@ -207,6 +207,16 @@ Eigen::Quaterniond MujocoRobot::ImuOrientation() const {
   return Eigen::Quaterniond(Eigen::Matrix3d(R)).normalized();
 }
 
+Eigen::Vector3d MujocoRobot::ImuVelocity() const {
+  mjtNum v[6];  // [angular; linear] in W, about the site
+  mj_objectVelocity(model_, data_, mjOBJ_SITE, imu_site_, v, 0);
+  return Eigen::Vector3d(v[3], v[4], v[5]);
+}
+
+Eigen::Vector3d MujocoRobot::Gravity() const {
+  return Eigen::Vector3d(model_->opt.gravity[0], model_->opt.gravity[1], model_->opt.gravity[2]);
+}
+
 Eigen::Vector3d MujocoRobot::CentreOfMass() const {
   // subtree_com of the robot's root body covers the whole robot.
   return Eigen::Map<const Eigen::Vector3d>(data_->subtree_com + 3 * body_id_);

@@ -74,11 +74,16 @@ class MujocoRobot {
   bool BodyTouchesGround() const;
   // Velocity in W of the point of foot `foot`'s body that is at point_w now [m/s].
   Eigen::Vector3d FootPointVelocity(int foot, const Eigen::Vector3d& point_w) const;
-  // IMU site readings from MuJoCo's sensors: angular rate and specific force in I.
+  // IMU site readings from MuJoCo's sensors: angular rate and specific force in I, at the
+  // start of the step (the simulator integrates ImuVelocity instead; see imu_increments.h).
   Eigen::Vector3d ImuAngularVelocity() const;
   Eigen::Vector3d ImuSpecificForce() const;
   // Orientation of the IMU site q_w_i.
   Eigen::Quaterniond ImuOrientation() const;
+  // Velocity of the IMU site in W [m/s] (valid after Step1).
+  Eigen::Vector3d ImuVelocity() const;
+  // The model's gravity in W [m/s^2].
+  Eigen::Vector3d Gravity() const;
   // Centre of mass of the whole robot, in W.
   Eigen::Vector3d CentreOfMass() const;
 

@@ -14,6 +14,7 @@
 #include "datasets/sim/body_oscillation.h"
 #include "datasets/sim/crawl_gait.h"
 #include "datasets/sim/foot_force_model.h"
+#include "datasets/sim/imu_increments.h"
 #include "datasets/sim/imu_model.h"
 #include "datasets/sim/joint_encoder_model.h"
 #include "datasets/sim/marker_scenario.h"
@@ -250,9 +251,10 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   summary.nominal_height_m = motion->initial_body_position().z();
 
   Eigen::VectorXd q_target = q0;
-  Eigen::Vector3d gyro_sum = Eigen::Vector3d::Zero(), accel_sum = Eigen::Vector3d::Zero();
+  ImuIncrements imu_increments;
+  imu_increments.set_gravity(sim.Gravity());
   std::vector<Eigen::Vector3d> force_sum(num_feet, Eigen::Vector3d::Zero());
-  int imu_count = 0, force_count = 0;
+  int force_count = 0;
   int64_t mocap_index = 0;
   Eigen::Vector3d p_prev = sim.BodyPosition();
   Eigen::Quaterniond q_prev = sim.BodyOrientation();
@@ -263,6 +265,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
     const double t = n * dt;
     const int64_t t_ns = n * step_ns;
     sim.Step1();  // positions, velocities, contacts at t
+    imu_increments.Add(t, sim.ImuOrientation(), sim.ImuVelocity());
 
     const Eigen::Vector3d p_w_b = sim.BodyPosition();
     const Eigen::Quaterniond q_w_b = sim.BodyOrientation();
@@ -323,17 +326,15 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
 
     sim.Step2();  // forces and accelerations at t; state advances to t + dt
 
-    gyro_sum += sim.ImuAngularVelocity();
-    accel_sum += sim.ImuSpecificForce();
-    ++imu_count;
     if (n % imu_every == 0) {
-      // The sensor reports the mean over its sample interval (its anti-aliasing filter),
-      // which also keeps the 1 kHz contact impacts out of the 100 Hz samples.
-      ds.imu.push_back(imu.Measure(t_ns, gyro_sum / imu_count, accel_sum / imu_count,
+      // The sensor reports the mean over its sample interval (t - 1/rate, t] (its
+      // anti-aliasing filter), which also keeps the 1 kHz contact impacts out of the 100 Hz
+      // samples. The first sample, with no interval behind it, reads MuJoCo's sensors.
+      const bool mean = imu_increments.has_interval();
+      ds.imu.push_back(imu.Measure(t_ns, mean ? imu_increments.mean_rate() : sim.ImuAngularVelocity(),
+                                   mean ? imu_increments.mean_specific_force() : sim.ImuSpecificForce(),
                                    sim.ImuOrientation()));
-      gyro_sum.setZero();
-      accel_sum.setZero();
-      imu_count = 0;
+      imu_increments.Reset();
     }
     const std::vector<FootContactState> contacts = sim.FootContacts();
     for (int f = 0; f < num_feet; ++f) force_sum[f] += contacts[f].force_w;

@@ -2,6 +2,7 @@ freedog_add_test(sim_sensor_models_test
   SOURCES
     joint_encoder_model_test.cc
     imu_model_test.cc
+    imu_increments_test.cc
     foot_force_model_test.cc
     mocap_model_test.cc
   DEPS freedog::sim)

@@ -95,6 +95,42 @@ TEST(SimWalkStraight, SensorStreamsHaveTheirRates) {
   }
 }
 
+// The accelerometer agrees with the simulated motion: each 100 Hz sample, less the true
+// initial bias and rotated by the true orientation, integrates to the truth's velocity
+// change over its interval (t - 10 ms, t] within the white noise the calibration states
+// (0.002 m/s^2/sqrt(Hz), 0.02 m/s^2 per sample). The tolerance, 0.0185-0.0225, covers the
+// sampling spread of ~5000 samples (1 %) and the bias random walk (< 1e-3 m/s^2 in 56 s).
+// MuJoCo's own accelerometer, read at the start of each step, gave 0.024-0.044: it misses
+// the Euler integrator's implicit joint damping (imu_increments.h).
+TEST(SimWalkStraight, AccelerometerIntegratesToTheTruthMotion) {
+  const Dataset& d = WalkStraightSeed0().dataset;
+  ASSERT_TRUE(d.truth.calibration.has_value());
+  const auto& noise = d.truth.calibration->noise;
+  const Eigen::Vector3d bias(noise.at("accel_bias_initial_x"), noise.at("accel_bias_initial_y"),
+                             noise.at("accel_bias_initial_z"));
+  const std::vector<BodyStateSample>& body = d.truth.body;  // 1 kHz, body[k] at k ms
+  const Eigen::Vector3d g(0.0, 0.0, -9.81);
+  Eigen::Vector3d sum_sq = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (size_t i = 1; i < d.imu.size(); ++i) {
+    const size_t a = static_cast<size_t>(d.imu[i - 1].t_ns / 1000000);
+    const size_t b = static_cast<size_t>(d.imu[i].t_ns / 1000000);
+    ASSERT_LT(b, body.size());
+    Eigen::Vector3d dv_predicted = Eigen::Vector3d::Zero();
+    for (size_t k = a; k < b; ++k) dv_predicted += (body[k].q_w_b * (d.imu[i].accel - bias) + g) * 1e-3;
+    const Eigen::Vector3d dv_true = body[b].v_w_b - body[a].v_w_b;
+    const double dt = 1e-9 * static_cast<double>(d.imu[i].t_ns - d.imu[i - 1].t_ns);
+    sum_sq += (body[a].q_w_b.conjugate() * (dv_predicted - dv_true) / dt).cwiseAbs2();
+    ++n;
+  }
+  ASSERT_GT(n, 5000);
+  for (int axis = 0; axis < 3; ++axis) {
+    const double rms = std::sqrt(sum_sq[axis] / n);
+    EXPECT_GT(rms, 0.0185) << "axis " << axis;
+    EXPECT_LT(rms, 0.0225) << "axis " << axis;
+  }
+}
+
 }  // namespace
 }  // namespace freedog
 
