@@ -13,6 +13,7 @@ freedog_add_library(estimation
     imu_preintegration.cc
     joint_force_pairing.cc
     leg_kinematics_factor.cc
+    leg_velocity_factor.cc
     leg_odometry_estimator.cc
     line_plot.cc
     marginalization.cc

@@ -38,6 +38,8 @@ bool FusedLegImuOptions::IsValid(std::string* error) const {
       !(max_force_age_s >= 0.0))
     return fail("max_imu_gap_s, max_joint_step_rad, slip_release_sigma must be > 0, max_force_age_s >= 0");
   if (covariance_every_nodes < 0) return fail("covariance_every_nodes must be >= 0");
+  if (!leg_velocity.IsValid(error)) return false;
+  if (!(leg_velocity_max_step_rad > 0.0)) return fail("leg_velocity_max_step_rad must be > 0");
   return true;
 }
 
@@ -55,6 +57,9 @@ void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   foot_column_ = FootColumns(*robot_, setup.foot_names);
   q_b_i_ = setup.calibration.T_b_i ? setup.calibration.T_b_i->rotation.normalized() : robot_->T_b_i().q;
   leg_noise_ = LegNoiseOptions::FromCalibration(setup.calibration, options_.leg_noise);
+  leg_velocity_noise_ = options_.leg_velocity;
+  ReadNoise(setup.calibration, "gyro_noise_density", &leg_velocity_noise_.gyro_noise_density);
+  ReadNoise(setup.calibration, "encoder_resolution", &leg_velocity_noise_.encoder_resolution_rad);
   attitude_ = AttitudeNoiseOptions::FromCalibration(setup.calibration, options_.attitude);
   SlidingWindowOptions window = options_.window;
   window.imu = ImuNoiseOptions::FromCalibration(setup.calibration);
@@ -293,6 +298,19 @@ void FusedLegImuEstimator::ObserveStanceLeg(int k, const Eigen::VectorXd& q, con
   smoother_->AddLegObservation(foothold_[k], m, d_roll_[k]);
 }
 
+void FusedLegImuEstimator::ObserveStanceLegVelocity(int k, const Eigen::VectorXd& q) {
+  // The gyro sample must be recent (an IMU gap leaves the rate unknown) and the leg's joints
+  // must have moved smoothly over the tick.
+  if (!last_imu_ || imu_silent_ || gap_in_interval_ || !(joint_step_dt_s_ > 0.0) || joint_step_.size() != q.size())
+    return;
+  const Eigen::Vector3d step = LegAngles(joint_step_, k);
+  if (!step.allFinite() || step.cwiseAbs().maxCoeff() > options_.leg_velocity_max_step_rad) return;
+  const LegVelocityMeasurement m = MakeLegVelocityMeasurement(robot_->leg(k), LegAngles(q, k), step / joint_step_dt_s_,
+                                                              joint_step_dt_s_, last_imu_->gyro, leg_velocity_noise_);
+  smoother_->AddFactor(MakeLegVelocityFactor(m), smoother_->leg_loss(),
+                       {smoother_->newest_pose_block(), smoother_->newest_speed_bias_block()});
+}
+
 void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
   NodeState start;
   start.t_ns = t_ns;
@@ -377,6 +395,8 @@ void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
     if (!q_leg.allFinite()) continue;
     q_keep.segment<3>(robot_->leg(k).first_joint_index) = q_leg;
   }
+  joint_step_ = q_prev_.size() == q.size() ? Eigen::VectorXd(q - q_prev_) : Eigen::VectorXd();
+  joint_step_dt_s_ = 1e-9 * static_cast<double>(joints.t_ns - t_prev_ns_);
   q_prev_ = q_keep;
   t_prev_ns_ = joints.t_ns;
   q_last_ = q;
@@ -429,7 +449,9 @@ void FusedLegImuEstimator::MakeNode(int64_t t_ns, const Eigen::VectorXd& q, cons
       foothold_[k] = -1;
       continue;
     }
-    if (usable[k]) ObserveStanceLeg(k, q, guess.T_w_b, load);
+    if (!usable[k]) continue;
+    ObserveStanceLeg(k, q, guess.T_w_b, load);
+    if (options_.use_leg_velocity) ObserveStanceLegVelocity(k, q);
   }
 
   const WindowSolveSummary summary = smoother_->Solve();

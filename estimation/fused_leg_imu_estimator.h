@@ -31,6 +31,7 @@
 #include "estimation/imu_preintegration.h"
 #include "estimation/joint_force_pairing.h"
 #include "estimation/leg_kinematics_factor.h"
+#include "estimation/leg_velocity_factor.h"
 #include "estimation/sliding_window_smoother.h"
 #include "kinematics/contact_detection.h"
 #include "kinematics/leg_odometry.h"
@@ -79,6 +80,17 @@ struct FusedLegImuOptions {
   // Treat a jump as missed counts that persist and subtract it from that joint from then on
   // (else the leg's foothold is released and the offset stays in its readings).
   bool correct_encoder_jumps = true;
+  // Leg-velocity factors (leg_velocity_factor.h): each stance foot at rest also ties the
+  // node's velocity to the joint rates over the last tick and the gyro. A leg whose joint
+  // stepped more than leg_velocity_max_step_rad in that tick is left out (a backlash flank
+  // switch, 0.035 rad, is not motion; stance joints of the crawl and the trot move under
+  // 0.01 rad per tick). Noise figures from calibration.yaml where it states them.
+  // Off: the positions already carry the velocity through the preintegration, and the
+  // extra factor did not pay (seeds 0-9 medians: walk 0.60 -> 0.60 cm, trot 1.78 -> 2.96 cm,
+  // walk with a 5 s IMU dropout 1.24 -> 1.19 cm).
+  bool use_leg_velocity = false;
+  LegVelocityNoiseOptions leg_velocity;
+  double leg_velocity_max_step_rad = 0.015;
   // Whitened leg residual norm (sigma) above which a foothold is released as slipped.
   double slip_release_sigma = 8.0;
   // Pose covariance (ceres::Covariance) is computed every this many nodes (0: never).
@@ -131,6 +143,8 @@ class FusedLegImuEstimator : public Estimator {
   const SlidingWindowSmoother* smoother() const { return smoother_.get(); }
   const std::vector<StampedPoseCovariance>& covariances() const { return covariances_; }
   const FusedLegImuHealth& fused_health() const { return fused_health_; }
+  // The contact detector's belief after the latest joint tick (which feet are in stance).
+  const ContactEstimate& contact_estimate() const { return contact_detector_.estimate(); }
   // Wall time of every window solve (Ceres + marginalisation) [s], for latency statistics.
   const std::vector<double>& solve_times_s() const { return solve_times_s_; }
   const FusedLegImuOptions& options() const { return options_; }
@@ -142,6 +156,8 @@ class FusedLegImuEstimator : public Estimator {
   void DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags* usable);
   // Leg k in stance at the newest node: opens a foothold at touchdown, then observes it.
   void ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3d& T_w_b, const Eigen::Vector3d& load);
+  // The leg-velocity factor of stance leg k at the newest node, if its inputs are good.
+  void ObserveStanceLegVelocity(int k, const Eigen::VectorXd& q);
   void MakeNode(int64_t t_ns, const Eigen::VectorXd& q, const FootFlags& stance, const FootFlags& usable);
   void ExtendPreintegrationTo(int64_t t_ns);
   void ResetPreintegration(int64_t t_ns);
@@ -182,6 +198,9 @@ class FusedLegImuEstimator : public Estimator {
   int64_t t_prev_ns_ = 0;
   Eigen::VectorXd tau_;      // this tick's actuator torques in robot order (empty: none)
   Eigen::VectorXd q_last_;   // last tick's joints and contact (for the closing node)
+  Eigen::VectorXd joint_step_;      // this tick's joints minus the previous tick's (robot order)
+  double joint_step_dt_s_ = 0.0;    // and the time between them
+  LegVelocityNoiseOptions leg_velocity_noise_;
   FootFlags stance_last_{};
   int64_t t_last_ns_ = 0;
   std::optional<Eigen::Quaterniond> q_prev_cue_;

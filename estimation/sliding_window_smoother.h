@@ -124,6 +124,9 @@ class SlidingWindowSmoother {
   // touches; static blocks stay in the prior.
   void AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss, const std::vector<double*>& blocks);
   double* newest_pose_block() { return nodes_.back()->pose; }
+  // The robust loss of the leg factors (options' leg_loss), for leg factors added through
+  // AddFactor; nullptr for none.
+  const ceres::LossFunction* leg_loss() const { return leg_loss_.get(); }
   double* newest_speed_bias_block() { return nodes_.back()->speed_bias; }
 
   // Solves the window, then marginalises the nodes beyond window_nodes.

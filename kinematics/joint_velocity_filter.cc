@@ -85,4 +85,74 @@ bool JointVelocityFilter::Add(int64_t t_ns, const Eigen::VectorXd& q) {
   return true;
 }
 
+bool EncoderStepFilterOptions::IsValid(std::string* error) const {
+  if (!(step_threshold_rad >= 0.0) || !std::isfinite(step_threshold_rad)) {
+    if (error) *error = "step_threshold_rad must be finite and >= 0";
+    return false;
+  }
+  if (!(max_offset_rad >= step_threshold_rad) || !std::isfinite(max_offset_rad)) {
+    if (error) *error = "max_offset_rad must be finite and >= step_threshold_rad";
+    return false;
+  }
+  return true;
+}
+
+EncoderStepFilter::EncoderStepFilter(int num_joints, const EncoderStepFilterOptions& options)
+    : num_joints_(num_joints), options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("EncoderStepFilter: " + error);
+  if (num_joints < 1) throw std::invalid_argument("EncoderStepFilter: num_joints must be >= 1");
+  Reset(Eigen::VectorXd::Zero(num_joints));
+}
+
+bool EncoderStepFilter::Reset(const Eigen::VectorXd& q) {
+  if (q.size() != num_joints_ || !q.allFinite()) return false;
+  corrected_ = q;
+  offset_ = Eigen::VectorXd::Zero(num_joints_);
+  increment_ = Eigen::VectorXd::Zero(num_joints_);
+  pending_ = Eigen::VectorXd::Zero(num_joints_);
+  tracked_prev_.assign(num_joints_, false);
+  steps_removed_ = 0;
+  steps_restored_ = 0;
+  return true;
+}
+
+bool EncoderStepFilter::Add(const Eigen::VectorXd& q, const std::vector<bool>& tracked) {
+  if (q.size() != num_joints_ || !q.allFinite() || static_cast<int>(tracked.size()) != num_joints_) return false;
+  const bool enabled = options_.step_threshold_rad > 0.0;
+  for (int j = 0; j < num_joints_; ++j) {
+    if (!enabled || !tracked[j]) {
+      offset_[j] = 0.0;
+      pending_[j] = 0.0;
+      increment_[j] = q[j] - corrected_[j];
+      corrected_[j] = q[j];
+      continue;
+    }
+    double increment = q[j] - offset_[j] - corrected_[j];
+    // Expected increment: the last one while the joint was tracked; at the first stance
+    // interval the last one is a swing (landing) increment, and a stance joint's is small.
+    const double expected = tracked_prev_[j] ? increment_[j] : 0.0;
+    const double change = increment - expected;
+    if (pending_[j] != 0.0) {
+      // A flank switch leaves the rate as it was; a rate that stays changed was motion.
+      if (std::abs(change) > options_.step_threshold_rad) {
+        offset_[j] -= pending_[j];
+        ++steps_restored_;
+      }
+      pending_[j] = 0.0;
+    } else if (std::abs(change) > options_.step_threshold_rad && std::abs(change) <= options_.max_offset_rad &&
+               std::abs(offset_[j] + change) <= options_.max_offset_rad) {
+      offset_[j] += change;
+      pending_[j] = change;
+      ++steps_removed_;
+      increment = expected;
+    }
+    // The increment of this interval alone (a restored step is last interval's motion).
+    increment_[j] = increment;
+    corrected_[j] = q[j] - offset_[j];
+  }
+  tracked_prev_ = tracked;
+  return true;
+}
+
 }  // namespace freedog

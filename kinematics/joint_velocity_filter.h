@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <deque>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -65,6 +66,74 @@ class JointVelocityFilter {
   std::deque<Sample> samples_;
   Eigen::VectorXd velocity_;
   bool low_pass_started_ = false;
+};
+
+// Gear flank switches in the encoder stream (§4.1.2 2b, §4.5).
+//
+// The encoders sit on the motor side of the gears: a reading is q_link + s b/2, s the flank
+// the load presses on. When the load on a joint reverses, s flips and the reading steps by
+// +-b (b ~ 0.035 rad, up to several degrees in the thesis) within one sample while the link
+// does not move. Differenced, that step is a rate spike of b / dt, and an odometry that
+// integrates joint rates (Odometry III) takes it for motion; a joint's up and down steps,
+// made at different configurations, do not cancel (on the simulated crawl they drift the
+// yaw by +7 to +23 degrees over 40 steps).
+//
+// A stance joint's increment changes little from one sample to the next (the stance legs
+// move the body smoothly): a change larger than `step_threshold_rad` is taken for a flank
+// switch, and the step (the change) is removed from the stream. On a leg's first stance
+// interval the previous increment is the landing swing's, so the expected one is zero. A flank switch is a pure
+// step, so the increment after it returns to the one before it; if it does not (the rate
+// really changed, e.g. on a trot's touchdown impact), the removal is undone on the next
+// sample and the motion is passed on one sample late. The corrected angles are the
+// readings minus the steps removed; they differ from the link angles by a constant per
+// stance phase, which a model integrating increments does not see. Only the joints the
+// caller tracks (those of the legs in stance) are corrected; the others pass through and
+// forget their corrections, so no offset outlives the stance phase it was found in.
+struct EncoderStepFilterOptions {
+  // Change of a joint's per-sample increment taken for a flank switch [rad]; 0 disables.
+  // Half the nominal 0.035 rad backlash (calibration encoder_backlash): the smallest step,
+  // b (1 - 0.3 spread) = 0.025 rad, stays above it even with a stance increment change of
+  // 0.007 rad in the same sample, while on the simulated crawl without backlash the stance
+  // joints' increments change by < 0.004 rad per sample in 99.9% of samples (max 0.012).
+  double step_threshold_rad = 0.0175;
+  // Bound on one step and on a joint's total removal within one stance phase [rad]. Its flank can only
+  // change sides, so the readings there differ from the link by two values b apart: the
+  // total is 0 or +-b, at most the widest backlash b (1 + 0.3) = 0.0455 rad, plus up to one
+  // threshold of increment change absorbed with a step: 0.063 rad. A removal that would
+  // exceed it is motion (or noise far above the encoders' 1e-4 rad), and is passed on.
+  double max_offset_rad = 0.063;
+
+  bool IsValid(std::string* error) const;
+};
+
+class EncoderStepFilter {
+ public:
+  // Throws std::invalid_argument for invalid options or num_joints < 1.
+  EncoderStepFilter(int num_joints, const EncoderStepFilterOptions& options = {});
+
+  // Starts from reading q (no corrections). Returns false for a wrongly sized or non-finite q.
+  bool Reset(const Eigen::VectorXd& q);
+  // Next reading; tracked[j]: joint j belongs to a leg in stance over the interval since the
+  // previous reading. Returns false (and ignores the sample) for bad sizes or a non-finite q.
+  bool Add(const Eigen::VectorXd& q, const std::vector<bool>& tracked);
+  // Readings minus the flank steps removed so far (the reading itself before Reset).
+  const Eigen::VectorXd& corrected() const { return corrected_; }
+  // Total removed per joint [rad] (corrected = reading - offset).
+  const Eigen::VectorXd& offset() const { return offset_; }
+  int steps_removed() const { return steps_removed_; }
+  int steps_restored() const { return steps_restored_; }  // removals undone as real motion
+  const EncoderStepFilterOptions& options() const { return options_; }
+
+ private:
+  int num_joints_;
+  EncoderStepFilterOptions options_;
+  Eigen::VectorXd corrected_;
+  Eigen::VectorXd offset_;
+  Eigen::VectorXd increment_;  // last corrected increment per joint
+  Eigen::VectorXd pending_;    // step removed at the last sample, awaiting confirmation (0: none)
+  std::vector<bool> tracked_prev_;
+  int steps_removed_ = 0;
+  int steps_restored_ = 0;
 };
 
 }  // namespace freedog

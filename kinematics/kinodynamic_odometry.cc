@@ -20,14 +20,15 @@ bool KinodynamicOdometryOptions::IsValid(std::string* error) const {
     if (error) *error = "max_interval_s must be finite and > 0";
     return false;
   }
-  return chains.IsValid(error) && joint_velocity.IsValid(error);
+  return chains.IsValid(error) && joint_velocity.IsValid(error) && flank_steps.IsValid(error);
 }
 
 KinodynamicOdometry::KinodynamicOdometry(const RobotModel& robot, const KinodynamicOdometryOptions& options)
     : robot_(robot),
       options_(options),
       solver_(robot, options.chains),
-      joint_velocity_(robot.num_joints(), options.joint_velocity) {
+      joint_velocity_(robot.num_joints(), options.joint_velocity),
+      flank_steps_(robot.num_joints(), options.flank_steps) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("KinodynamicOdometry: " + error);
   if (robot_.num_legs() != kOdometryLegs) throw std::invalid_argument("KinodynamicOdometry: the robot must have 4 legs");
@@ -55,6 +56,7 @@ LegOdometryStatus KinodynamicOdometry::Initialize(int64_t t_ns, const Rigid3d& T
   }
   joint_velocity_.Reset();
   joint_velocity_.Add(t_ns, q);
+  flank_steps_.Reset(q);
   q_prev_ = q;
   state_.stance = stance;
   state_.status = LegOdometryStatus::kOk;
@@ -69,12 +71,21 @@ LegOdometryStatus KinodynamicOdometry::Update(const LegOdometryInput& input) {
   }
   std::string message;
   const double dt = 1e-9 * static_cast<double>(input.t_ns - state_.t_ns);
-  joint_velocity_.Add(input.t_ns, input.q);
+  const FootFlags support = SupportFeet(state_.stance, input.stance, options_.support_rule);
+  // The support legs' joints lose their flank steps; q is what both integrators see
+  // (input.q was checked above, so Add accepts it).
+  std::vector<bool> tracked(robot_.num_joints(), false);
+  for (int i = 0; i < kOdometryLegs; ++i) {
+    if (!support[i]) continue;
+    for (int k = 0; k < 3; ++k) tracked[robot_.leg(i).first_joint_index + k] = true;
+  }
+  flank_steps_.Add(input.q, tracked);
+  const Eigen::VectorXd q = flank_steps_.corrected();
+  joint_velocity_.Add(input.t_ns, q);
   const Eigen::VectorXd& qdot = joint_velocity_.velocity();
 
   LegOdometryStatus status = LegOdometryStatus::kOk;
   message.clear();
-  const FootFlags support = SupportFeet(state_.stance, input.stance, options_.support_rule);
   int num_support = 0;
   for (bool s : support) num_support += s ? 1 : 0;
   const Eigen::Matrix3d R0 = state_.T_w_b.Rotation();
@@ -94,7 +105,7 @@ LegOdometryStatus KinodynamicOdometry::Update(const LegOdometryInput& input) {
     Eigen::Matrix3d R_eval = R0;
     if (vel.ok && options_.integrator == KinodynamicOdometryOptions::Integrator::kMidpoint) {
       R_eval = R0 * ExpSO3<double>(Eigen::Vector3d(vel.w_b * (0.5 * dt)));
-      const Eigen::VectorXd q_mid = 0.5 * (q_prev_ + input.q);
+      const Eigen::VectorXd q_mid = 0.5 * (q_prev_ + q);
       vel = solver_.Solve(q_mid, qdot, support, R_eval.transpose() * n_w_);
     }
     if (!vel.ok) {
@@ -110,7 +121,7 @@ LegOdometryStatus KinodynamicOdometry::Update(const LegOdometryInput& input) {
     }
   }
 
-  const std::vector<Eigen::Vector3d> p_b_f = FootPositions<double>(robot_, input.q);
+  const std::vector<Eigen::Vector3d> p_b_f = FootPositions<double>(robot_, q);
   if (status == LegOdometryStatus::kOk) {
     if (options_.body_position == KinodynamicOdometryOptions::BodyPosition::kFromFootCentres) {
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -126,7 +137,7 @@ LegOdometryStatus KinodynamicOdometry::Update(const LegOdometryInput& input) {
     if (input.stance[i] && state_.stance[i]) continue;
     state_.p_w_f[i] = state_.T_w_b * p_b_f[i];
   }
-  q_prev_ = input.q;
+  q_prev_ = q;
   return FinishTick(&state_, input, status, std::move(message));
 }
 

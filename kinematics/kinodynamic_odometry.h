@@ -12,6 +12,18 @@
 // (joint angles interpolated, orientation advanced half a step) and apply that twist over the
 // whole step through the exponential map. Euler is first order in dt, midpoint second.
 //
+// Both integrators see the same joint stream: the readings with the gear flank switches of
+// the stance legs removed (EncoderStepFilter, §4.5), since a switch steps the motor-side
+// encoder by the backlash while the link stays put, and integrated as motion it dominates
+// the error (walk_straight 13.4 -> 6.1 cm). On raw readings the midpoint rule is the worse
+// one: a step's second-order term (1/2) dJ/dq b^2 does not change sign with the step, the
+// integrators evaluate it at different configurations, and on the walk the midpoint's adds
+// +0.3 degrees of yaw to the steps' +7 to +23. Without the steps, the integrators differ by
+// Euler's truncation error alone (~0.07 degrees of yaw over the walk, the same on every seed,
+// with or without sensor noise), far below what stance-foot creep leaves (6 cm, -6 to -9
+// degrees; horizontal creep of three stance feet is indistinguishable from planar body motion
+// for any leg kinematics), so which integrator ends closer there is set by the creep's sign.
+//
 // The chain system defaults to every stance foot chained to every body point: the system
 // exactly as §4.3.2 lists it is rank deficient (kinodynamic_chain_solver.h) and drifts.
 // Needs >= 3 stance feet (§4.3.2); with fewer the pose is held (kTooFewStanceFeet).
@@ -62,6 +74,12 @@ struct KinodynamicOdometryOptions {
   // Raw differences by default: they are the exact mean velocity over each interval, so the
   // integration error is the integrator's alone; filtered rates trade lag for noise.
   JointVelocityFilterOptions joint_velocity;
+  // Flank switches removed from the stance legs' readings before the rates are formed
+  // (step_threshold_rad = 0 integrates the raw readings, as the thesis did). On by default:
+  // simulated walk_straight seeds 0-9, median final error 13.4 -> 6.1 cm (Euler) and
+  // 13.8 -> 6.1 cm (midpoint), trot_straight 34.1 -> 27.2 cm; without backlash the
+  // medians stay 6.6 cm (a few samples trip it, changing single seeds by < 0.1 cm).
+  EncoderStepFilterOptions flank_steps;
 
   bool IsValid(std::string* error) const;
 };
@@ -79,6 +97,8 @@ class KinodynamicOdometry : public LegOdometry {
   const LegOdometryState& state() const override { return state_; }
   // Velocities of the last integrated interval (at its start for Euler, midpoint otherwise).
   const KinodynamicVelocities& last_velocities() const { return last_velocities_; }
+  // The stance legs' flank-step filter (steps removed and restored so far).
+  const EncoderStepFilter& flank_steps() const { return flank_steps_; }
   const Eigen::Vector3d& ground_normal_w() const { return n_w_; }
   const KinodynamicOdometryOptions& options() const { return options_; }
 
@@ -89,8 +109,9 @@ class KinodynamicOdometry : public LegOdometry {
   KinodynamicOdometryOptions options_;
   KinodynamicChainSolver solver_;
   JointVelocityFilter joint_velocity_;
+  EncoderStepFilter flank_steps_;
   LegOdometryState state_;
-  Eigen::VectorXd q_prev_;
+  Eigen::VectorXd q_prev_;  // joint angles of the last tick, flank steps removed
   Eigen::Vector3d n_w_ = Eigen::Vector3d::UnitZ();
   KinodynamicVelocities last_velocities_;
   bool initialized_ = false;

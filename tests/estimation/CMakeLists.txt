@@ -29,7 +29,7 @@ freedog_add_test(estimation_imu_test
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_factors_test
-  SOURCES leg_kinematics_factor_test.cc attitude_factor_test.cc joint_force_pairing_test.cc
+  SOURCES leg_kinematics_factor_test.cc leg_velocity_factor_test.cc attitude_factor_test.cc joint_force_pairing_test.cc
   DEPS freedog::estimation)
 
 if(TARGET freedog::sim)

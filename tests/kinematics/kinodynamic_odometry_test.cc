@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include <Eigen/SVD>
 #include <gtest/gtest.h>
@@ -162,8 +164,11 @@ TEST(KinodynamicChainSolver, BodyTwistMatchesTruth) {
 // derivatives"). But raw differences telescope: the integrated joint motion over any span is
 // q_end - q_start, so the rate noise does not random-walk; what accumulates is its
 // correlation with the configuration-dependent Jacobians and the orientation error, which
-// moves the body placed on the feet by 0.15 m x angle. Figures: ~5 cm raw (either
-// integrator), ~2-3 cm filtered. Bound 0.2 m (a quarter of the 0.8 m travelled) and finite.
+// moves the body placed on the feet by 0.15 m x angle. Figures: ~7 cm raw (either
+// integrator), 6-9 cm filtered. This noise (its increments change by ~0.024 rad per tick) is
+// far above the encoders' and trips the flank-step filter (EncoderStepFilter), whose bound on
+// the total removal keeps it from adding more than ~2 cm (~5 cm raw with the filter off).
+// Bound 0.2 m (a quarter of the 0.8 m travelled) and finite.
 TEST(KinodynamicOdometry, JointNoiseGivesBoundedError) {
   const SyntheticTrial noisy = WithJointNoise(RollingFootCrawl(), 0.01, 7);
   const OdometryScore raw = RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, noisy);
@@ -183,6 +188,69 @@ TEST(KinodynamicOdometry, JointNoiseGivesBoundedError) {
     EXPECT_TRUE(std::isfinite(s->max_error_m));
     EXPECT_LT(s->max_error_m, 0.2);
     EXPECT_GT(s->max_error_m, 1e-4);
+  }
+}
+
+// Gear backlash on the noise-free crawl: every joint reads q + s b_j / 2 (b_j from 0.026 to
+// 0.045 rad, the simulator's 0.035 +- 30%), s = -1 except, with switch_in_stance, in the middle
+// third of each stance phase, where the stance leg's flanks switch (§4.5: the load on a stance
+// leg reverses as the body shifts over it) while the links move on.
+SyntheticTrial WithFlankSwitches(const SyntheticTrial& trial, bool switch_in_stance) {
+  SyntheticTrial out = trial;
+  const int n = static_cast<int>(out.ticks.size());
+  for (int leg = 0; leg < kOdometryLegs; ++leg) {
+    const int j0 = TestRobot().leg(leg).first_joint_index;
+    std::vector<double> side(n, -1.0);
+    for (int k = 0; k < n;) {
+      if (!out.ticks[k].stance[leg]) {
+        ++k;
+        continue;
+      }
+      int end = k;
+      while (end < n && out.ticks[end].stance[leg]) ++end;
+      if (switch_in_stance) {
+        for (int m = k + (end - k) / 3; m < k + 2 * (end - k) / 3; ++m) side[m] = 1.0;
+      }
+      k = end;
+    }
+    for (int k = 0; k < n; ++k) {
+      for (int j = j0; j < j0 + 3; ++j) out.ticks[k].q(j) += side[k] * 0.5 * 0.035 * (0.75 + 0.05 * j);
+    }
+  }
+  return out;
+}
+
+// Integrated as motion, the flank switches make either integrator drift (figures: Euler
+// 6.5 cm, midpoint 7.5 cm; the midpoint is the worse one here too, as on the simulated walk:
+// a step's second-order term (1/2) dJ/dq b^2 has the same sign for up and down steps, and the
+// two integrators evaluate it at different configurations). With the steps removed (the
+// default) both are left with exactly the error of the constant -b/2 offset alone (figures
+// 1.48 and 1.49 cm, equal to 1%): what a step detector cannot see is the flank the readings
+// start on, a joint calibration error of ~1 degree. Bounds: raw > 4 cm; removed within 5% of
+// the offset-only error and below 30% of the raw one.
+TEST(KinodynamicOdometry, FlankSwitchesRemovedForBothIntegrators) {
+  const SyntheticTrial switching = WithFlankSwitches(RollingFootCrawl(), true);
+  const SyntheticTrial offset_only = WithFlankSwitches(RollingFootCrawl(), false);
+  for (auto integrator : {Options::Integrator::kEuler, Options::Integrator::kMidpoint}) {
+    const std::string name = integrator == Options::Integrator::kEuler ? "kinodynamic_euler" : "kinodynamic_midpoint";
+    Options options;
+    options.integrator = integrator;
+    KinodynamicOdometry removed(TestRobot(), options);
+    const OdometryScore on = RunOdometry(&removed, switching, false);
+    KinodynamicOdometry reference(TestRobot(), options);
+    const OdometryScore constant = RunOdometry(&reference, offset_only, false);
+    options.flank_steps.step_threshold_rad = 0.0;
+    KinodynamicOdometry raw(TestRobot(), options);
+    const OdometryScore off = RunOdometry(&raw, switching, false);
+    Record(name + "_flank_switches_raw", off);
+    Record(name + "_flank_switches_removed", on);
+    Record(name + "_flank_offset_only", constant);
+    EXPECT_EQ(on.not_ok_ticks, 0);
+    EXPECT_GT(removed.flank_steps().steps_removed(), 0);
+    EXPECT_EQ(removed.flank_steps().steps_restored(), 0);
+    EXPECT_GT(off.max_error_m, 0.04);
+    EXPECT_NEAR(on.max_error_m, constant.max_error_m, 0.05 * constant.max_error_m);
+    EXPECT_LT(on.max_error_m, 0.3 * off.max_error_m);
   }
 }
 
