@@ -42,6 +42,9 @@ if(TARGET freedog::sim)
   freedog_add_test(estimation_fused_test
     SOURCES fused_leg_imu_estimator_test.cc
     DEPS freedog::estimation freedog::sim)
+  freedog_add_test(estimation_fused_synthetic_test
+    SOURCES fused_synthetic_test.cc ../kinematics/synthetic_crawl.cc
+    DEPS freedog::estimation freedog::sim)
 endif()
 
 freedog_add_test(estimation_smoother_test
