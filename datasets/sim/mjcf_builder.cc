@@ -133,7 +133,7 @@ std::string BuildMjcf(const RobotModel& robot, const MjcfOptions& options) {
       << "  <compiler angle=\"radian\" autolimits=\"true\" inertiafromgeom=\"false\"/>\n"
       << "  <option timestep=\"" << Num(options.timestep_s)
       << "\" gravity=\"0 0 -9.81\" integrator=\"Euler\" impratio=\"" << Num(options.impratio)
-      << "\"/>\n"
+      << "\" cone=\"" << (options.elliptic_cone ? "elliptic" : "pyramidal") << "\"/>\n"
       << "  <size nconmax=\"100\" njmax=\"400\"/>\n"
       << "  <worldbody>\n"
       // Ground: contype 1 / conaffinity 2 and the robot's geoms 2 / 1, so the robot collides

@@ -41,6 +41,12 @@ struct MjcfOptions {
   // contacts let a loaded foot creep by a few mm/s; raising this stiffens friction and
   // roughly halves that creep (10 -> about half the slip). 1 is MuJoCo's default.
   double impratio = 1.0;
+  // MuJoCo's friction cone: pyramidal (MuJoCo's default) or elliptic. With the pyramid and
+  // impratio 1 a loaded foot creeps inside its friction limit, and more so at higher friction
+  // (a pyramid's softness grows with mu); elliptic cones with impratio 10-100 (as MuJoCo
+  // Menagerie's quadrupeds use) hold the feet, but the crawl then drifts sideways (0.16 m
+  // at 10, 0.2 m at 100 over 40 steps) until its gait is re-tuned. Kept at MuJoCo's default.
+  bool elliptic_cone = false;
   // Half-extents of the body's collision box [m] (the URDF's 0.24 x 0.08 x 0.05 m box). It
   // exists only so that a fall shows up as a body-ground contact.
   Eigen::Vector3d body_box_half_size = Eigen::Vector3d(0.12, 0.04, 0.025);

@@ -167,6 +167,7 @@ const std::vector<Field>& Fields() {
       DoubleField("physics.armature", &O::physics, &MjcfOptions::armature, "reflected rotor inertia [kg m^2]"),
       DoubleField("physics.torque_limit", &O::physics, &MjcfOptions::torque_limit_nm, "actuator torque limit [N m]"),
       DoubleField("physics.impratio", &O::physics, &MjcfOptions::impratio, "frictional/normal contact impedance ratio"),
+      BoolField("physics.elliptic_cone", &O::physics, &MjcfOptions::elliptic_cone, "elliptic friction cone instead of MuJoCo's default pyramid"),
       DoubleField("physics.contact_time_constant", &O::physics, &MjcfOptions::contact_time_constant_s, "contact solref time constant [s]"),
       // Gait.
       DoubleField("gait.shift_fraction", &O::gait, &CrawlGaitOptions::shift_fraction, "fraction of a step shifting the body"),

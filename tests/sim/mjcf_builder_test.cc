@@ -59,6 +59,23 @@ TEST(SimMjcfBuilder, GeneratedModelCarriesTheRobotModelsNumbers) {
 // The simulator's foot centres, expressed in the body frame, equal the kinematics' FK of
 // the simulated joint angles: the two cannot disagree because the MJCF is generated from
 // the same model.
+// The contact options reach MuJoCo's model: pyramidal cone and impratio 1 by default (MuJoCo's
+// own defaults), elliptic and a stiffer friction impedance when asked.
+TEST(SimMjcfBuilder, ContactConeAndImpratioReachTheModel) {
+  const RobotModel robot = RobotModel::LittleDog();
+  {
+    MujocoRobot sim(robot, MjcfOptions());
+    EXPECT_EQ(sim.model()->opt.cone, mjCONE_PYRAMIDAL);
+    EXPECT_DOUBLE_EQ(sim.model()->opt.impratio, 1.0);
+  }
+  MjcfOptions options;
+  options.elliptic_cone = true;
+  options.impratio = 100.0;
+  MujocoRobot sim(robot, options);
+  EXPECT_EQ(sim.model()->opt.cone, mjCONE_ELLIPTIC);
+  EXPECT_DOUBLE_EQ(sim.model()->opt.impratio, 100.0);
+}
+
 TEST(SimMjcfBuilder, MujocoFootCentresMatchForwardKinematics) {
   const RobotModel robot = RobotModel::LittleDog();
   MujocoRobot sim(robot);
