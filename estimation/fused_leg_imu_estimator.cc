@@ -13,6 +13,16 @@
 namespace freedog {
 namespace {
 
+// Appends to an output history, or keeps only the newest entry when the history is off.
+template <typename T>
+void Record(std::vector<T>* history, T entry, bool keep_history) {
+  if (!keep_history) history->clear();
+  history->push_back(std::move(entry));
+}
+
+}  // namespace
+namespace {
+
 bool FiniteImu(const ImuSample& s) { return s.gyro.allFinite() && s.accel.allFinite(); }
 
 std::string Seconds(int64_t t_ns) {
@@ -38,6 +48,7 @@ bool FusedLegImuOptions::IsValid(std::string* error) const {
       !(max_force_age_s >= 0.0))
     return fail("max_imu_gap_s, max_joint_step_rad, slip_release_sigma must be > 0, max_force_age_s >= 0");
   if (covariance_every_nodes < 0) return fail("covariance_every_nodes must be >= 0");
+  if (batch && !record_history) return fail("batch needs record_history (it re-solves every output tick)");
   if (!leg_velocity.IsValid(error)) return false;
   if (!(leg_velocity_max_step_rad > 0.0)) return fail("leg_velocity_max_step_rad must be > 0");
   return true;
@@ -339,8 +350,8 @@ void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
   q_last_ = q;
   stance_last_ = all_down;
   t_last_ns_ = t_ns;
-  trajectory_.push_back({t_ns, start.T_w_b.t, start.T_w_b.q});
-  contacts_.push_back({t_ns, std::vector<bool>(all_down.begin(), all_down.end())});
+  Record(&trajectory_, {t_ns, start.T_w_b.t, start.T_w_b.q}, options_.record_history);
+  Record(&contacts_, {t_ns, std::vector<bool>(all_down.begin(), all_down.end())}, options_.record_history);
 }
 
 void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
@@ -408,11 +419,11 @@ void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
   if (node_due && any_usable) {
     MakeNode(joints.t_ns, q, stance, usable);
     const NodeState n = smoother_->newest();
-    trajectory_.push_back({joints.t_ns, n.T_w_b.t, n.T_w_b.q});
+    Record(&trajectory_, {joints.t_ns, n.T_w_b.t, n.T_w_b.q}, options_.record_history);
   } else {
-    trajectory_.push_back({joints.t_ns, propagated.T_w_b.t, propagated.T_w_b.q});
+    Record(&trajectory_, {joints.t_ns, propagated.T_w_b.t, propagated.T_w_b.q}, options_.record_history);
   }
-  contacts_.push_back({joints.t_ns, std::vector<bool>(stance.begin(), stance.end())});
+  Record(&contacts_, {joints.t_ns, std::vector<bool>(stance.begin(), stance.end())}, options_.record_history);
 }
 
 void FusedLegImuEstimator::MakeNode(int64_t t_ns, const Eigen::VectorXd& q, const FootFlags& stance,
@@ -456,7 +467,7 @@ void FusedLegImuEstimator::MakeNode(int64_t t_ns, const Eigen::VectorXd& q, cons
 
   const WindowSolveSummary summary = smoother_->Solve();
   ++fused_health_.solves;
-  solve_times_s_.push_back(summary.solve_time_s + summary.marginalization_time_s);
+  Record(&solve_times_s_, summary.solve_time_s + summary.marginalization_time_s, options_.record_history);
   if (summary.hit_time_limit) {
     if (fused_health_.solver_time_limit_hits++ == 0)
       Note("solver time budget hit at " + Seconds(t_ns) + " (later hits are counted only)");
@@ -484,7 +495,7 @@ void FusedLegImuEstimator::MakeNode(int64_t t_ns, const Eigen::VectorXd& q, cons
     nodes_since_covariance_ = 0;
     if (const std::optional<Matrix6d> C = smoother_->NewestPoseCovariance()) {
       const NodeState n = smoother_->newest();
-      covariances_.push_back({t_ns, n.T_w_b.t, n.T_w_b.q, *C});
+      Record(&covariances_, {t_ns, n.T_w_b.t, n.T_w_b.q, *C}, options_.record_history);
     }
   }
   ResetPreintegration(t_ns);

@@ -93,6 +93,10 @@ struct FusedLegImuOptions {
   double leg_velocity_max_step_rad = 0.015;
   // Whitened leg residual norm (sigma) above which a foothold is released as slipped.
   double slip_release_sigma = 8.0;
+  // Keep the output history (a pose and a contact decision per joint tick, the solve times
+  // and the pose covariances; about 1 MB per minute) for trajectory() and the benchmark.
+  // Off, only the newest entry of each is kept, so an online process runs in flat memory.
+  bool record_history = true;
   // Pose covariance (ceres::Covariance) is computed every this many nodes (0: never).
   int covariance_every_nodes = 10;
 

@@ -137,5 +137,32 @@ TEST(FusedLegImuEstimatorTest, WindowStaysBoundedAndCovarianceIsConsistent) {
   EXPECT_EQ(estimator.fused_health().unusable_solves, 0u);
 }
 
+// An online process turns the output history off: every per-tick record stays at one entry
+// however long the robot walks, and the estimate is the same as with the history (the
+// history is output only; the graph does not read it).
+TEST(FusedLegImuEstimatorTest, WithoutHistoryEveryRecordStaysAtOneEntry) {
+  FusedLegImuOptions options;
+  options.record_history = false;
+  FusedLegImuEstimator online(options);
+  size_t max_records = 0;
+  RunThrough(ShortWalk(), &online, [&] {
+    max_records = std::max({max_records, online.trajectory().size(), online.contact_decisions()->size(),
+                            online.solve_times_s().size(), online.covariances().size()});
+  });
+  EXPECT_EQ(max_records, 1u);
+  FusedLegImuEstimator recorded;
+  RunThrough(ShortWalk(), &recorded);
+  EXPECT_GT(recorded.trajectory().size(), 1000u);
+  ASSERT_EQ(online.trajectory().size(), 1u);
+  EXPECT_EQ(online.trajectory().back().t_ns, recorded.trajectory().back().t_ns);
+  EXPECT_LT((online.trajectory().back().p - recorded.trajectory().back().p).norm(), 1e-12);
+  FusedLegImuOptions invalid;
+  invalid.record_history = false;
+  invalid.batch = true;
+  std::string error;
+  EXPECT_FALSE(invalid.IsValid(&error));
+  EXPECT_NE(error.find("record_history"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace freedog
