@@ -6,6 +6,7 @@ freedog_add_test(datasets_test
     replay_test.cc
     camera_arrival_test.cc
     tum_trajectory_test.cc
+    png_file_test.cc
   DEPS
     freedog::datasets
 )

@@ -8,9 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
-#include "datasets/png_file.h"
 #include "datasets/sim/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/render_scene.h"
@@ -198,30 +196,6 @@ TEST(CameraRendererOptionsTest, InvalidInputIsRejected) {
   RenderScene scene;
   scene.ambient = 2.0;
   EXPECT_FALSE(scene.IsValid(&error));
-}
-
-// The PNG encoder of the dataset writers (datasets/png_file.h): OpenCV decodes its files to
-// the exact pixels, for rendered frames and for odd sizes, grey and BGRA images.
-TEST_F(GroundSceneTest, PngFilesDecodeToTheRenderedPixels) {
-  const CameraRenderer renderer(camera_, options_);
-  PhotometricOptions noisy;
-  noisy.noise_sigma = 1.5;
-  noisy.noise_seed = 3;
-  cv::Mat grey(37, 53, CV_8UC1), bgra(5, 9, CV_8UC4);
-  cv::randu(grey, 0, 256);
-  cv::randu(bgra, 0, 256);
-  const std::vector<cv::Mat> images = {renderer.Render(RenderScene(), T_w_c_, noisy), grey, bgra,
-                                       cv::Mat(3, 2, CV_8UC3, cv::Scalar(7, 7, 7))};
-  for (const cv::Mat& image : images) {
-    std::vector<uint8_t> png, again;
-    ASSERT_TRUE(EncodePngHuffman(image, &png));
-    ASSERT_TRUE(EncodePngHuffman(image, &again));
-    EXPECT_EQ(png, again);  // deterministic
-    const cv::Mat decoded = cv::imdecode(png, cv::IMREAD_UNCHANGED);
-    ASSERT_EQ(decoded.type(), image.type());
-    ASSERT_EQ(decoded.size(), image.size());
-    EXPECT_EQ(cv::norm(decoded, image, cv::NORM_INF), 0.0);
-  }
 }
 
 }  // namespace
