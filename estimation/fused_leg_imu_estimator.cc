@@ -20,9 +20,6 @@ void Record(std::vector<T>* history, T entry, bool keep_history) {
   history->push_back(std::move(entry));
 }
 
-}  // namespace
-namespace {
-
 bool FiniteImu(const ImuSample& s) { return s.gyro.allFinite() && s.accel.allFinite(); }
 
 std::string Seconds(int64_t t_ns) {
