@@ -120,18 +120,15 @@ void FusedLegImuEstimator::Add(const Measurement& measurement) {
   } else if (const auto* feet = std::get_if<const FootForceSample*>(&measurement)) {
     if (std::optional<JointSample> tick = pairing_.AddForce(**feet)) ProcessTick(*tick);
   } else if (const auto* joints = std::get_if<const JointSample*>(&measurement)) {
-    std::optional<JointSample> overdue, ready;
-    const JointForcePairing::Verdict verdict = pairing_.AddJoints(**joints, &overdue, &ready);
-    if (overdue) ProcessTick(*overdue);  // its force sample never came
+    const JointForcePairing::Verdict verdict =
+        pairing_.AddJoints(**joints, [this](const JointSample& tick) { ProcessTick(tick); });
     if (verdict != JointForcePairing::Verdict::kAccepted) {
       ++health_.rejected;
       ++fused_health_.joint_rejected;
       Note(std::string("joint sample at ") + Seconds((*joints)->t_ns) +
            (verdict == JointForcePairing::Verdict::kRepeatedStamp ? " repeats the previous stamp" : " is out of order") +
            ": ignored");
-      return;
     }
-    if (ready) ProcessTick(*ready);
   }
 }
 

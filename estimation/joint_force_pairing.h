@@ -7,6 +7,7 @@
 #define FREEDOG_ESTIMATION_JOINT_FORCE_PAIRING_H_
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 
 #include "datasets/measurements.h"
@@ -24,9 +25,12 @@ class JointForcePairing {
   // A foot-force sample; returns the joint tick that was waiting for it, if any.
   std::optional<JointSample> AddForce(const FootForceSample& force);
   // A joint sample. *overdue receives a tick whose force sample never came (process it
-  // first); *ready this tick when it need not wait. Refused samples leave both unset.
+  // first; it is delivered even when this sample is refused); *ready this tick when it need
+  // not wait (never for a refused sample).
   Verdict AddJoints(const JointSample& joints, std::optional<JointSample>* overdue,
                     std::optional<JointSample>* ready);
+  // The same, handing the ticks to `process` in that order.
+  Verdict AddJoints(const JointSample& joints, const std::function<void(const JointSample&)>& process);
   // The tick still waiting at the end of the stream.
   std::optional<JointSample> Flush();
 

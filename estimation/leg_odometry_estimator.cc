@@ -76,16 +76,13 @@ void LegOdometryEstimator::Add(const Measurement& measurement) {
   } else if (const auto* feet = std::get_if<const FootForceSample*>(&measurement)) {
     if (std::optional<JointSample> tick = pairing_.AddForce(**feet)) ProcessTick(*tick);
   } else if (const auto* joints = std::get_if<const JointSample*>(&measurement)) {
-    std::optional<JointSample> overdue, ready;
-    const JointForcePairing::Verdict verdict = pairing_.AddJoints(**joints, &overdue, &ready);
-    if (overdue) ProcessTick(*overdue);  // its force sample never came
+    const JointForcePairing::Verdict verdict =
+        pairing_.AddJoints(**joints, [this](const JointSample& tick) { ProcessTick(tick); });
     if (verdict != JointForcePairing::Verdict::kAccepted) {
       ++health_.rejected;
       health_.Note("joint sample at " + std::to_string((*joints)->t_ns) +
                    " ns is not after the previous one: ignored");
-      return;
     }
-    if (ready) ProcessTick(*ready);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "estimation/joint_force_pairing.h"
 
+#include <vector>
+
 #include <gtest/gtest.h>
 
 namespace freedog {
@@ -52,6 +54,23 @@ TEST(JointForcePairingTest, RefusesRepeatedAndOlderStamps) {
   EXPECT_FALSE(ready);
   EXPECT_EQ(pairing.AddJoints(Joints(11), &overdue, &ready), JointForcePairing::Verdict::kAccepted);
   EXPECT_TRUE(ready);
+}
+
+// The callback form hands over the overdue tick first, then the new one; a refused sample
+// still releases the tick that was waiting (its force sample can no longer come first).
+TEST(JointForcePairingTest, CallbackGetsTheTicksInOrder) {
+  JointForcePairing pairing(true);
+  std::vector<int64_t> processed;
+  const auto process = [&](const JointSample& tick) { processed.push_back(tick.t_ns); };
+  pairing.AddForce(Force(0));
+  EXPECT_EQ(pairing.AddJoints(Joints(10), process), JointForcePairing::Verdict::kAccepted);
+  EXPECT_TRUE(processed.empty());  // waits for its force sample
+  EXPECT_EQ(pairing.AddJoints(Joints(10), process), JointForcePairing::Verdict::kRepeatedStamp);
+  EXPECT_EQ(processed, std::vector<int64_t>({10}));
+  JointForcePairing no_wait(false);
+  processed.clear();
+  EXPECT_EQ(no_wait.AddJoints(Joints(20), process), JointForcePairing::Verdict::kAccepted);
+  EXPECT_EQ(processed, std::vector<int64_t>({20}));
 }
 
 }  // namespace
