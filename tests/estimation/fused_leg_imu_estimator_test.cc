@@ -4,11 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 
 #include <gtest/gtest.h>
 
-#include "datasets/replay.h"
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
 #include "estimation/benchmark_run.h"
@@ -22,27 +20,6 @@ BenchmarkRecord RunEstimator(const Dataset& dataset, const std::string& name) {
   const RobotModel robot = RobotModel::LittleDog();
   std::unique_ptr<Estimator> estimator = MakeEstimator(name);
   return RunBenchmark(dataset, "short", robot, name, *estimator).record;
-}
-
-// Drives an estimator through a dataset from its true start, calling after_each (if any)
-// after every measurement.
-void RunThrough(const Dataset& ds, FusedLegImuEstimator* estimator,
-                const std::function<void()>& after_each = nullptr) {
-  static const RobotModel robot = RobotModel::LittleDog();
-  EstimatorSetup setup;
-  setup.robot = &robot;
-  setup.calibration = ds.calibration;
-  setup.joint_names = ds.joint_names;
-  setup.foot_names = ds.foot_names;
-  setup.initial_pose = {ds.truth.body.front().t_ns, ds.truth.body.front().p_w_b, ds.truth.body.front().q_w_b};
-  estimator->Initialize(setup);
-  DatasetReplay replay(ds);
-  Measurement m;
-  while (replay.Next(&m)) {
-    estimator->Add(m);
-    if (after_each) after_each();
-  }
-  estimator->Finish();
 }
 
 TEST(FusedLegImuEstimatorTest, BeatsEveryOdometryModelOnTheShortWalk) {

@@ -9,9 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "datasets/dataset.h"
-#include "datasets/replay.h"
 #include "datasets/sim/imu_increments.h"
 #include "estimation/fused_leg_imu_estimator.h"
+#include "tests/estimation/short_runs.h"
 #include "tests/kinematics/synthetic_crawl.h"
 
 namespace freedog {
@@ -64,22 +64,12 @@ Dataset SyntheticDataset(const RobotModel& robot, const SyntheticTrial& trial) {
 }
 
 // Final position error of the fused estimate [m] (estimate - truth).
-Eigen::Vector3d FinalError(const RobotModel& robot, const Dataset& ds, bool rolling_correction) {
+Eigen::Vector3d FinalError(const Dataset& ds, bool rolling_correction) {
   FusedLegImuOptions options;
   options.use_foot_force = false;  // no feet.csv: contacts from the kinematics
   options.rolling_correction = rolling_correction;
   FusedLegImuEstimator estimator(options);
-  EstimatorSetup setup;
-  setup.robot = &robot;
-  setup.calibration = ds.calibration;
-  setup.joint_names = ds.joint_names;
-  setup.foot_names = ds.foot_names;
-  setup.initial_pose = {ds.truth.body.front().t_ns, ds.truth.body.front().p_w_b, ds.truth.body.front().q_w_b};
-  estimator.Initialize(setup);
-  DatasetReplay replay(ds);
-  Measurement m;
-  while (replay.Next(&m)) estimator.Add(m);
-  estimator.Finish();
+  RunThrough(ds, &estimator);
   EXPECT_EQ(estimator.fused_health().slips_released, 0);
   return estimator.trajectory().back().p - ds.truth.body.back().p_w_b;
 }
@@ -91,7 +81,7 @@ TEST(FusedSynthetic, RigidPointFeetCrawlEndsWhereTheBodyIs) {
   SyntheticCrawlOptions o;
   o.feet = SyntheticCrawlOptions::Feet::kPoint;
   const Dataset ds = SyntheticDataset(robot, MakeSyntheticCrawl(robot, o));
-  const Eigen::Vector3d e = FinalError(robot, ds, false);
+  const Eigen::Vector3d e = FinalError(ds, false);
   EXPECT_LT(e.norm(), 0.002) << e.transpose();
 }
 
@@ -103,9 +93,9 @@ TEST(FusedSynthetic, RollingFeetNeedTheRollingCorrection) {
   SyntheticCrawlOptions o;
   o.feet = SyntheticCrawlOptions::Feet::kRolling;
   const Dataset ds = SyntheticDataset(robot, MakeSyntheticCrawl(robot, o));
-  const Eigen::Vector3d with = FinalError(robot, ds, true);
+  const Eigen::Vector3d with = FinalError(ds, true);
   EXPECT_LT(with.norm(), 0.002) << with.transpose();
-  const Eigen::Vector3d without = FinalError(robot, ds, false);
+  const Eigen::Vector3d without = FinalError(ds, false);
   EXPECT_LT(without.x(), -0.04) << without.transpose();
 }
 

@@ -1,9 +1,14 @@
-// Short simulated runs shared by the estimator tests (each simulated once per test binary).
+// Short simulated runs shared by the estimator tests (each simulated once per test binary),
+// and the loop that drives an estimator through a dataset.
 #pragma once
 
+#include <functional>
+
 #include "datasets/dataset.h"
+#include "datasets/replay.h"
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
+#include "estimation/estimator.h"
 #include "kinematics/robot_model.h"
 
 namespace freedog {
@@ -27,6 +32,26 @@ inline const Dataset& ShortTrot() {
     return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
   }();
   return dataset;
+}
+
+// Drives `estimator` through `ds` from its true start (truth/body.csv's first pose), calling
+// after_each (if any) after every measurement.
+inline void RunThrough(const Dataset& ds, Estimator* estimator, const std::function<void()>& after_each = nullptr) {
+  static const RobotModel robot = RobotModel::LittleDog();
+  EstimatorSetup setup;
+  setup.robot = &robot;
+  setup.calibration = ds.calibration;
+  setup.joint_names = ds.joint_names;
+  setup.foot_names = ds.foot_names;
+  setup.initial_pose = {ds.truth.body.front().t_ns, ds.truth.body.front().p_w_b, ds.truth.body.front().q_w_b};
+  estimator->Initialize(setup);
+  DatasetReplay replay(ds);
+  Measurement m;
+  while (replay.Next(&m)) {
+    estimator->Add(m);
+    if (after_each) after_each();
+  }
+  estimator->Finish();
 }
 
 }  // namespace freedog
