@@ -400,8 +400,10 @@ void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
     if (!q_leg.allFinite()) continue;
     q_keep.segment<3>(robot_->leg(k).first_joint_index) = q_leg;
   }
-  joint_step_ = q_prev_.size() == q.size() ? Eigen::VectorXd(q - q_prev_) : Eigen::VectorXd();
-  joint_step_dt_s_ = 1e-9 * static_cast<double>(joints.t_ns - t_prev_ns_);
+  if (options_.use_leg_velocity) {
+    joint_step_ = q_prev_.size() == q.size() ? Eigen::VectorXd(q - q_prev_) : Eigen::VectorXd();
+    joint_step_dt_s_ = 1e-9 * static_cast<double>(joints.t_ns - t_prev_ns_);
+  }
   q_prev_ = q_keep;
   t_prev_ns_ = joints.t_ns;
   q_last_ = q;
