@@ -83,12 +83,10 @@ void SlidingWindowSmoother::Initialize(const NodeState& start, const Matrix6d& p
   Factor pose_prior;
   pose_prior.cost.reset(MakePosePriorFactor(start.T_w_b, pose_sqrt_information));
   pose_prior.blocks = {node->pose};
-  pose_prior.oldest_node_id = node->id;
   factors_.push_back(pose_prior);
   Factor sb_prior;
   sb_prior.cost.reset(MakeSpeedBiasPriorFactor(Vector9d(sb), speed_bias_sqrt_information));
   sb_prior.blocks = {node->speed_bias};
-  sb_prior.oldest_node_id = node->id;
   factors_.push_back(sb_prior);
   nodes_.push_back(std::move(node));
 }
@@ -104,7 +102,6 @@ int64_t SlidingWindowSmoother::AddNode(const NodeState& guess, std::shared_ptr<c
   Eigen::Map<Vector9d>(node->speed_bias) << guess.v_w_b, guess.gyro_bias, guess.accel_bias;
 
   Factor f;
-  f.oldest_node_id = prev.id;
   if (imu) {
     f.cost.reset(MakeImuFactor(imu));
     f.imu = std::move(imu);
@@ -162,7 +159,6 @@ void SlidingWindowSmoother::AddLegObservation(int64_t foothold_id, const LegKine
   f.cost.reset(MakeLegKinematicsFactor(measurement, d_roll_w));
   f.loss = leg_loss_.get();
   f.blocks = {node.pose, foothold->p_w_f};
-  f.oldest_node_id = node.id;
   f.node_id = node.id;
   f.foothold_id = foothold_id;
   foothold->last_node_id = node.id;
@@ -176,7 +172,6 @@ void SlidingWindowSmoother::AddFactorBetweenNewestPoses(ceres::CostFunction* cos
   Factor f;
   f.cost = std::move(owned);
   f.blocks = {prev.pose, nodes_.back()->pose};
-  f.oldest_node_id = prev.id;
   factors_.push_back(std::move(f));
 }
 
@@ -193,12 +188,6 @@ void SlidingWindowSmoother::AddFactor(ceres::CostFunction* cost, const ceres::Lo
   f.cost = std::move(owned);
   f.loss = loss;
   f.blocks = blocks;
-  f.oldest_node_id = nodes_.back()->id;
-  for (const auto& n : nodes_) {
-    for (const double* b : blocks) {
-      if (b == n->pose || b == n->speed_bias) f.oldest_node_id = std::min(f.oldest_node_id, n->id);
-    }
-  }
   factors_.push_back(std::move(f));
 }
 

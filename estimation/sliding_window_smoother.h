@@ -170,7 +170,6 @@ class SlidingWindowSmoother {
     std::shared_ptr<ceres::CostFunction> cost;
     const ceres::LossFunction* loss = nullptr;
     std::vector<double*> blocks;
-    int64_t oldest_node_id = 0;  // the factor goes when this node is marginalised
     int64_t foothold_id = -1;    // for leg factors
     int64_t node_id = -1;        // for leg factors: the observing node
     bool marginal_prior = false;  // the marginalisation prior (left out of SolveBatch)
