@@ -36,16 +36,13 @@ set(FREEDOG_DATA_DIR ${CMAKE_SOURCE_DIR}/datasets)
 
 include(cmake/FreedogHelpers.cmake)
 
-add_subdirectory(kinematics)
-if(EXISTS ${CMAKE_SOURCE_DIR}/vision/CMakeLists.txt)
-  add_subdirectory(vision)
-endif()
-add_subdirectory(datasets)
-if(EXISTS ${CMAKE_SOURCE_DIR}/datasets/sim/CMakeLists.txt)
-  find_package(mujoco REQUIRED)
-  add_subdirectory(datasets/sim)
-endif()
-add_subdirectory(estimation)
+# Layers, lowest first; each library uses only those above it in this list (see
+# docs/architecture.md, "Layers").
+add_subdirectory(kinematics)      # freedog::kinematics
+add_subdirectory(vision)          # freedog::vision
+add_subdirectory(datasets)        # freedog::datasets
+add_subdirectory(datasets/sim)    # freedog::sim_render, freedog::sim
+add_subdirectory(estimation)      # freedog::odometry, freedog::estimation, freedog::evaluation
 add_subdirectory(apps)
 
 include(CTest)

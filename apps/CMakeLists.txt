@@ -1,4 +1,5 @@
-# The executables: thin command-line layers over the libraries (ARCHITECTURE.md, "Executables").
+# The executables: thin command-line layers over the libraries (docs/architecture.md,
+# "Executables").
 function(freedog_add_app name source)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   add_executable(${name} ${source})
@@ -8,17 +9,11 @@ endfunction()
 freedog_add_app(freedog-inspect freedog_inspect.cc
   DEPS freedog::kinematics freedog::datasets)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/freedog_sim.cc AND TARGET freedog::sim)
-  freedog_add_app(freedog-sim freedog_sim.cc
-    DEPS freedog::sim freedog::datasets freedog::kinematics)
-endif()
+freedog_add_app(freedog-sim freedog_sim.cc
+  DEPS freedog::sim freedog::datasets freedog::kinematics)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/freedog_calibrate.cc AND TARGET freedog::vision)
-  freedog_add_app(freedog-calibrate freedog_calibrate.cc
-    DEPS freedog::vision freedog::datasets freedog::kinematics)
-endif()
+freedog_add_app(freedog-calibrate freedog_calibrate.cc
+  DEPS freedog::vision freedog::datasets freedog::kinematics)
 
-if(TARGET freedog::sim)
-  freedog_add_app(freedog-bench freedog_bench.cc
-    DEPS freedog::estimation freedog::sim freedog::datasets freedog::kinematics)
-endif()
+freedog_add_app(freedog-bench freedog_bench.cc
+  DEPS freedog::evaluation freedog::estimation freedog::sim freedog::datasets freedog::kinematics)

@@ -22,8 +22,8 @@
 #include "datasets/dataset.h"
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
-#include "estimation/benchmark_report.h"
-#include "estimation/benchmark_run.h"
+#include "estimation/evaluation/benchmark_report.h"
+#include "estimation/evaluation/benchmark_run.h"
 #include "estimation/estimator_registry.h"
 #include "kinematics/robot_model.h"
 

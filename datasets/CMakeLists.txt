@@ -1,7 +1,8 @@
 # freedog::datasets — measurement types, the on-disk dataset format (dataset.h) with its
-# validating reader and atomic writer, TUM trajectories, time-ordered replay and a
-# synthetic example dataset. datasets/sim/ is a separate library (freedog::sim), added by
-# the top-level CMakeLists.txt.
+# validating reader and atomic writer, calibration.yaml (camera intrinsics as vision defines
+# them), TUM trajectories, time-ordered replay and a synthetic example dataset. The simulator
+# (datasets/sim/, freedog::sim and freedog::sim_render) sits above it and is added by the
+# top-level CMakeLists.txt.
 set(_datasets_sources
   calibration.cc
   csv_reader.cc
@@ -10,6 +11,7 @@ set(_datasets_sources
   dataset_writer.cc
   example_dataset.cc
   fault_injection.cc
+  measurements.cc
   number_format.cc
   png_file.cc
   replay.cc
@@ -21,6 +23,7 @@ set(_datasets_sources
 freedog_add_library(datasets
   SOURCES ${_datasets_sources}
   DEPS
+    freedog::vision
     Eigen3::Eigen
     yaml-cpp
     ${OpenCV_LIBS}

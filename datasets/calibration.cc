@@ -122,12 +122,6 @@ int64_t CameraTrueTimeNs(int64_t stamp_ns, double td_s) {
   return stamp_ns + static_cast<int64_t>(std::llround(td_s * 1e9));
 }
 
-Eigen::Matrix3d CameraIntrinsics::CameraMatrix() const {
-  Eigen::Matrix3d K;
-  K << fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0;
-  return K;
-}
-
 Calibration ReadCalibrationYaml(const std::string& path, const std::string& display_name,
                                 double quaternion_norm_tolerance) {
   const YamlFile file(path, display_name);

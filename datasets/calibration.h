@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_CALIBRATION_H_
+#define FREEDOG_DATASETS_CALIBRATION_H_
 
 #include <cstdint>
 #include <map>
@@ -8,6 +9,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "vision/camera_intrinsics.h"
 
 namespace freedog {
 
@@ -20,17 +23,6 @@ struct StoredTransform {
 
   Eigen::Isometry3d ToIsometry() const;
   static StoredTransform FromIsometry(const Eigen::Isometry3d& T);
-};
-
-// Pinhole + plumb_bob (k1 k2 p1 p2 [k3]) intrinsics, OpenCV-compatible.
-struct CameraIntrinsics {
-  int image_width = 0;
-  int image_height = 0;
-  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
-  std::vector<double> distortion;  // k1 k2 p1 p2 [k3]: 4 or 5 values
-
-  // The OpenCV camera matrix [fx 0 cx; 0 fy cy; 0 0 1].
-  Eigen::Matrix3d CameraMatrix() const;
 };
 
 // calibration.yaml (and truth/calibration.yaml, same schema):
@@ -67,7 +59,7 @@ struct Calibration {
 bool ReadNoise(const Calibration& calibration, const std::string& key, double* value);
 
 // The time a camera image was really taken, from its stamp and the offset td_s:
-// t_true = t_stamp + td_s (ARCHITECTURE.md, "Conventions"). Rounded to the nanosecond.
+// t_true = t_stamp + td_s (docs/architecture.md, "Conventions"). Rounded to the nanosecond.
 int64_t CameraTrueTimeNs(int64_t stamp_ns, double td_s);
 
 // Reads/writes the YAML above. `display_name` names the file in DatasetError messages
@@ -82,3 +74,5 @@ void WriteCalibrationYaml(const Calibration& calibration, const std::string& pat
                           const std::string& display_name = "calibration.yaml");
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_CALIBRATION_H_

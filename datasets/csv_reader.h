@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_CSV_READER_H_
+#define FREEDOG_DATASETS_CSV_READER_H_
 
 #include <cstdint>
 #include <fstream>
@@ -57,3 +58,5 @@ class CsvReader {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_CSV_READER_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_DATASET_H_
+#define FREEDOG_DATASETS_DATASET_H_
 
 #include <cstdint>
 #include <map>
@@ -14,7 +15,7 @@
 
 namespace freedog {
 
-// The on-disk dataset format `freedog-dataset`, version 1 (ARCHITECTURE.md, "Dataset
+// The on-disk dataset format `freedog-dataset`, version 1 (docs/architecture.md, "Dataset
 // format"). A dataset is a folder:
 //
 //   dataset.yaml          REQUIRED  format, version, robot [, scenario, seed, rates, notes]
@@ -129,3 +130,5 @@ void WriteDataset(const Dataset& dataset, const std::string& dir,
                   const WriteOptions& options = {});
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_DATASET_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_DATASET_COMPARE_H_
+#define FREEDOG_DATASETS_DATASET_COMPARE_H_
 
 #include <cstddef>
 #include <string>
@@ -25,3 +26,5 @@ std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b,
 bool FilesIdentical(const std::string& path_a, const std::string& path_b, std::string* why);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_DATASET_COMPARE_H_

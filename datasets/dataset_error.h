@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_DATASET_ERROR_H_
+#define FREEDOG_DATASETS_DATASET_ERROR_H_
 
 #include <stdexcept>
 #include <string>
@@ -29,3 +30,5 @@ class DatasetError : public std::runtime_error {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_DATASET_ERROR_H_

@@ -5,6 +5,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "kinematics/gravity.h"
+
 namespace freedog {
 namespace {
 
@@ -140,7 +142,7 @@ Dataset MakeExampleDataset(const std::vector<std::string>& joint_names,
     imu.t_ns = t_ns;
     const Eigen::Quaterniond q_w_b = motion.Orientation(t);
     imu.gyro = Eigen::Vector3d(0.0, 0.0, motion.YawRate(t));
-    imu.accel = q_w_b.conjugate() * (motion.Acceleration(t) + Eigen::Vector3d(0, 0, 9.81));
+    imu.accel = q_w_b.conjugate() * (motion.Acceleration(t) + Eigen::Vector3d(0, 0, kGravity));
     imu.orientation = q_w_b;
     d.imu.push_back(imu);
 

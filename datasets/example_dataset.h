@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_EXAMPLE_DATASET_H_
+#define FREEDOG_DATASETS_EXAMPLE_DATASET_H_
 
 #include <cstdint>
 #include <string>
@@ -28,3 +29,5 @@ std::vector<std::string> LittleDogJointNames();
 std::vector<std::string> LittleDogFootNames();
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_EXAMPLE_DATASET_H_

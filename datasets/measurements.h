@@ -1,8 +1,10 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_MEASUREMENTS_H_
+#define FREEDOG_DATASETS_MEASUREMENTS_H_
 
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Core>
@@ -11,7 +13,7 @@
 namespace freedog {
 
 // One sample per sensor reading, time-stamped in int64 nanoseconds as on disk
-// (ARCHITECTURE.md, "Dataset format"). Vectors indexed by joint or foot follow
+// (docs/architecture.md, "Dataset format"). Vectors indexed by joint or foot follow
 // Dataset::joint_names / Dataset::foot_names, which come from the CSV headers.
 
 // joints.csv: t_ns, q_<joint>... [, dq_<joint>...] [, tau_<joint>...]
@@ -63,6 +65,20 @@ struct CameraFrame {
   std::optional<int64_t> t_arrival_ns;
 };
 
+// One measurement of any sensor, pointing at a sample owned elsewhere (a Dataset, or an
+// online process's receive buffer) that must outlive it: what an Estimator's Add takes. The
+// alternative's index is the sensor's tie-break rank at equal stamps (replay.h).
+using Measurement = std::variant<const ImuSample*, const JointSample*, const FootForceSample*,
+                                 const MocapSample*, const CameraFrame*>;
+
+// Time stamp of a measurement [ns] (the camera's stamp for frames, not corrected by td).
+int64_t MeasurementTime(const Measurement& measurement);
+
+// The time at which a measurement is delivered [ns]: its stamp, except for camera frames
+// that carry an arrival time (CameraFrame::t_arrival_ns), which arrive when the host
+// received them.
+int64_t ReplayTime(const Measurement& measurement);
+
 // --- Simulator truth (truth/, all optional) -------------------------------------------
 
 // truth/body.csv: t_ns, px, py, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz
@@ -82,3 +98,5 @@ struct ContactSample {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_MEASUREMENTS_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_NUMBER_FORMAT_H_
+#define FREEDOG_DATASETS_NUMBER_FORMAT_H_
 
 #include <cstdint>
 #include <string>
@@ -20,3 +21,5 @@ bool ParseInt64(std::string_view text, int64_t* value);
 bool ParseUint64(std::string_view text, uint64_t* value);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_NUMBER_FORMAT_H_

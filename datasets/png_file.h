@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_PNG_FILE_H_
+#define FREEDOG_DATASETS_PNG_FILE_H_
 
 #include <cstdint>
 #include <string>
@@ -24,3 +25,5 @@ bool WritePngFile(const std::string& path, const cv::Mat& image);
 bool EncodePngHuffman(const cv::Mat& image, std::vector<uint8_t>* png);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_PNG_FILE_H_

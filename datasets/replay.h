@@ -1,26 +1,13 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_REPLAY_H_
+#define FREEDOG_DATASETS_REPLAY_H_
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <variant>
 
 #include "datasets/dataset.h"
 
 namespace freedog {
-
-// One measurement of a dataset, pointing into the Dataset it came from (which must
-// outlive it). The alternative's index is the sensor's tie-break rank (see below).
-using Measurement = std::variant<const ImuSample*, const JointSample*, const FootForceSample*,
-                                 const MocapSample*, const CameraFrame*>;
-
-// Time stamp of a measurement [ns] (the camera's stamp for frames, not corrected by td).
-int64_t MeasurementTime(const Measurement& measurement);
-
-// The time at which the replay delivers a measurement [ns]: its stamp, except for camera
-// frames that carry an arrival time (CameraFrame::t_arrival_ns), which are delivered when
-// the host received them.
-int64_t ReplayTime(const Measurement& measurement);
 
 // Iterates over every measurement of a dataset exactly once, merged in the order of
 // ReplayTime (what an online estimator sees: a camera frame when it arrives, and a
@@ -60,3 +47,5 @@ class DatasetReplay {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_REPLAY_H_

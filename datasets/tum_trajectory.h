@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_TUM_TRAJECTORY_H_
+#define FREEDOG_DATASETS_TUM_TRAJECTORY_H_
 
 #include <cstdint>
 #include <string>
@@ -35,3 +36,5 @@ std::vector<StampedPose> ReadTumTrajectory(const std::string& path,
                                            double quaternion_norm_tolerance = 1e-3);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_TUM_TRAJECTORY_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_YAML_FIELDS_H_
+#define FREEDOG_DATASETS_YAML_FIELDS_H_
 
 #include <cstdint>
 #include <set>
@@ -60,3 +61,5 @@ void WriteYamlText(const YAML::Emitter& out, const std::string& path,
                    const std::string& display_name);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_YAML_FIELDS_H_

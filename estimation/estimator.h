@@ -1,14 +1,15 @@
 // The interface every pose estimator implements so that freedog-bench (and later the
 // online process) can run it on any dataset: measurements go in one at a time in time
 // order, exactly as a robot would deliver them, and a T_w_b trajectory comes out.
-#pragma once
+#ifndef FREEDOG_ESTIMATION_ESTIMATOR_H_
+#define FREEDOG_ESTIMATION_ESTIMATOR_H_
 
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "datasets/calibration.h"
-#include "datasets/replay.h"
+#include "datasets/measurements.h"
 #include "datasets/tum_trajectory.h"
 #include "kinematics/robot_model.h"
 
@@ -80,3 +81,5 @@ class Estimator {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_ESTIMATION_ESTIMATOR_H_

@@ -3,10 +3,10 @@
 #include <stdexcept>
 
 #include "estimation/fused_leg_imu_estimator.h"
-#include "estimation/leg_odometry_estimator.h"
-#include "kinematics/kinodynamic_odometry.h"
-#include "kinematics/naive_odometry.h"
-#include "kinematics/rolling_contact_odometry.h"
+#include "estimation/odometry/leg_odometry_estimator.h"
+#include "estimation/odometry/kinodynamic_odometry.h"
+#include "estimation/odometry/naive_odometry.h"
+#include "estimation/odometry/rolling_contact_odometry.h"
 
 namespace freedog {
 namespace {

@@ -1,6 +1,7 @@
 // The one place where freedog's estimators are listed by name, so that freedog-bench and the
 // other tools can run any of them (`--estimators naive,rolling,…`).
-#pragma once
+#ifndef FREEDOG_ESTIMATION_ESTIMATOR_REGISTRY_H_
+#define FREEDOG_ESTIMATION_ESTIMATOR_REGISTRY_H_
 
 #include <functional>
 #include <memory>
@@ -27,3 +28,5 @@ std::vector<std::string> EstimatorNames();
 std::unique_ptr<Estimator> MakeEstimator(const std::string& name);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_ESTIMATION_ESTIMATOR_REGISTRY_H_

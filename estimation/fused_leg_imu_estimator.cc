@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "estimation/contact_cues.h"
+#include "estimation/odometry/contact_cues.h"
 #include "kinematics/foot_contact.h"
 #include "kinematics/leg_kinematics.h"
 #include "kinematics/rotation.h"

@@ -29,12 +29,12 @@
 #include "estimation/attitude_factor.h"
 #include "estimation/estimator.h"
 #include "estimation/imu_preintegration.h"
-#include "estimation/joint_force_pairing.h"
+#include "estimation/odometry/joint_force_pairing.h"
 #include "estimation/leg_kinematics_factor.h"
 #include "estimation/leg_velocity_factor.h"
 #include "estimation/sliding_window_smoother.h"
-#include "kinematics/contact_detection.h"
-#include "kinematics/leg_odometry.h"
+#include "estimation/odometry/contact_detection.h"
+#include "estimation/odometry/leg_odometry.h"
 
 namespace freedog {
 

@@ -34,7 +34,7 @@ class ImuResidualFunctor {
     const Vec3 dbg = bg_i - pre_->linearization_gyro_bias().cast<T>();
     const Vec3 dba = ba_i - pre_->linearization_accel_bias().cast<T>();
     const T dt = T(pre_->sum_dt());
-    const Vec3 g = GravityW().cast<T>();
+    const Vec3 g = GravityW<T>();
 
     // Bias-corrected deltas (Forster eq. 44).
     const Quat dq_corrected =

@@ -32,7 +32,6 @@ ImuNoiseOptions ImuNoiseOptions::FromCalibration(const Calibration& calibration)
   return options;
 }
 
-Eigen::Vector3d GravityW() { return Eigen::Vector3d(0.0, 0.0, -9.81); }
 
 ImuPreintegration::ImuPreintegration(const Eigen::Vector3d& gyro_bias,
                                      const Eigen::Vector3d& accel_bias,

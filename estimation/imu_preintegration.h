@@ -21,7 +21,7 @@
 // derived for this step (comments in imu_preintegration.cc), so they stay exact for it.
 //
 // Frames: rate and specific force are in the body frame B (the IMU frame of LittleDog),
-// specific force f = R_w_b^T (a - g) with g_w = (0, 0, -9.81) (datasets/sim/imu_model.h).
+// specific force f = R_w_b^T (a - g) with g_w = GravityW() (kinematics/gravity.h) (datasets/sim/imu_model.h).
 // Error states use the right perturbation of state_blocks.h: dR_true = dR Exp(dphi).
 #ifndef FREEDOG_ESTIMATION_IMU_PREINTEGRATION_H_
 #define FREEDOG_ESTIMATION_IMU_PREINTEGRATION_H_
@@ -35,6 +35,7 @@
 
 #include "datasets/calibration.h"
 #include "kinematics/rigid_transform.h"
+#include "kinematics/gravity.h"
 
 namespace freedog {
 
@@ -53,8 +54,6 @@ struct ImuNoiseOptions {
   static ImuNoiseOptions FromCalibration(const Calibration& calibration);
 };
 
-// Gravity in the world frame, (0, 0, -9.81) m/s^2 (the simulator's value).
-Eigen::Vector3d GravityW();
 
 // Index of each error-state block in covariance() and in the IMU factor's residual.
 inline constexpr int kImuDp = 0;

@@ -7,7 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "estimation/state_blocks.h"
-#include "kinematics/backlash_compensation.h"
+#include "estimation/odometry/backlash_compensation.h"
 #include "kinematics/leg_kinematics.h"
 
 namespace freedog {

@@ -32,7 +32,7 @@ struct LegNoiseOptions {
   // Encoder quantisation step seen at the joint [rad]: a motor-side encoder through the
   // gearbox resolves far below a milliradian.
   double encoder_resolution_rad = 1e-4;
-  // Gear backlash deadband [rad]: LITTLEDOG.md, "up to several degrees" (§4.1.2 2b); 2 deg.
+  // Gear backlash deadband [rad]: docs/littledog.md, "up to several degrees" (§4.1.2 2b); 2 deg.
   double backlash_rad = 0.035;
   // Foot-centre motion the kinematic model does not explain [m], per axis: the foot creeping
   // within its contact patch and the rubber's compliance. The simulated crawl moves a stance
@@ -56,7 +56,7 @@ struct LegNoiseOptions {
   double backlash_torque_nm = 0.2;
   double measured_torque_nm = 0.06;
   // > 0: weigh the flank by its probability given torques of this noise [N m] instead of
-  // thresholding (kinematics/backlash_compensation.h). Off: on seeds 0-2 it helped the walk
+  // thresholding (estimation/odometry/backlash_compensation.h). Off: on seeds 0-2 it helped the walk
   // (0.3/0.9/0.5 -> 0.1/0.6/0.4 cm) but hurt the trot (1.5/0.6/1.7 -> 5.0/3.0/2.9 cm), whose
   // near-zero torques sit inside the gear's hysteresis where the sign says little.
   double torque_sigma_nm = 0.0;

@@ -9,7 +9,8 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
-bash "$root/scripts/build.sh"
+# Only the three tools the demo runs (scripts/test.sh builds everything, tests included).
+BUILD_TARGETS="freedog-sim freedog-inspect freedog-bench" bash "$root/scripts/build.sh"
 bin="${BUILD_DIR:-$root/build}/bin"
 out="${DEMO_OUT:-${BUILD_DIR:-$root/build}/demo}"
 mkdir -p "$out"

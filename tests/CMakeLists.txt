@@ -1,10 +1,7 @@
+# Test programs mirror the module folders (tests/sim/ holds datasets/sim/'s).
 add_subdirectory(kinematics)
+add_subdirectory(vision)
 add_subdirectory(datasets)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vision/CMakeLists.txt AND TARGET freedog::vision)
-  add_subdirectory(vision)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt AND TARGET freedog::sim)
-  add_subdirectory(sim)
-endif()
+add_subdirectory(sim)
 add_subdirectory(estimation)
 add_subdirectory(apps)

@@ -23,7 +23,6 @@ freedog_add_library(vision
     color_band_detector.cc
   DEPS
     freedog::kinematics
-    freedog::datasets
     ${OpenCV_LIBS}
     apriltag::apriltag
     Eigen3::Eigen

@@ -23,7 +23,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "datasets/calibration.h"
+#include "vision/camera_intrinsics.h"
 
 namespace freedog {
 
@@ -106,7 +106,7 @@ inline bool IsInFront(const Eigen::Vector3d& p_c) { return p_c.z() > kMinProject
 // Checks that focal lengths are positive and every value finite.
 bool IsValid(const PinholeRadtand& camera, std::string* error);
 
-// Conversions from/to the dataset's CameraIntrinsics (datasets/calibration.h). A 4-value
+// Conversions from/to CameraIntrinsics (camera_intrinsics.h), as calibration files state them. A 4-value
 // distortion vector means k3 = 0. ToIntrinsics writes 5 coefficients (k1 k2 p1 p2 k3).
 // FromIntrinsics throws std::invalid_argument for a distortion vector of another length.
 PinholeRadtand FromIntrinsics(const CameraIntrinsics& intrinsics);

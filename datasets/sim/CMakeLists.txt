@@ -1,5 +1,7 @@
-# freedog::sim — the MuJoCo LittleDog simulator: MJCF generated from the robot model,
-# the crawl controller, sensor models and the scenarios that write datasets.
+# freedog::sim — the MuJoCo LittleDog simulator: MJCF generated from the robot model, the
+# crawl and trot controllers, sensor models (encoders with backlash, IMU, foot force, mocap,
+# the camera's timing), truth, and the scenarios that write datasets. Above vision and the
+# dataset core; the camera images come from freedog::sim_render (render/).
 find_package(mujoco REQUIRED)
 
 # Debian's libmujoco-dev 2.2.2 exports /usr/include/libqhull_r/ as an include directory of
@@ -14,6 +16,8 @@ foreach(_dir IN LISTS _mujoco_includes)
 endforeach()
 set_target_properties(mujoco::mujoco PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${_mujoco_existing_includes}")
+
+add_subdirectory(render)
 
 freedog_add_library(sim
   SOURCES
@@ -37,13 +41,15 @@ freedog_add_library(sim
     sim_camera.cc
     sim_scenario_options.cc
     simulation.cc
+    chessboard_scenario.cc
+    marker_scenario.cc
   DEPS
     freedog::kinematics
     freedog::datasets
+    freedog::sim_render
+    freedog::vision
     mujoco::mujoco
     Eigen3::Eigen
     glog::glog
 )
 
-# The camera renderer (no MuJoCo needed) adds its sources here.
-include(${CMAKE_CURRENT_SOURCE_DIR}/camera_renderer.cmake OPTIONAL)

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_BODY_MOTION_H_
+#define FREEDOG_DATASETS_SIM_BODY_MOTION_H_
 
 #include <vector>
 
@@ -51,3 +52,5 @@ Eigen::VectorXd JointTargetsForPlan(const RobotModel& robot, const MotionPlan& p
                                     const Eigen::VectorXd& q_seed, int* ik_failures = nullptr);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_BODY_MOTION_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_BODY_OSCILLATION_H_
+#define FREEDOG_DATASETS_SIM_BODY_OSCILLATION_H_
 
 #include <string>
 
@@ -50,3 +51,5 @@ class BodyOscillation : public BodyMotion {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_BODY_OSCILLATION_H_

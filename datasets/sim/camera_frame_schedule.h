@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_CAMERA_FRAME_SCHEDULE_H_
+#define FREEDOG_DATASETS_SIM_CAMERA_FRAME_SCHEDULE_H_
 
 #include <cstdint>
 #include <vector>
@@ -25,3 +26,5 @@ std::vector<CameraFrameTiming> ScheduleCameraFrames(const SimCameraOptions& opti
                                                     double duration_s, uint64_t seed);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_CAMERA_FRAME_SCHEDULE_H_

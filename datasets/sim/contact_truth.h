@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_CONTACT_TRUTH_H_
+#define FREEDOG_DATASETS_SIM_CONTACT_TRUTH_H_
 
 #include <vector>
 
@@ -53,3 +54,5 @@ class ContactTruth {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_CONTACT_TRUTH_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_CRAWL_GAIT_H_
+#define FREEDOG_DATASETS_SIM_CRAWL_GAIT_H_
 
 #include <string>
 #include <vector>
@@ -117,3 +118,5 @@ double SupportMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
                      const Eigen::Vector2d& b, const Eigen::Vector2d& c);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_CRAWL_GAIT_H_

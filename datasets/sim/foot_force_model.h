@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_FOOT_FORCE_MODEL_H_
+#define FREEDOG_DATASETS_SIM_FOOT_FORCE_MODEL_H_
 
 #include <cstdint>
 #include <string>
@@ -53,3 +54,5 @@ class FootForceModel {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_FOOT_FORCE_MODEL_H_

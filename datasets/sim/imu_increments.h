@@ -1,7 +1,10 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_IMU_INCREMENTS_H_
+#define FREEDOG_DATASETS_SIM_IMU_INCREMENTS_H_
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "kinematics/gravity.h"
 
 namespace freedog {
 
@@ -36,10 +39,12 @@ class ImuIncrements {
   double t_prev_s_ = 0.0;
   Eigen::Quaterniond q_prev_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d v_prev_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d g_w_ = Eigen::Vector3d(0.0, 0.0, -9.81);
+  Eigen::Vector3d g_w_ = GravityW();
   double duration_s_ = 0.0;
   Eigen::Vector3d rate_sum_ = Eigen::Vector3d::Zero();   // sum of rate * dt
   Eigen::Vector3d force_sum_ = Eigen::Vector3d::Zero();  // sum of specific force * dt
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_IMU_INCREMENTS_H_

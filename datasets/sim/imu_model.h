@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_IMU_MODEL_H_
+#define FREEDOG_DATASETS_SIM_IMU_MODEL_H_
 
 #include <cstdint>
 #include <string>
@@ -22,7 +23,7 @@ namespace freedog {
 // that random-walks (nothing observes yaw) and a tilt error that stays bounded (gravity
 // keeps correcting it): first-order Gauss-Markov with the given stationary sigma.
 struct ImuOptions {
-  // Output rate [Hz]; the robot's state stream runs at 100 Hz (LITTLEDOG.md).
+  // Output rate [Hz]; the robot's state stream runs at 100 Hz (docs/littledog.md).
   double rate_hz = 100.0;
   // Gyro white-noise density [rad/s/sqrt(Hz)] (0.1 deg/s/sqrt(Hz), a MEMS unit of the time).
   double gyro_noise_density = 1.7e-3;
@@ -77,3 +78,5 @@ class ImuModel {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_IMU_MODEL_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_JOINT_ENCODER_MODEL_H_
+#define FREEDOG_DATASETS_SIM_JOINT_ENCODER_MODEL_H_
 
 #include <cstdint>
 #include <string>
@@ -9,7 +10,7 @@
 
 namespace freedog {
 
-// Joint encoders as on LittleDog: optical, on the motor side of the gearing (LITTLEDOG.md,
+// Joint encoders as on LittleDog: optical, on the motor side of the gearing (docs/littledog.md,
 // "Control and sensing"; thesis §4.1.2 2b). Three error sources, applied in this order:
 //
 //  1. Backlash. The gear play is a deadband of width b_j between motor and link. Which
@@ -82,3 +83,5 @@ class JointEncoderModel {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_JOINT_ENCODER_MODEL_H_

@@ -15,8 +15,8 @@
 #include <opencv2/core.hpp>
 
 #include "datasets/dataset.h"
-#include "datasets/sim/camera_renderer.h"
-#include "datasets/sim/render_scene.h"
+#include "datasets/sim/render/camera_renderer.h"
+#include "datasets/sim/render/render_scene.h"
 #include "kinematics/rigid_transform.h"
 #include "vision/camera_model.h"
 #include "vision/color_band_marker.h"

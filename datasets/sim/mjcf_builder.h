@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_MJCF_BUILDER_H_
+#define FREEDOG_DATASETS_SIM_MJCF_BUILDER_H_
 
 #include <string>
 
@@ -12,11 +13,11 @@ namespace freedog {
 // from the RobotModel (and so from the URDF) instead: the simulator and the kinematics the
 // estimators use cannot disagree.
 struct MjcfOptions {
-  // Physics timestep [s]. 1 ms: the onboard joint PD loops run at 1 kHz (LITTLEDOG.md,
+  // Physics timestep [s]. 1 ms: the onboard joint PD loops run at 1 kHz (docs/littledog.md,
   // "Control and sensing"), and the PD below is applied every physics step.
   double timestep_s = 0.001;
   // Sliding friction coefficient of the feet on the ground. 0.8 walked the crawl with a few
-  // mm of slip per step; 0.3 slips more (LITTLEDOG.md, "MuJoCo 2.2.2 facts").
+  // mm of slip per step; 0.3 slips more (docs/littledog.md, "MuJoCo 2.2.2 facts").
   double friction = 0.8;
   // Collision radius of the foot spheres [m]; 0 takes the robot description's (1.03 cm).
   // A small value (1 mm) makes near-point feet for the ablation of §4.5: the estimators still
@@ -65,3 +66,5 @@ struct MjcfOptions {
 std::string BuildMjcf(const RobotModel& robot, const MjcfOptions& options = {});
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_MJCF_BUILDER_H_

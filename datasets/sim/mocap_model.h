@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_MOCAP_MODEL_H_
+#define FREEDOG_DATASETS_SIM_MOCAP_MODEL_H_
 
 #include <cstdint>
 #include <string>
@@ -12,7 +13,7 @@
 namespace freedog {
 
 // Motion capture of the body: object poses at about 120 Hz with sub-millimetre accuracy
-// (LITTLEDOG.md, "Control and sensing"). Each sample is the true T_w_b perturbed by
+// (docs/littledog.md, "Control and sensing"). Each sample is the true T_w_b perturbed by
 // independent white noise in position and orientation (right-multiplied rotation error).
 struct MocapOptions {
   // Output rate [Hz].
@@ -42,3 +43,5 @@ class MocapModel {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_MOCAP_MODEL_H_

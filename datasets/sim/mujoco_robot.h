@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_MUJOCO_ROBOT_H_
+#define FREEDOG_DATASETS_SIM_MUJOCO_ROBOT_H_
 
 #include <memory>
 #include <string>
@@ -106,3 +107,5 @@ class MujocoRobot {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_MUJOCO_ROBOT_H_

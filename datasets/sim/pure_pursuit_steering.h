@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_PURE_PURSUIT_STEERING_H_
+#define FREEDOG_DATASETS_SIM_PURE_PURSUIT_STEERING_H_
 
 #include <string>
 #include <vector>
@@ -31,3 +32,5 @@ double PurePursuitTurnRate(const std::vector<Eigen::Vector2d>& line_w, const Eig
                            const PurePursuitOptions& options);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_PURE_PURSUIT_STEERING_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_SIM_CAMERA_H_
+#define FREEDOG_DATASETS_SIM_SIM_CAMERA_H_
 
 #include <cstdint>
 #include <memory>
@@ -10,8 +11,8 @@
 
 #include "datasets/dataset.h"
 #include "datasets/sim/camera_frame_schedule.h"
-#include "datasets/sim/camera_renderer.h"
-#include "datasets/sim/render_scene.h"
+#include "datasets/sim/render/camera_renderer.h"
+#include "datasets/sim/render/render_scene.h"
 #include "datasets/sim/sim_camera_options.h"
 #include "kinematics/rigid_transform.h"
 #include "vision/camera_model.h"
@@ -73,3 +74,5 @@ Calibration TrueCameraCalibration(const SimCameraOptions& options, const Pinhole
 std::string CameraFrameFileName(int index);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_SIM_CAMERA_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_SIM_CAMERA_OPTIONS_H_
+#define FREEDOG_DATASETS_SIM_SIM_CAMERA_OPTIONS_H_
 
 #include <string>
 #include <vector>
@@ -8,9 +9,9 @@ namespace freedog {
 // The body-mounted camera in the loop (§5.2): frame rate, image size, the time offset
 // between its stamps and the state stream, stamp jitter, the re-delivery fault of §5.2.3
 // and how far the nominal calibration (calibration.yaml) is from the truth
-// (truth/calibration.yaml). Time convention: t_true = t_stamp + td_s (ARCHITECTURE.md), so
+// (truth/calibration.yaml). Time convention: t_true = t_stamp + td_s (docs/architecture.md), so
 // a camera whose images are stamped 60 ms after their exposure has td_s = -0.060.
-// The presets are the thesis's two cameras (§5.2.3, LITTLEDOG.md): "usb" (15 fps,
+// The presets are the thesis's two cameras (§5.2.3, docs/littledog.md): "usb" (15 fps,
 // td = -60 ms) and "firewire" (30 fps, td = +30 ms, the one whose driver re-delivered old
 // frames). Both are 640x480.
 struct SimCameraOptions {
@@ -57,3 +58,5 @@ std::vector<std::string> CameraPresetNames();
 bool CameraPreset(const std::string& name, SimCameraOptions* options);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_SIM_CAMERA_OPTIONS_H_

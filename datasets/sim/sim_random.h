@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_SIM_RANDOM_H_
+#define FREEDOG_DATASETS_SIM_SIM_RANDOM_H_
 
 #include <cstdint>
 #include <random>
@@ -28,3 +29,5 @@ class SimRandom {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_SIM_RANDOM_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_SIM_SCENARIO_OPTIONS_H_
+#define FREEDOG_DATASETS_SIM_SIM_SCENARIO_OPTIONS_H_
 
 #include <string>
 #include <vector>
@@ -46,7 +47,7 @@ struct SimScenarioOptions {
   FootForceOptions foot_force;
   MocapOptions mocap;
   // Rate of the high-level commands (joint targets) and of joints.csv / feet.csv [Hz]: the
-  // host talks to LittleDog at 100 Hz (LITTLEDOG.md). Must divide the physics rate.
+  // host talks to LittleDog at 100 Hz (docs/littledog.md). Must divide the physics rate.
   double command_rate_hz = 100.0;
   // Rate of truth/body.csv and truth/contacts.csv [Hz]; must divide the physics rate.
   // 1 kHz is the physics rate itself.
@@ -93,3 +94,5 @@ bool SetScenarioOption(SimScenarioOptions* options, const std::string& key,
 std::string DescribeScenarioOptions(const SimScenarioOptions& options);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_SIM_SCENARIO_OPTIONS_H_

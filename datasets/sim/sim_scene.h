@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_SIM_SCENE_H_
+#define FREEDOG_DATASETS_SIM_SIM_SCENE_H_
 
 #include <cstdint>
 #include <string>
@@ -6,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "datasets/sim/render_scene.h"
+#include "datasets/sim/render/render_scene.h"
 #include "kinematics/rigid_transform.h"
 
 namespace freedog {
@@ -67,3 +68,5 @@ Rigid3d ChessboardStandPose(const SimSceneOptions& options, const Rigid3d& T_w_c
 std::vector<Eigen::Vector2d> LineCoursePoints(const SimSceneOptions& options);
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_SIM_SCENE_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_SIMULATION_H_
+#define FREEDOG_DATASETS_SIM_SIMULATION_H_
 
 #include <cstdint>
 #include <functional>
@@ -27,7 +28,7 @@ struct SimSummary {
   Eigen::VectorXd slip_m;         // cumulative slip per foot
   double mean_slip_per_step_m = 0.0;  // total slip / steps completed
   // Horizontal displacement of each stance foot centre from touchdown to lift-off (or to the
-  // end of the run), rolling and slip together, averaged over stance phases; LITTLEDOG.md
+  // end of the run), rolling and slip together, averaged over stance phases; docs/littledog.md
   // quotes 3.5 mm per step for the crawl.
   double mean_stance_foot_motion_m = 0.0;
   double max_stance_foot_motion_m = 0.0;
@@ -84,3 +85,5 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
                         const SimOutputOptions& output = {});
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_SIMULATION_H_

@@ -1,4 +1,5 @@
-#pragma once
+#ifndef FREEDOG_DATASETS_SIM_TROT_GAIT_H_
+#define FREEDOG_DATASETS_SIM_TROT_GAIT_H_
 
 #include <string>
 #include <vector>
@@ -100,3 +101,5 @@ class TrotGait : public BodyMotion {
 };
 
 }  // namespace freedog
+
+#endif  // FREEDOG_DATASETS_SIM_TROT_GAIT_H_

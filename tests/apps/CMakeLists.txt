@@ -13,14 +13,12 @@ add_test(NAME app_inspect_rejects_missing_dataset
   COMMAND freedog-inspect dataset ${_apps_tmp}/no_such_dataset)
 set_tests_properties(app_inspect_rejects_missing_dataset PROPERTIES WILL_FAIL TRUE)
 
-if(TARGET freedog-bench)
-  # A missing dataset: non-zero exit and no results.json, not even a partial one.
-  add_test(NAME app_bench_missing_dataset_writes_nothing
-    COMMAND sh -c "rm -rf '${_apps_tmp}/bench_missing'; ! '$<TARGET_FILE:freedog-bench>' '${_apps_tmp}/no_such_dataset' --out '${_apps_tmp}/bench_missing' && test ! -e '${_apps_tmp}/bench_missing/results.json'")
-  # A malformed dataset (a non-numeric joint angle): the same.
-  add_test(NAME app_bench_malformed_dataset_writes_nothing
-    COMMAND sh -c "rm -rf '${_apps_tmp}/bad_ds' '${_apps_tmp}/bench_bad' && '$<TARGET_FILE:freedog-inspect>' example --out '${_apps_tmp}/bad_ds' --seconds 1 >/dev/null && sed -i '3s/^\\([0-9]*\\),[^,]*/\\1,oops/' '${_apps_tmp}/bad_ds/joints.csv' && ! '$<TARGET_FILE:freedog-bench>' '${_apps_tmp}/bad_ds' --out '${_apps_tmp}/bench_bad' 2>'${_apps_tmp}/bench_bad.err' && grep -q 'joints.csv:3' '${_apps_tmp}/bench_bad.err' && test ! -e '${_apps_tmp}/bench_bad/results.json'")
-  # End to end on a 4-step simulated walk: every output file is there.
-  add_test(NAME app_bench_scenario_end_to_end
-    COMMAND sh -c "rm -rf '${_apps_tmp}/bench_e2e' && '$<TARGET_FILE:freedog-bench>' --scenario walk_straight --seeds 0-1 --set steps=4 --out '${_apps_tmp}/bench_e2e' > /dev/null && test -s '${_apps_tmp}/bench_e2e/results.json' && test -s '${_apps_tmp}/bench_e2e/results.md' && test -s '${_apps_tmp}/bench_e2e/walk_straight_seed1/naive.tum' && test -s '${_apps_tmp}/bench_e2e/walk_straight_seed1/error.png'")
-endif()
+# A missing dataset: non-zero exit and no results.json, not even a partial one.
+add_test(NAME app_bench_missing_dataset_writes_nothing
+  COMMAND sh -c "rm -rf '${_apps_tmp}/bench_missing'; ! '$<TARGET_FILE:freedog-bench>' '${_apps_tmp}/no_such_dataset' --out '${_apps_tmp}/bench_missing' && test ! -e '${_apps_tmp}/bench_missing/results.json'")
+# A malformed dataset (a non-numeric joint angle): the same.
+add_test(NAME app_bench_malformed_dataset_writes_nothing
+  COMMAND sh -c "rm -rf '${_apps_tmp}/bad_ds' '${_apps_tmp}/bench_bad' && '$<TARGET_FILE:freedog-inspect>' example --out '${_apps_tmp}/bad_ds' --seconds 1 >/dev/null && sed -i '3s/^\\([0-9]*\\),[^,]*/\\1,oops/' '${_apps_tmp}/bad_ds/joints.csv' && ! '$<TARGET_FILE:freedog-bench>' '${_apps_tmp}/bad_ds' --out '${_apps_tmp}/bench_bad' 2>'${_apps_tmp}/bench_bad.err' && grep -q 'joints.csv:3' '${_apps_tmp}/bench_bad.err' && test ! -e '${_apps_tmp}/bench_bad/results.json'")
+# End to end on a 4-step simulated walk: every output file is there.
+add_test(NAME app_bench_scenario_end_to_end
+  COMMAND sh -c "rm -rf '${_apps_tmp}/bench_e2e' && '$<TARGET_FILE:freedog-bench>' --scenario walk_straight --seeds 0-1 --set steps=4 --out '${_apps_tmp}/bench_e2e' > /dev/null && test -s '${_apps_tmp}/bench_e2e/results.json' && test -s '${_apps_tmp}/bench_e2e/results.md' && test -s '${_apps_tmp}/bench_e2e/walk_straight_seed1/naive.tum' && test -s '${_apps_tmp}/bench_e2e/walk_straight_seed1/error.png'")

@@ -20,9 +20,9 @@
 #include "datasets/replay.h"
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
-#include "estimation/benchmark_run.h"
+#include "estimation/evaluation/benchmark_run.h"
 #include "estimation/fused_leg_imu_estimator.h"
-#include "estimation/trajectory_metrics.h"
+#include "estimation/evaluation/trajectory_metrics.h"
 
 namespace freedog {
 namespace {

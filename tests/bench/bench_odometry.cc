@@ -7,10 +7,10 @@
 // Read the medians (--benchmark_repetitions=5).
 #include <benchmark/benchmark.h>
 
-#include "kinematics/kinodynamic_odometry.h"
-#include "kinematics/naive_odometry.h"
-#include "kinematics/rolling_contact_odometry.h"
-#include "synthetic_crawl.h"
+#include "estimation/odometry/kinodynamic_odometry.h"
+#include "estimation/odometry/naive_odometry.h"
+#include "estimation/odometry/rolling_contact_odometry.h"
+#include "tests/estimation/odometry/synthetic_crawl.h"
 
 namespace freedog {
 namespace {

@@ -13,7 +13,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
-#include "datasets/sim/camera_renderer.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/mujoco_robot.h"
 #include "datasets/sim/sim_camera.h"
 #include "datasets/sim/sim_scene.h"

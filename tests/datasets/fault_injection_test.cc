@@ -1,4 +1,5 @@
 #include "datasets/fault_injection.h"
+#include "kinematics/gravity.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -19,7 +20,7 @@ Dataset SmallDataset() {
     ImuSample s;
     s.t_ns = 1000 * kMs + i * 10 * kMs;
     s.gyro = Eigen::Vector3d(i, 0.0, 0.0);
-    s.accel = Eigen::Vector3d(0.0, 0.0, 9.81);
+    s.accel = Eigen::Vector3d(0.0, 0.0, kGravity);
     d.imu.push_back(s);
   }
   for (int i = 0; i < 10; ++i) {

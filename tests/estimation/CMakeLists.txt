@@ -1,20 +1,7 @@
-freedog_add_test(estimation_metrics_test
-  SOURCES trajectory_metrics_test.cc
-  DEPS freedog::estimation)
-
-freedog_add_test(estimation_plot_test
-  SOURCES line_plot_test.cc
-  DEPS freedog::estimation)
-
-freedog_add_test(estimation_benchmark_test
-  SOURCES benchmark_run_test.cc
-  DEPS freedog::estimation)
-
-if(TARGET freedog::sim)
-  freedog_add_test(estimation_leg_odometry_test
-    SOURCES leg_odometry_estimator_test.cc
-    DEPS freedog::estimation freedog::sim)
-endif()
+# Tests of the factor graph (freedog::estimation); odometry/ and evaluation/ hold those of
+# the libraries beside it.
+add_subdirectory(odometry)
+add_subdirectory(evaluation)
 
 freedog_add_test(estimation_state_blocks_test
   SOURCES state_blocks_test.cc
@@ -29,24 +16,21 @@ freedog_add_test(estimation_imu_test
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_factors_test
-  SOURCES leg_kinematics_factor_test.cc leg_velocity_factor_test.cc attitude_factor_test.cc joint_force_pairing_test.cc
+  SOURCES leg_kinematics_factor_test.cc leg_velocity_factor_test.cc attitude_factor_test.cc
   DEPS freedog::estimation)
-
-if(TARGET freedog::sim)
-  freedog_add_test(estimation_fused_faults_test
-    SOURCES fused_faults_test.cc
-    DEPS freedog::estimation freedog::sim)
-endif()
-
-if(TARGET freedog::sim)
-  freedog_add_test(estimation_fused_test
-    SOURCES fused_leg_imu_estimator_test.cc
-    DEPS freedog::estimation freedog::sim)
-  freedog_add_test(estimation_fused_synthetic_test
-    SOURCES fused_synthetic_test.cc ../kinematics/synthetic_crawl.cc
-    DEPS freedog::estimation freedog::sim)
-endif()
 
 freedog_add_test(estimation_smoother_test
   SOURCES sliding_window_smoother_test.cc
   DEPS freedog::estimation)
+
+freedog_add_test(estimation_fused_test
+  SOURCES fused_leg_imu_estimator_test.cc
+  DEPS freedog::estimation freedog::evaluation freedog::sim)
+
+freedog_add_test(estimation_fused_faults_test
+  SOURCES fused_faults_test.cc
+  DEPS freedog::estimation freedog::evaluation freedog::sim)
+
+freedog_add_test(estimation_fused_synthetic_test
+  SOURCES fused_synthetic_test.cc odometry/synthetic_crawl.cc
+  DEPS freedog::estimation freedog::evaluation freedog::sim)

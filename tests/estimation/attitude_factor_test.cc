@@ -11,6 +11,7 @@
 #include "kinematics/robot_model.h"
 #include "kinematics/rotation.h"
 #include "tests/estimation/jacobian_check.h"
+#include "kinematics/gravity.h"
 
 namespace freedog {
 namespace {
@@ -62,7 +63,7 @@ TEST(BacklashCompensationTest, StanceLoadPicksTheFlankAndShrinksTheCovariance) {
   // say which gear flank carries the load; the compensated FK is FK(q - s b/2).
   const RobotModel robot = RobotModel::LittleDog();
   const Eigen::Vector3d q = LegJoints<double>(robot, 0, robot.NominalStanceJoints());
-  const Eigen::Vector3d F(0.0, 0.0, robot.total_mass() * 9.81 / 3.0);
+  const Eigen::Vector3d F(0.0, 0.0, robot.total_mass() * kGravity / 3.0);
   LegNoiseOptions noise;
   const LegKinematicsMeasurement plain = MakeLegKinematicsMeasurement(robot.leg(0), q, noise);
   const LegKinematicsMeasurement comp = MakeLegKinematicsMeasurement(robot.leg(0), q, noise, &F);

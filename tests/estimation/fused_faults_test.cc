@@ -13,7 +13,7 @@
 #include "datasets/fault_injection.h"
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
-#include "estimation/benchmark_run.h"
+#include "estimation/evaluation/benchmark_run.h"
 #include "estimation/fused_leg_imu_estimator.h"
 
 namespace freedog {

@@ -9,7 +9,7 @@
 
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
-#include "estimation/benchmark_run.h"
+#include "estimation/evaluation/benchmark_run.h"
 #include "estimation/estimator_registry.h"
 #include "tests/estimation/short_runs.h"
 

@@ -1,4 +1,4 @@
-// The fused estimator on a rigid synthetic crawl (tests/kinematics/synthetic_crawl.h): exact
+// The fused estimator on a rigid synthetic crawl (tests/estimation/odometry/synthetic_crawl.h): exact
 // joint angles from IK, stance feet that hold the ground (point feet fixed, spherical feet
 // rolling without slip), an IMU that integrates to the body trajectory, the onboard
 // orientation exact. On such data an unbiased estimator of this model ends where the body
@@ -12,7 +12,8 @@
 #include "datasets/sim/imu_increments.h"
 #include "estimation/fused_leg_imu_estimator.h"
 #include "tests/estimation/short_runs.h"
-#include "tests/kinematics/synthetic_crawl.h"
+#include "tests/estimation/odometry/synthetic_crawl.h"
+#include "kinematics/gravity.h"
 
 namespace freedog {
 namespace {
@@ -49,7 +50,7 @@ Dataset SyntheticDataset(const RobotModel& robot, const SyntheticTrial& trial) {
       s.gyro = increments.mean_rate();
       s.accel = increments.mean_specific_force();
     } else {
-      s.accel = ticks[i].T_w_b.q.conjugate() * Eigen::Vector3d(0.0, 0.0, 9.81);
+      s.accel = ticks[i].T_w_b.q.conjugate() * Eigen::Vector3d(0.0, 0.0, kGravity);
     }
     increments.Reset();
     ds.imu.push_back(s);

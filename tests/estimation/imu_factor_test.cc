@@ -10,6 +10,7 @@
 #include "estimation/imu_preintegration.h"
 #include "estimation/state_blocks.h"
 #include "kinematics/rotation.h"
+#include "kinematics/gravity.h"
 
 namespace freedog {
 namespace {
@@ -29,7 +30,7 @@ std::shared_ptr<ImuPreintegration> RandomPreintegration(std::mt19937* rng) {
   auto pre = std::make_shared<ImuPreintegration>(Gauss3(rng, 0.01), Gauss3(rng, 0.05),
                                                  ImuNoiseOptions());
   for (int k = 0; k < 50; ++k) {
-    pre->Integrate(0.005, Gauss3(rng, 0.5), Eigen::Vector3d(0, 0, 9.81) + Gauss3(rng, 1.0));
+    pre->Integrate(0.005, Gauss3(rng, 0.5), Eigen::Vector3d(0, 0, kGravity) + Gauss3(rng, 1.0));
   }
   return pre;
 }

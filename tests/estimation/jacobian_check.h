@@ -3,7 +3,8 @@
 // against central differences through Manifold::Plus with step h. The error is taken
 // relative to the largest entry of each block's numerical Jacobian, so that entries that are
 // zero analytically (and 1e-13 numerically) do not count as 100 % errors.
-#pragma once
+#ifndef FREEDOG_TESTS_ESTIMATION_JACOBIAN_CHECK_H_
+#define FREEDOG_TESTS_ESTIMATION_JACOBIAN_CHECK_H_
 
 #include <algorithm>
 #include <string>
@@ -74,3 +75,5 @@ inline JacobianCheck CheckJacobians(const ceres::CostFunction& cost,
 }
 
 }  // namespace freedog
+
+#endif  // FREEDOG_TESTS_ESTIMATION_JACOBIAN_CHECK_H_

@@ -1,6 +1,7 @@
 // Short simulated runs shared by the estimator tests (each simulated once per test binary),
 // and the loop that drives an estimator through a dataset.
-#pragma once
+#ifndef FREEDOG_TESTS_ESTIMATION_SHORT_RUNS_H_
+#define FREEDOG_TESTS_ESTIMATION_SHORT_RUNS_H_
 
 #include <functional>
 
@@ -55,3 +56,5 @@ inline void RunThrough(const Dataset& ds, Estimator* estimator, const std::funct
 }
 
 }  // namespace freedog
+
+#endif  // FREEDOG_TESTS_ESTIMATION_SHORT_RUNS_H_

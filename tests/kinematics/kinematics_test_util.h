@@ -1,5 +1,6 @@
 // Helpers shared by the kinematics tests.
-#pragma once
+#ifndef FREEDOG_TESTS_KINEMATICS_KINEMATICS_TEST_UTIL_H_
+#define FREEDOG_TESTS_KINEMATICS_KINEMATICS_TEST_UTIL_H_
 
 #include <cstdio>
 #include <random>
@@ -31,3 +32,5 @@ inline Eigen::Vector3d RandomInLimits(const LegModel& leg, std::mt19937& rng) {
 
 }  // namespace testing_util
 }  // namespace freedog
+
+#endif  // FREEDOG_TESTS_KINEMATICS_KINEMATICS_TEST_UTIL_H_

@@ -53,7 +53,7 @@ TEST(RobotModelTest, LoadsLittleDog) {
   EXPECT_DOUBLE_EQ(robot.leg(0).joints[1].T_parent_joint.t.y(), 0.0236);
   EXPECT_DOUBLE_EQ(robot.leg(1).joints[1].T_parent_joint.t.y(), -0.0236);
   EXPECT_DOUBLE_EQ(robot.leg(3).joints[1].T_parent_joint.t.y(), -0.0207);
-  // Limits from LITTLEDOG.md: front knee [-3.1, 1.0], hind hip pitch [-2.4, 3.5].
+  // Limits from docs/littledog.md: front knee [-3.1, 1.0], hind hip pitch [-2.4, 3.5].
   EXPECT_DOUBLE_EQ(robot.leg(0).joints[2].lower, -3.1);
   EXPECT_DOUBLE_EQ(robot.leg(2).joints[1].upper, 3.5);
   // Mass: 1.8 + 4 (0.0623 + 0.1279 + 0.0464) = 2.7464 kg of robot, 4 x 0.001 kg feet,

@@ -7,6 +7,7 @@
 
 #include "datasets/sim/simulation.h"
 #include "kinematics/robot_model.h"
+#include "kinematics/gravity.h"
 
 namespace freedog {
 namespace {
@@ -98,7 +99,7 @@ TEST(SimBodyOscillation, StandingImuReadsItsTrueBias) {
   // ~1000 samples: white noise averages to ~5e-4 rad/s and 6e-4 m/s^2; the bias walks by
   // ~6e-5 rad/s and 3e-4 m/s^2 over 10 s.
   EXPECT_LT((gyro - b_g).norm(), 2e-3);
-  EXPECT_LT((accel - b_a - Eigen::Vector3d(0, 0, 9.81)).norm(), 5e-3);
+  EXPECT_LT((accel - b_a - Eigen::Vector3d(0, 0, kGravity)).norm(), 5e-3);
   EXPECT_GT(b_g.norm(), 1e-4);  // the check is not vacuous
 }
 

@@ -9,9 +9,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "datasets/sim/camera_renderer.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
-#include "datasets/sim/render_scene.h"
+#include "datasets/sim/render/render_scene.h"
 #include "vision/camera_model.h"
 #include "vision/chessboard_detector.h"
 

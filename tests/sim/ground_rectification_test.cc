@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "datasets/sim/camera_renderer.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "kinematics/rotation.h"
 #include "vision/ground_mosaic.h"

@@ -1,4 +1,5 @@
 #include "datasets/sim/imu_increments.h"
+#include "kinematics/gravity.h"
 
 #include <cmath>
 
@@ -14,7 +15,7 @@ namespace {
 TEST(SimImuIncrements, ConstantRateAndAccelerationAreRecovered) {
   const Eigen::Vector3d w_b(0.3, -0.2, 0.4);  // rad/s, in the sensor frame
   const Eigen::Vector3d a_w(0.5, -0.1, 0.2);  // m/s^2, in W
-  const Eigen::Vector3d g(0.0, 0.0, -9.81);
+  const Eigen::Vector3d g(0.0, 0.0, -kGravity);
   const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
   auto q_at = [&](double t) { return q0 * Eigen::Quaterniond(Eigen::AngleAxisd(w_b.norm() * t, w_b.normalized())); };
   ImuIncrements inc;

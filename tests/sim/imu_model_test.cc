@@ -1,4 +1,5 @@
 #include "datasets/sim/imu_model.h"
+#include "kinematics/gravity.h"
 
 #include <cmath>
 #include <vector>
@@ -33,7 +34,7 @@ TEST(SimImuModel, WhiteNoiseMatchesDensity) {
   ImuModel imu(options, 11);
   const Eigen::Vector3d g0 = imu.gyro_bias(), a0 = imu.accel_bias();
   std::vector<double> gyro, accel;
-  const Eigen::Vector3d f(0.0, 0.0, 9.81);
+  const Eigen::Vector3d f(0.0, 0.0, kGravity);
   for (int i = 0; i < 20000; ++i) {
     const ImuSample s = imu.Measure(i * 10000000LL, Eigen::Vector3d::Zero(), f,
                                     Eigen::Quaterniond::Identity());

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "datasets/sim/camera_renderer.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/sim_random.h"
 #include "kinematics/rotation.h"

@@ -8,6 +8,7 @@
 #include "datasets/sim/mujoco_robot.h"
 #include "kinematics/leg_kinematics.h"
 #include "kinematics/robot_model.h"
+#include "kinematics/gravity.h"
 
 namespace freedog {
 namespace {
@@ -122,9 +123,9 @@ TEST(SimMjcfBuilder, StandsStillAtTheNominalStance) {
     fz += c.force_w.z();
   }
   // The feet carry the robot's weight.
-  EXPECT_NEAR(fz, robot.total_mass() * 9.81, 0.02 * robot.total_mass() * 9.81);
+  EXPECT_NEAR(fz, robot.total_mass() * kGravity, 0.02 * robot.total_mass() * kGravity);
   // At rest the accelerometer reads +g up.
-  EXPECT_NEAR(sim.ImuSpecificForce().z(), 9.81, 0.05);
+  EXPECT_NEAR(sim.ImuSpecificForce().z(), kGravity, 0.05);
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "datasets/sim/camera_frame_schedule.h"
-#include "datasets/sim/camera_renderer.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/sim_camera.h"
 #include "datasets/sim/sim_scene.h"
 #include "datasets/sim/simulation.h"

@@ -4,6 +4,7 @@
 
 #include "datasets/sim/simulation.h"
 #include "kinematics/robot_model.h"
+#include "kinematics/gravity.h"
 
 namespace freedog {
 namespace {
@@ -52,7 +53,7 @@ TEST(SimWalkStraight, TruthHasContactsAndSlip) {
   const Eigen::VectorXd& slip = truth.contacts.back().slip_m;
   EXPECT_GT(slip.minCoeff(), 0.0);
   // Slip (a path length, summed over the four feet) stays at millimetres per foot per step,
-  // and the net motion of a stance foot centre is of the order LITTLEDOG.md reports
+  // and the net motion of a stance foot centre is of the order docs/littledog.md reports
   // (3.5 mm per step on average, up to 10 mm).
   EXPECT_LT(r.summary.mean_slip_per_step_m, 0.05);
   EXPECT_GT(r.summary.mean_stance_foot_motion_m, 1e-4);
@@ -78,11 +79,11 @@ TEST(SimWalkStraight, SensorStreamsHaveTheirRates) {
     accel += s.accel / d.imu.size();
     gyro += s.gyro / d.imu.size();
   }
-  EXPECT_NEAR(accel.z(), 9.81, 0.2);
+  EXPECT_NEAR(accel.z(), kGravity, 0.2);
   EXPECT_LT(accel.head<2>().norm(), 0.2);
   EXPECT_LT(gyro.norm(), 0.03);
   // The foot sensors carry the robot's weight between them (gains within ~10 %).
-  const double weight = RobotModel::LittleDog().total_mass() * 9.81;
+  const double weight = RobotModel::LittleDog().total_mass() * kGravity;
   double load = 0.0;
   for (const FootForceSample& f : d.feet) load += f.force.sum() / d.feet.size();
   EXPECT_NEAR(load, weight, 0.25 * weight);
@@ -109,7 +110,7 @@ TEST(SimWalkStraight, AccelerometerIntegratesToTheTruthMotion) {
   const Eigen::Vector3d bias(noise.at("accel_bias_initial_x"), noise.at("accel_bias_initial_y"),
                              noise.at("accel_bias_initial_z"));
   const std::vector<BodyStateSample>& body = d.truth.body;  // 1 kHz, body[k] at k ms
-  const Eigen::Vector3d g(0.0, 0.0, -9.81);
+  const Eigen::Vector3d g(0.0, 0.0, -kGravity);
   Eigen::Vector3d sum_sq = Eigen::Vector3d::Zero();
   int n = 0;
   for (size_t i = 1; i < d.imu.size(); ++i) {

@@ -9,14 +9,12 @@ freedog_add_test(vision_intrinsic_calibration_test
   DEPS freedog::vision)
 
 # Runs the built freedog-calibrate on synthetic images (bad input, exit codes, output file).
-if(TARGET freedog-calibrate)
-  freedog_add_test(vision_freedog_calibrate_test
-    SOURCES freedog_calibrate_test.cc
-    DEPS freedog::vision)
-  target_compile_definitions(vision_freedog_calibrate_test PRIVATE
-    FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
-  add_dependencies(vision_freedog_calibrate_test freedog-calibrate)
-endif()
+freedog_add_test(vision_freedog_calibrate_test
+  SOURCES freedog_calibrate_test.cc
+  DEPS freedog::vision freedog::datasets)
+target_compile_definitions(vision_freedog_calibrate_test PRIVATE
+  FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
+add_dependencies(vision_freedog_calibrate_test freedog-calibrate)
 
 # Coloured-band markers (§5.4.1): library, YAML, detector on synthetic frames.
 freedog_add_test(vision_color_band_detector_test

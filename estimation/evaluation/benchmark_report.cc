@@ -1,0 +1,282 @@
+#include "estimation/evaluation/benchmark_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "datasets/number_format.h"
+#include "estimation/evaluation/line_plot.h"
+
+namespace freedog {
+namespace {
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buffer[8];
+          std::snprintf(buffer, sizeof(buffer), "\\u%04x", c);
+          out += buffer;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string JsonNumber(double v) { return std::isfinite(v) ? FormatDouble(v) : "null"; }
+
+struct Spread {
+  double median = std::nan(""), min = std::nan(""), max = std::nan("");
+  size_t count = 0;
+};
+
+Spread SpreadOf(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  Spread s;
+  s.count = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  const size_t mid = v.size() / 2;
+  s.median = v.size() % 2 ? v[mid] : 0.5 * (v[mid - 1] + v[mid]);
+  s.min = v.front();
+  s.max = v.back();
+  return s;
+}
+
+std::string Cell(const Spread& s, double scale, int decimals) {
+  if (s.count == 0) return "–";
+  char buffer[96];
+  if (s.count == 1) {
+    std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, s.median * scale);
+  } else {
+    std::snprintf(buffer, sizeof(buffer), "%.*f (%.*f–%.*f)", decimals, s.median * scale,
+                  decimals, s.min * scale, decimals, s.max * scale);
+  }
+  return buffer;
+}
+
+}  // namespace
+
+std::optional<double> ThesisFinalErrorM(const std::string& estimator) {
+  if (estimator == "naive") return 0.14;
+  if (estimator == "rolling" || estimator == "rolling_bc" || estimator == "rolling_mocap") return 0.06;
+  if (estimator == "kinodynamic" || estimator == "kinodynamic_euler") return 0.19;
+  return std::nullopt;
+}
+
+std::string ResultsJson(const std::vector<BenchmarkRecord>& records) {
+  std::ostringstream out;
+  out << "{\n  \"records\": [";
+  for (size_t i = 0; i < records.size(); ++i) {
+    const BenchmarkRecord& r = records[i];
+    out << (i ? "," : "") << "\n    {";
+    out << "\"dataset\": " << JsonString(r.dataset) << ", \"scenario\": " << JsonString(r.scenario)
+        << ", \"seed\": " << r.seed << ", \"estimator\": " << JsonString(r.estimator)
+        << ", \"reference\": " << JsonString(r.reference) << ", \"poses\": " << r.poses
+        << ", \"distance_m\": " << JsonNumber(r.distance_m)
+        << ", \"displacement_m\": " << JsonNumber(r.displacement_m)
+        << ", \"duration_s\": " << JsonNumber(r.duration_s)
+        << ", \"final_error_m\": " << JsonNumber(r.final_error_m)
+        << ", \"max_error_m\": " << JsonNumber(r.max_error_m)
+        << ", \"drift_pct\": " << JsonNumber(r.drift_pct)
+        << ", \"drift_pct_of_displacement\": " << JsonNumber(r.drift_pct_of_displacement)
+        << ", \"yaw_drift_rad\": " << JsonNumber(r.yaw_drift_rad)
+        << ", \"ate_rmse_m\": " << JsonNumber(r.ate_rmse_m)
+        << ", \"rpe_trans_pct\": " << JsonNumber(r.rpe_trans_pct)
+        << ", \"contact_min_precision\": " << JsonNumber(r.contact_min_precision)
+        << ", \"contact_min_recall\": " << JsonNumber(r.contact_min_recall)
+        << ", \"wall_s\": " << JsonNumber(r.wall_s)
+        << ", \"realtime_factor\": " << JsonNumber(r.realtime_factor)
+        << ", \"nees_samples\": " << r.nees_samples
+        << ", \"nees_pose_mean\": " << JsonNumber(r.nees_pose_mean)
+        << ", \"nees_position_mean\": " << JsonNumber(r.nees_position_mean)
+        << ", \"rejected\": " << r.health.rejected << ", \"degraded\": " << r.health.degraded
+        << ", \"notes\": [";
+    for (size_t k = 0; k < r.health.notes.size(); ++k) {
+      out << (k ? ", " : "") << JsonString(r.health.notes[k]);
+    }
+    out << "]}";
+  }
+  out << "\n  ]\n}\n";
+  return out.str();
+}
+
+void WriteTextFileAtomically(const std::string& text, const std::string& path) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path temporary =
+      target.parent_path() / ("." + target.filename().string() + ".tmp");
+  {
+    std::ofstream stream(temporary, std::ios::binary | std::ios::trunc);
+    stream << text;
+    stream.flush();
+    if (!stream) {
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      throw std::runtime_error("cannot write " + path);
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, target, ec);
+  if (ec) {
+    std::filesystem::remove(temporary, ec);
+    throw std::runtime_error("cannot write " + path + ": " + ec.message());
+  }
+}
+
+void WriteResultsJson(const std::vector<BenchmarkRecord>& records, const std::string& path) {
+  WriteTextFileAtomically(ResultsJson(records), path);
+}
+
+std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records) {
+  // Group by scenario, then estimator, keeping first-seen order.
+  std::vector<std::pair<std::string, std::string>> keys;
+  std::map<std::pair<std::string, std::string>, std::vector<const BenchmarkRecord*>> groups;
+  for (const BenchmarkRecord& r : records) {
+    const auto key = std::make_pair(r.scenario.empty() ? r.dataset : r.scenario, r.estimator);
+    if (!groups.count(key)) keys.push_back(key);
+    groups[key].push_back(&r);
+  }
+  std::ostringstream out;
+  out << "Median over datasets, (min–max) when there are several. Errors are unaligned, from the "
+         "known start pose, as in the thesis's Fig. 4.5; ATE is after SE(3) alignment. "
+         "Displacement is start to end (the thesis's \"0.8 m travelled\"), path the length "
+         "of the reference track including the body's sway.\n\n";
+  out << "| scenario | estimator | runs | displacement (m) | path (m) | final error (cm) | "
+         "% of displacement | % of path | thesis (cm) | max error (cm) | ATE RMSE (cm) | "
+         "RPE (% per 0.2 m) | yaw drift (deg) | real-time factor |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& key : keys) {
+    const auto& group = groups[key];
+    auto collect = [&](double BenchmarkRecord::*field) {
+      std::vector<double> v;
+      for (const BenchmarkRecord* r : group) v.push_back(r->*field);
+      return SpreadOf(v);
+    };
+    const std::optional<double> thesis = ThesisFinalErrorM(key.second);
+    char thesis_cell[32] = "–";
+    if (thesis) std::snprintf(thesis_cell, sizeof(thesis_cell), "%.0f", *thesis * 100.0);
+    out << "| " << key.first << " | " << key.second << " | " << group.size() << " | "
+        << Cell(collect(&BenchmarkRecord::displacement_m), 1.0, 3) << " | "
+        << Cell(collect(&BenchmarkRecord::distance_m), 1.0, 3) << " | "
+        << Cell(collect(&BenchmarkRecord::final_error_m), 100.0, 2) << " | "
+        << Cell(collect(&BenchmarkRecord::drift_pct_of_displacement), 1.0, 2) << " | "
+        << Cell(collect(&BenchmarkRecord::drift_pct), 1.0, 2) << " | " << thesis_cell << " | "
+        << Cell(collect(&BenchmarkRecord::max_error_m), 100.0, 2) << " | "
+        << Cell(collect(&BenchmarkRecord::ate_rmse_m), 100.0, 2) << " | "
+        << Cell(collect(&BenchmarkRecord::rpe_trans_pct), 1.0, 2) << " | "
+        << Cell(collect(&BenchmarkRecord::yaw_drift_rad), 180.0 / M_PI, 2) << " | "
+        << Cell(collect(&BenchmarkRecord::realtime_factor), 1.0, 0) << " |\n";
+  }
+  // Consistency: the mean NEES over every covariance-reporting run of a group, against the
+  // 95 % bounds of a mean of that many chi-square variables.
+  bool header = false;
+  for (const auto& key : keys) {
+    double pose_sum = 0.0, position_sum = 0.0;
+    size_t n = 0;
+    for (const BenchmarkRecord* r : groups[key]) {
+      if (r->nees_samples == 0) continue;
+      pose_sum += r->nees_pose_mean * static_cast<double>(r->nees_samples);
+      position_sum += r->nees_position_mean * static_cast<double>(r->nees_samples);
+      n += r->nees_samples;
+    }
+    if (n == 0) continue;
+    if (!header) {
+      out << "\nConsistency of the reported pose covariance (NEES, mean over all runs' samples; "
+             "ideal: 6 for the pose, 3 for the position):\n\n"
+             "| scenario | estimator | samples | pose NEES | 95 % bounds | position NEES | 95 % bounds |\n"
+             "|---|---|---|---|---|---|---|\n";
+      header = true;
+    }
+    double lo6, hi6, lo3, hi3;
+    MeanChiSquareBounds(6, n, &lo6, &hi6);
+    MeanChiSquareBounds(3, n, &lo3, &hi3);
+    char line[256];
+    std::snprintf(line, sizeof(line), "| %s | %s | %zu | %.2f | %.2f–%.2f | %.2f | %.2f–%.2f |\n",
+                  key.first.c_str(), key.second.c_str(), n, pose_sum / n, lo6, hi6, position_sum / n, lo3, hi3);
+    out << line;
+  }
+  return out.str();
+}
+
+void WriteErrorPlot(const Dataset& dataset, const std::string& dataset_name,
+                    const std::vector<BenchmarkRun>& runs, const std::string& path) {
+  std::vector<PlotPanel> panels;
+  PlotPanel error;
+  error.y_label = "tracking error (m)";
+  for (const BenchmarkRun& run : runs) {
+    PlotSeries s;
+    s.label = run.record.estimator;
+    s.x = run.error_time_s;
+    s.y = run.error_m;
+    error.series.push_back(std::move(s));
+  }
+  panels.push_back(std::move(error));
+
+  std::string source;
+  const std::vector<StampedPose> reference = ReferenceTrajectory(dataset, &source);
+  PlotPanel distance;
+  distance.y_label = "distance travelled (m, " + source + ")";
+  PlotSeries travelled;
+  travelled.label = "path";
+  PlotSeries from_start;
+  from_start.label = "from start";
+  std::vector<Eigen::Vector3d> points;
+  for (const StampedPose& pose : reference) points.push_back(pose.p);
+  const std::vector<double> along = DistanceAlongPath(points);
+  for (size_t i = 0; i < reference.size(); ++i) {
+    travelled.x.push_back(1e-9 * static_cast<double>(reference[i].t_ns - reference.front().t_ns));
+    travelled.y.push_back(along[i]);
+    from_start.x.push_back(travelled.x.back());
+    from_start.y.push_back((reference[i].p - reference.front().p).norm());
+  }
+  distance.series.push_back(std::move(travelled));
+  distance.series.push_back(std::move(from_start));
+  panels.push_back(std::move(distance));
+
+  if (!dataset.truth.contacts.empty() && !dataset.foot_names.empty()) {
+    // Which foot is in flight: 0 none, k = 1 + index of the (first) foot out of contact.
+    PlotPanel flight;
+    flight.y_label = "foot in flight (truth)";
+    flight.y_tick_labels.push_back("none");
+    for (const std::string& f : dataset.foot_names) {
+      std::string upper = f;
+      std::transform(upper.begin(), upper.end(), upper.begin(), ::toupper);
+      flight.y_tick_labels.push_back(upper);
+    }
+    flight.y_min = -0.5;
+    flight.y_max = static_cast<double>(dataset.foot_names.size()) + 0.5;
+    PlotSeries feet;
+    feet.steps = true;
+    for (const ContactSample& c : dataset.truth.contacts) {
+      int in_flight = 0;
+      for (size_t k = 0; k < c.contact.size(); ++k) {
+        if (!c.contact[k]) {
+          in_flight = static_cast<int>(k) + 1;
+          break;
+        }
+      }
+      feet.x.push_back(1e-9 * static_cast<double>(c.t_ns - reference.front().t_ns));
+      feet.y.push_back(in_flight);
+    }
+    flight.series.push_back(std::move(feet));
+    panels.push_back(std::move(flight));
+  }
+  LinePlotOptions options;
+  options.title = dataset_name + (dataset.info.scenario.empty() ? "" : " (" + dataset.info.scenario + ")");
+  WriteLinePlotPng(panels, options, path);
+}
+
+}  // namespace freedog

@@ -1,0 +1,42 @@
+// What freedog-bench writes: results.json (one record per dataset and estimator), a Markdown
+// table of medians and spreads over seeds, and Fig. 4.5-style plots.
+#ifndef FREEDOG_ESTIMATION_EVALUATION_BENCHMARK_REPORT_H_
+#define FREEDOG_ESTIMATION_EVALUATION_BENCHMARK_REPORT_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "estimation/evaluation/benchmark_run.h"
+
+namespace freedog {
+
+// The figure the thesis reports for an estimator after its 40-step trial (§4.4, Fig. 4.5),
+// in metres, when there is one: naive 0.14, rolling / rolling_mocap 0.06, kinodynamic 0.19.
+std::optional<double> ThesisFinalErrorM(const std::string& estimator);
+
+// results.json: {"records": [ {dataset, scenario, seed, estimator, reference, poses,
+// distance_m, duration_s, final_error_m, max_error_m, drift_pct, yaw_drift_rad, ate_rmse_m,
+// rpe_trans_pct, wall_s, realtime_factor, rejected, degraded, notes}, … ]}. NaN is written
+// as null. Written atomically (temporary file, then rename). Throws std::runtime_error
+// naming the path on failure.
+void WriteResultsJson(const std::vector<BenchmarkRecord>& records, const std::string& path);
+std::string ResultsJson(const std::vector<BenchmarkRecord>& records);
+
+// Markdown: per scenario and estimator, the median and the min–max spread over seeds of
+// the final error (cm and % of distance), ATE RMSE, RPE, yaw drift and real-time factor,
+// and the thesis's figure beside it.
+std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records);
+
+// Writes `text` to `path` atomically; throws std::runtime_error naming the path.
+void WriteTextFileAtomically(const std::string& text, const std::string& path);
+
+// Fig. 4.5 of the thesis for one dataset: tracking error against time for every estimator,
+// distance travelled, and which foot is in flight (from the dataset's truth contacts when
+// present, otherwise that panel is left out).
+void WriteErrorPlot(const Dataset& dataset, const std::string& dataset_name,
+                    const std::vector<BenchmarkRun>& runs, const std::string& path);
+
+}  // namespace freedog
+
+#endif  // FREEDOG_ESTIMATION_EVALUATION_BENCHMARK_REPORT_H_

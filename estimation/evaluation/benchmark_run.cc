@@ -1,0 +1,201 @@
+#include "estimation/evaluation/benchmark_run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "kinematics/rotation.h"
+
+namespace freedog {
+
+bool BenchmarkOptions::IsValid(std::string* error) const {
+  if (!association.IsValid(error)) return false;
+  if (!(rpe_distance_m > 0.0) || !std::isfinite(rpe_distance_m)) {
+    if (error) *error = "rpe_distance_m must be positive and finite";
+    return false;
+  }
+  return true;
+}
+
+std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string* source) {
+  std::vector<StampedPose> reference;
+  for (const MocapSample& m : dataset.mocap) {
+    if (m.object == kMocapBodyObject) reference.push_back({m.t_ns, m.p, m.q});
+  }
+  if (!reference.empty()) {
+    if (source) *source = "mocap";
+    return reference;
+  }
+  for (const BodyStateSample& b : dataset.truth.body) reference.push_back({b.t_ns, b.p_w_b, b.q_w_b});
+  if (!reference.empty()) {
+    if (source) *source = "truth";
+    return reference;
+  }
+  throw std::invalid_argument("dataset has no reference trajectory (no mocap object '" +
+                              std::string(kMocapBodyObject) + "' and no truth/body.csv)");
+}
+
+void ScoreContacts(const std::vector<ContactDecision>& decisions,
+                   const std::vector<std::string>& foot_names, const Dataset& dataset,
+                   std::vector<double>* precision, std::vector<double>* recall) {
+  const size_t n = foot_names.size();
+  precision->assign(n, std::nan(""));
+  recall->assign(n, std::nan(""));
+  const std::vector<ContactSample>& truth = dataset.truth.contacts;
+  if (truth.empty()) return;
+  std::vector<int> column(n, -1);
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t c = 0; c < dataset.foot_names.size(); ++c) {
+      if (dataset.foot_names[c] == foot_names[k]) column[k] = static_cast<int>(c);
+    }
+  }
+  std::vector<double> tp(n, 0), fp(n, 0), fn(n, 0);
+  size_t i = 0;
+  for (const ContactDecision& d : decisions) {
+    if (d.t_ns < truth.front().t_ns) continue;
+    while (i + 1 < truth.size() && truth[i + 1].t_ns <= d.t_ns) ++i;
+    for (size_t k = 0; k < n && k < d.contact.size(); ++k) {
+      if (column[k] < 0) continue;
+      const bool true_contact = truth[i].contact[column[k]];
+      if (d.contact[k] && true_contact) ++tp[k];
+      if (d.contact[k] && !true_contact) ++fp[k];
+      if (!d.contact[k] && true_contact) ++fn[k];
+    }
+  }
+  for (size_t k = 0; k < n; ++k) {
+    if (column[k] < 0) continue;
+    if (tp[k] + fp[k] > 0) (*precision)[k] = tp[k] / (tp[k] + fp[k]);
+    if (tp[k] + fn[k] > 0) (*recall)[k] = tp[k] / (tp[k] + fn[k]);
+  }
+}
+
+BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_name,
+                          const RobotModel& robot, const std::string& estimator_name,
+                          Estimator& estimator, const BenchmarkOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("BenchmarkOptions: " + error);
+  if (dataset.joints.empty()) {
+    throw std::invalid_argument("dataset " + dataset_name + " has no joint samples");
+  }
+  BenchmarkRun run;
+  BenchmarkRecord& r = run.record;
+  r.dataset = dataset_name;
+  r.scenario = dataset.info.scenario;
+  r.seed = dataset.info.seed;
+  r.estimator = estimator_name;
+  const std::vector<StampedPose> reference = ReferenceTrajectory(dataset, &r.reference);
+
+  // The known start: the reference interpolated at the first joint sample.
+  StampedPose first_joint_time;
+  first_joint_time.t_ns = dataset.joints.front().t_ns;
+  const std::vector<PosePair> start =
+      AssociatePoses({first_joint_time}, reference, options.association);
+  if (start.empty()) {
+    throw std::invalid_argument("dataset " + dataset_name +
+                                ": the reference does not cover the first joint sample");
+  }
+  EstimatorSetup setup;
+  setup.robot = &robot;
+  setup.calibration = dataset.calibration;
+  setup.joint_names = dataset.joint_names;
+  setup.foot_names = dataset.foot_names;
+  setup.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
+
+  const auto wall_start = std::chrono::steady_clock::now();
+  estimator.Initialize(setup);
+  DatasetReplay replay(dataset);
+  Measurement m;
+  while (replay.Next(&m)) estimator.Add(m);
+  estimator.Finish();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  run.trajectory = estimator.trajectory();
+  r.health = estimator.health();
+  const std::vector<PosePair> pairs =
+      AssociatePoses(run.trajectory, reference, options.association);
+  if (pairs.size() < 3) {
+    throw std::invalid_argument("estimator " + estimator_name + " on " + dataset_name +
+                                ": fewer than 3 estimated poses overlap the reference");
+  }
+  r.poses = pairs.size();
+  const DriftSummary drift = ComputeDrift(pairs);
+  r.distance_m = drift.distance_m;
+  r.displacement_m = drift.displacement_m;
+  r.drift_pct_of_displacement = drift.drift_pct_of_displacement;
+  r.duration_s = drift.duration_s;
+  r.final_error_m = drift.final_error_m;
+  r.max_error_m = drift.max_error_m;
+  r.drift_pct = drift.drift_pct;
+  r.yaw_drift_rad = drift.final_yaw_error_rad;
+  r.ate_rmse_m = ComputeAbsoluteError(pairs, Alignment::kSE3).translation.rmse;
+  if (drift.distance_m > options.rpe_distance_m) {
+    r.rpe_trans_pct =
+        ComputeRelativeError(pairs, RelativeDelta::kDistance, options.rpe_distance_m).translation_pct;
+  } else {
+    r.rpe_trans_pct = std::nan("");  // too short a path for this separation
+  }
+  const double data_span_s =
+      1e-9 * static_cast<double>(dataset.joints.back().t_ns - dataset.joints.front().t_ns);
+  r.realtime_factor = r.wall_s > 0.0 ? data_span_s / r.wall_s : 0.0;
+
+  if (const std::vector<ContactDecision>* decisions = estimator.contact_decisions()) {
+    ScoreContacts(*decisions, robot.foot_names(), dataset, &r.contact_precision, &r.contact_recall);
+    for (size_t k = 0; k < r.contact_precision.size(); ++k) {
+      if (std::isnan(r.contact_min_precision) || r.contact_precision[k] < r.contact_min_precision) {
+        r.contact_min_precision = r.contact_precision[k];
+      }
+      if (std::isnan(r.contact_min_recall) || r.contact_recall[k] < r.contact_min_recall) {
+        r.contact_min_recall = r.contact_recall[k];
+      }
+    }
+  }
+
+  if (const std::vector<StampedPoseCovariance>* covariances = estimator.pose_covariances()) {
+    PoseNees(*covariances, reference, &r.nees_samples, &r.nees_pose_mean, &r.nees_position_mean);
+  }
+
+  const int64_t t0 = reference.front().t_ns;
+  for (const PosePair& pair : pairs) {
+    run.error_time_s.push_back(1e-9 * static_cast<double>(pair.t_ns - t0));
+    run.error_m.push_back((pair.reference.t - pair.estimate.t).norm());
+  }
+  return run;
+}
+
+void PoseNees(const std::vector<StampedPoseCovariance>& covariances, const std::vector<StampedPose>& reference,
+              size_t* samples, double* pose_mean, double* position_mean) {
+  std::vector<StampedPose> at;
+  for (const StampedPoseCovariance& c : covariances) at.push_back({c.t_ns, c.p, c.q});
+  const std::vector<PosePair> pairs = AssociatePoses(at, reference);
+  double pose_sum = 0.0, position_sum = 0.0;
+  size_t n = 0;
+  for (const PosePair& pair : pairs) {
+    const auto it = std::find_if(covariances.begin(), covariances.end(),
+                                 [&](const StampedPoseCovariance& c) { return c.t_ns == pair.t_ns; });
+    if (it == covariances.end() || !it->covariance.allFinite()) continue;
+    Eigen::Matrix<double, 6, 1> d;
+    d.head<3>() = pair.reference.t - pair.estimate.t;
+    d.tail<3>() = QuaternionLog<double>(Eigen::Quaterniond(pair.estimate.q.conjugate() * pair.reference.q));
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> full(it->covariance);
+    const Eigen::LDLT<Eigen::Matrix3d> position(it->covariance.topLeftCorner<3, 3>());
+    if (full.info() != Eigen::Success || position.info() != Eigen::Success) continue;
+    pose_sum += d.dot(full.solve(d));
+    position_sum += d.head<3>().dot(position.solve(Eigen::Vector3d(d.head<3>())));
+    ++n;
+  }
+  *samples = n;
+  *pose_mean = n > 0 ? pose_sum / static_cast<double>(n) : std::nan("");
+  *position_mean = n > 0 ? position_sum / static_cast<double>(n) : std::nan("");
+}
+
+void MeanChiSquareBounds(int dof, size_t n, double* lower, double* upper) {
+  // Wilson-Hilferty: (X/k)^(1/3) ~ N(1 - 2/(9k), 2/(9k)) for X ~ chi2(k), k = n dof.
+  const double k = static_cast<double>(dof) * static_cast<double>(std::max<size_t>(n, 1));
+  const double z = 1.959963984540054;
+  const double m = 1.0 - 2.0 / (9.0 * k), s = std::sqrt(2.0 / (9.0 * k));
+  *lower = k * std::pow(m - z * s, 3) / static_cast<double>(std::max<size_t>(n, 1));
+  *upper = k * std::pow(m + z * s, 3) / static_cast<double>(std::max<size_t>(n, 1));
+}
+
+}  // namespace freedog

@@ -1,0 +1,99 @@
+// Runs one estimator over one dataset and scores it against the dataset's reference
+// trajectory: what freedog-bench does for every (dataset, estimator) pair.
+#ifndef FREEDOG_ESTIMATION_EVALUATION_BENCHMARK_RUN_H_
+#define FREEDOG_ESTIMATION_EVALUATION_BENCHMARK_RUN_H_
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "datasets/dataset.h"
+#include "estimation/estimator.h"
+#include "estimation/evaluation/trajectory_metrics.h"
+#include "kinematics/robot_model.h"
+
+namespace freedog {
+
+struct BenchmarkOptions {
+  AssociationOptions association;
+  // RPE separation along the reference path [m]. 0.2 m is 2.5 steps of the thesis's 8 cm
+  // crawl: long enough to average over the gait cycle, short against the 0.8 m trial.
+  double rpe_distance_m = 0.2;
+  bool IsValid(std::string* error) const;
+};
+
+// One row of results.json.
+struct BenchmarkRecord {
+  std::string dataset;    // dataset folder name
+  std::string scenario;   // dataset.yaml
+  uint64_t seed = 0;      // dataset.yaml
+  std::string estimator;
+  std::string reference;  // "mocap" or "truth"
+  size_t poses = 0;       // associated pose pairs
+  double distance_m = 0.0;      // reference path length (DriftSummary)
+  double displacement_m = 0.0;  // reference start-to-end distance
+  double duration_s = 0.0;
+  double final_error_m = 0.0;
+  double max_error_m = 0.0;
+  double drift_pct = 0.0;                   // final error, % of distance_m
+  double drift_pct_of_displacement = 0.0;   // final error, % of displacement_m
+  double yaw_drift_rad = 0.0;
+  double ate_rmse_m = 0.0;     // after SE(3) alignment (TUM ATE)
+  double rpe_trans_pct = 0.0;  // per rpe_distance_m of travel
+  // Contact decisions against truth/contacts.csv (when both exist), per foot in the robot's
+  // order, and the worst over feet; NaN when not scored.
+  std::vector<double> contact_precision;
+  std::vector<double> contact_recall;
+  double contact_min_precision = std::nan("");
+  double contact_min_recall = std::nan("");
+  // Consistency of the reported pose covariance (estimators that report one): mean NEES of
+  // the 6-dof pose and of the 3-dof position over nees_samples instants; NaN otherwise.
+  size_t nees_samples = 0;
+  double nees_pose_mean = std::nan("");
+  double nees_position_mean = std::nan("");
+  double wall_s = 0.0;         // estimator time only (Initialize … Finish)
+  double realtime_factor = 0.0;  // dataset duration / wall_s
+  EstimatorHealth health;
+};
+
+// The result of one run, with the series needed for plots.
+struct BenchmarkRun {
+  BenchmarkRecord record;
+  std::vector<StampedPose> trajectory;  // the estimate, for the TUM file
+  std::vector<double> error_time_s;     // time since the start of the reference
+  std::vector<double> error_m;          // unaligned position error (the thesis's plot)
+};
+
+// NEES of pose covariances against a reference: the error d = [p_ref - p; Log(q^-1 q_ref)]
+// (the covariance's tangent), d^T Sigma^-1 d for the pose (6 dof) and for the position
+// block (3 dof), averaged over the instants the reference covers. Sets *samples.
+void PoseNees(const std::vector<StampedPoseCovariance>& covariances, const std::vector<StampedPose>& reference,
+              size_t* samples, double* pose_mean, double* position_mean);
+
+// Two-sided 95 % bounds of the mean of n independent chi-square(dof) variables,
+// chi2_{n dof}(0.025, 0.975) / n (Wilson-Hilferty approximation, Bar-Shalom et al. 2001 §5.4).
+void MeanChiSquareBounds(int dof, size_t n, double* lower, double* upper);
+
+// The reference T_w_b trajectory of a dataset: mocap poses of object "body" if there are
+// any, else truth/body.csv. Sets *source to "mocap" or "truth". Throws std::invalid_argument
+// naming the dataset when it has neither.
+std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string* source);
+
+// Precision and recall of contact decisions against the truth, per foot of `foot_names`
+// (matched to the truth's foot names), each decision compared with the latest truth sample at
+// or before it. Feet absent from the truth get NaN.
+void ScoreContacts(const std::vector<ContactDecision>& decisions,
+                   const std::vector<std::string>& foot_names, const Dataset& dataset,
+                   std::vector<double>* precision, std::vector<double>* recall);
+
+// Runs `estimator` (fresh, not yet initialised) on every measurement of `dataset` in time
+// order, starting from the reference pose at the first joint sample, and scores it.
+// `dataset_name` labels the record. Throws std::invalid_argument for a dataset without
+// joints or reference, or an estimator that produces no pose overlapping the reference.
+BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_name,
+                          const RobotModel& robot, const std::string& estimator_name,
+                          Estimator& estimator, const BenchmarkOptions& options = {});
+
+}  // namespace freedog
+
+#endif  // FREEDOG_ESTIMATION_EVALUATION_BENCHMARK_RUN_H_

@@ -1,0 +1,114 @@
+// The benchmark runner and its report on an estimator whose error is known by construction:
+// it echoes the mocap body pose with a drift growing at 1 cm/s along y.
+#include "estimation/evaluation/benchmark_run.h"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "datasets/example_dataset.h"
+#include "estimation/evaluation/benchmark_report.h"
+
+namespace freedog {
+namespace {
+
+constexpr double kDriftMps = 0.01;
+
+class DriftingEcho : public Estimator {
+ public:
+  void Initialize(const EstimatorSetup& setup) override {
+    t0_ = setup.initial_pose.t_ns;
+    trajectory_.clear();
+  }
+  void Add(const Measurement& m) override {
+    ++health_.measurements;
+    if (const auto* mocap = std::get_if<const MocapSample*>(&m)) {
+      if ((*mocap)->object != kMocapBodyObject || (*mocap)->t_ns < t0_) return;
+      StampedPose p{(*mocap)->t_ns, (*mocap)->p, (*mocap)->q};
+      p.p.y() += kDriftMps * 1e-9 * static_cast<double>(p.t_ns - t0_);
+      trajectory_.push_back(p);
+    }
+  }
+  const std::vector<StampedPose>& trajectory() const override { return trajectory_; }
+  const EstimatorHealth& health() const override { return health_; }
+
+ private:
+  int64_t t0_ = 0;
+  std::vector<StampedPose> trajectory_;
+  EstimatorHealth health_;
+};
+
+Dataset Example(double seconds, uint64_t seed) {
+  return MakeExampleDataset(LittleDogJointNames(), LittleDogFootNames(), seconds, seed);
+}
+
+TEST(BenchmarkRunTest, ScoresAKnownDrift) {
+  const RobotModel robot = RobotModel::LittleDog();
+  const Dataset dataset = Example(10.0, 1);
+  DriftingEcho estimator;
+  const BenchmarkRun run = RunBenchmark(dataset, "example", robot, "echo", estimator);
+  const BenchmarkRecord& r = run.record;
+  EXPECT_EQ(r.reference, "mocap");
+  EXPECT_EQ(r.scenario, dataset.info.scenario);
+  // 10 s at 1 cm/s: 10 cm at the end, which is also the largest error (exact arithmetic
+  // up to the nanosecond stamps).
+  EXPECT_NEAR(r.duration_s, 10.0, 1e-9);
+  EXPECT_NEAR(r.final_error_m, 0.10, 1e-9);
+  EXPECT_NEAR(r.max_error_m, 0.10, 1e-9);
+  EXPECT_NEAR(r.drift_pct, 100.0 * 0.10 / r.distance_m, 1e-9);
+  // The example body moves forward at 0.1 m/s (1 m in 10 s) while swaying sideways and
+  // bobbing, so its path is a little longer than 1 m; the sway adds about 6 %.
+  EXPECT_GT(r.distance_m, 1.0);
+  EXPECT_LT(r.distance_m, 1.1);
+  // Start to end: 1 m forward plus the sway's end offset (0.02 sin(20) = 1.8 cm).
+  EXPECT_NEAR(r.displacement_m, 1.0, 0.002);
+  EXPECT_NEAR(r.drift_pct_of_displacement, 100.0 * 0.10 / r.displacement_m, 1e-9);
+  // A linear drift is not removed by a rigid alignment, only reduced: ATE is positive and
+  // below the final error.
+  EXPECT_GT(r.ate_rmse_m, 0.0);
+  EXPECT_LT(r.ate_rmse_m, r.final_error_m);
+  EXPECT_GT(r.realtime_factor, 0.0);
+  ASSERT_EQ(run.error_m.size(), run.error_time_s.size());
+  EXPECT_NEAR(run.error_m.back(), 0.10, 1e-9);
+}
+
+TEST(BenchmarkRunTest, RefusesADatasetWithoutReference) {
+  const RobotModel robot = RobotModel::LittleDog();
+  Dataset dataset = Example(1.0, 2);
+  dataset.mocap.clear();
+  dataset.truth.body.clear();
+  DriftingEcho estimator;
+  EXPECT_THROW(RunBenchmark(dataset, "bare", robot, "echo", estimator), std::invalid_argument);
+}
+
+TEST(BenchmarkReportTest, JsonAndMarkdownCarryTheFigures) {
+  const RobotModel robot = RobotModel::LittleDog();
+  std::vector<BenchmarkRecord> records;
+  std::vector<BenchmarkRun> runs;
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    Dataset dataset = Example(4.0, seed);
+    DriftingEcho estimator;
+    runs.push_back(RunBenchmark(dataset, "example_" + std::to_string(seed), robot, "naive", estimator));
+    records.push_back(runs.back().record);
+  }
+  const std::string json = ResultsJson(records);
+  EXPECT_NE(json.find("\"estimator\": \"naive\""), std::string::npos);
+  // 4 s at 1 cm/s; the shortest exact text of the double is 0.039999999999999994.
+  EXPECT_NE(json.find("\"final_error_m\": 0.0399999999999"), std::string::npos) << json;
+  const std::string md = ResultsMarkdown(records);
+  // One row for the three seeds, median 4.00 cm, and the thesis's 14 cm beside it.
+  EXPECT_NE(md.find("| naive | 3 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("4.00 (4.00–4.00)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 14 |"), std::string::npos) << md;
+
+  const std::filesystem::path png = std::filesystem::temp_directory_path() /
+                                    ("freedog_bench_plot_" + std::to_string(::getpid()) + ".png");
+  WriteErrorPlot(Example(4.0, 1), "example_1", {runs.front()}, png.string());
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  std::filesystem::remove(png);
+}
+
+}  // namespace
+}  // namespace freedog
