@@ -3,6 +3,19 @@
 //
 //   freedog-bench DATASET... [--estimators naive,rolling,...] [--out DIR]
 //   freedog-bench --scenario walk_straight --seeds 0-9 [--set key=value ...] [--out DIR]
+//   freedog-bench ... [--config FILE] [--set estimator.<name>.<key>=value ...]
+//   freedog-bench --list-options [NAME]
+//
+// Options: `--set estimator.<name>.<key>=value` sets an estimator's option (keys from
+// --list-options, e.g. estimator.fused_leg_imu.window.window_nodes=20); any other --set key
+// is a scenario option (freedog-sim --list). --config FILE reads the same from YAML:
+//
+//   scenario: {friction: 0.3}
+//   estimator:
+//     fused_leg_imu: {rolling_correction: true, window: {window_nodes: 20}}
+//
+// applied before the --set settings. results.json records the scenario options, the
+// settings, and every record's effective estimator options.
 //
 // Writes DIR/<dataset>/<estimator>.tum (TUM trajectories), DIR/<dataset>/error.png (error
 // against time, distance travelled, foot in flight), DIR/results.json and DIR/results.md.
@@ -20,6 +33,7 @@
 #include <CLI/CLI.hpp>
 
 #include "datasets/dataset.h"
+#include "datasets/options_io.h"
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
 #include "estimation/evaluation/benchmark_report.h"
@@ -70,6 +84,47 @@ struct NamedDataset {
   Dataset dataset;
 };
 
+// The settings of a run: from --config (keys `scenario.*` and `estimator.<name>.*`), then
+// --set (keys `estimator.<name>.*`; any other key is a scenario option, as freedog-sim's).
+struct RunSettings {
+  OptionSettings scenario;
+  std::map<std::string, OptionSettings> estimators;  // by estimator name
+  nlohmann::ordered_json record = nlohmann::ordered_json::array();  // as given, for results.json
+};
+
+void AddSetting(const OptionSetting& setting, bool from_config, RunSettings* run) {
+  const std::string& key = setting.key;
+  if (key.rfind("estimator.", 0) == 0) {
+    const std::string rest = key.substr(10);
+    const size_t dot = rest.find('.');
+    if (dot == std::string::npos || dot == 0) {
+      throw OptionsError(setting.source + ": expected estimator.<name>.<key>, got '" + key + "'");
+    }
+    const std::string name = rest.substr(0, dot);
+    FindEstimator(name);  // throws, listing the known names
+    run->estimators[name].push_back({rest.substr(dot + 1), setting.value, setting.source});
+  } else if (key.rfind("scenario.", 0) == 0) {
+    run->scenario.push_back({key.substr(9), setting.value, setting.source});
+  } else if (!from_config) {
+    run->scenario.push_back(setting);
+  } else {
+    throw OptionsError(setting.source + ": unknown key '" + key + "' (a config file holds scenario: and estimator:)");
+  }
+  YAML::Emitter text;
+  text << YAML::Flow << setting.value;
+  run->record.push_back({{"key", key}, {"value", text.c_str()}, {"source", setting.source}});
+}
+
+void PrintOptionKeys(const std::string& only) {
+  for (const EstimatorInfo& e : BuiltinEstimators()) {
+    if (!only.empty() && e.name != only) continue;
+    std::printf("%s: %s\n", e.name.c_str(), e.description.c_str());
+    for (const OptionKey& k : e.keys()) {
+      std::printf("  estimator.%s.%s=%s  %s\n", e.name.c_str(), k.key.c_str(), k.value.c_str(), k.help.c_str());
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -81,6 +136,8 @@ int main(int argc, char** argv) {
   std::string scenario;
   std::string seeds_text = "0";
   std::vector<std::string> settings;
+  std::string config_file;
+  std::string list_options;
   std::string out = "bench_out";
   bool no_plots = false;
   bool force = false;
@@ -95,38 +152,60 @@ int main(int argc, char** argv) {
                  "simulate this scenario (see freedog-sim --list) instead of reading datasets");
   app.add_option("--seeds", seeds_text, "seeds to simulate with --scenario, e.g. 0-9")
       ->capture_default_str();
-  app.add_option("--set", settings, "scenario option key=value for --scenario (repeatable)");
+  app.add_option("--set", settings,
+                 "key=value (repeatable): estimator.<name>.<key>=value for an estimator option "
+                 "(--list-options), any other key a scenario option for --scenario (freedog-sim --list)");
+  app.add_option("--config", config_file,
+                 "YAML file of settings, applied before --set: scenario: {key: value}, "
+                 "estimator: {<name>: {key: value}}");
+  app.add_option("--list-options", list_options,
+                 "print every estimator option (or NAME's) with its default, then exit")
+      ->expected(0, 1)
+      ->default_str("");
   app.add_option("--out", out, "output folder")->capture_default_str();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   app.add_flag("--force", force, "write into a non-empty output folder");
   CLI11_PARSE(app, argc, argv);
 
   try {
+    if (app.count("--list-options")) {
+      if (!list_options.empty()) FindEstimator(list_options);
+      PrintOptionKeys(list_options);
+      return 0;
+    }
+    RunSettings run_settings;
+    if (!config_file.empty()) {
+      for (const OptionSetting& s : SettingsFromYamlFile(config_file)) AddSetting(s, true, &run_settings);
+    }
+    for (const std::string& text : settings) AddSetting(SettingFromText(text, "--set " + text), false, &run_settings);
+    if (!run_settings.scenario.empty() && scenario.empty()) {
+      throw std::invalid_argument("scenario options need --scenario (" + run_settings.scenario.front().source + ")");
+    }
     if (dataset_dirs.empty() == scenario.empty()) {
       throw std::invalid_argument("give either dataset folders or --scenario (not both)");
     }
     std::vector<std::string> estimators =
         estimators_text.empty() ? EstimatorNames() : SplitList(estimators_text);
-    for (const std::string& name : estimators) MakeEstimator(name);  // throws on unknown names
+    // Every estimator made once before anything runs: unknown names and options fail here.
+    for (const std::string& name : estimators) ConfigureEstimator(name, run_settings.estimators[name]);
+    for (const auto& [name, given] : run_settings.estimators) {
+      if (std::find(estimators.begin(), estimators.end(), name) == estimators.end()) {
+        throw std::invalid_argument(given.front().source + ": estimator '" + name + "' is not run (--estimators)");
+      }
+    }
     if (fs::exists(out) && !fs::is_empty(out) && !force) {
       throw std::invalid_argument("output folder " + out + " is not empty (use --force)");
     }
 
     const RobotModel robot = RobotModel::LittleDog();
     std::vector<NamedDataset> datasets;
+    std::string scenario_description;
     if (!scenario.empty()) {
       SimScenarioOptions options = ScenarioPreset(scenario);
-      for (const std::string& setting : settings) {
-        const size_t eq = setting.find('=');
-        std::string error;
-        if (eq == std::string::npos ||
-            !SetScenarioOption(&options, setting.substr(0, eq), setting.substr(eq + 1), &error)) {
-          throw std::invalid_argument("--set " + setting + ": " +
-                                      (error.empty() ? "expected key=value" : error));
-        }
-      }
+      ApplyScenarioOptions(run_settings.scenario, &options);
       std::string error;
       if (!options.IsValid(&error)) throw std::invalid_argument("scenario options: " + error);
+      scenario_description = DescribeScenarioOptions(options);
       for (uint64_t seed : ParseSeeds(seeds_text)) {
         const std::string name = scenario + "_seed" + std::to_string(seed);
         std::fprintf(stderr, "simulating %s ...\n", name.c_str());
@@ -148,8 +227,9 @@ int main(int argc, char** argv) {
     std::map<std::string, std::vector<BenchmarkRun>> runs_by_dataset;
     for (const NamedDataset& d : datasets) {
       for (const std::string& name : estimators) {
-        std::unique_ptr<Estimator> estimator = MakeEstimator(name);
-        BenchmarkRun run = RunBenchmark(d.dataset, d.name, robot, name, *estimator);
+        ConfiguredEstimator configured = ConfigureEstimator(name, run_settings.estimators[name]);
+        BenchmarkRun run = RunBenchmark(d.dataset, d.name, robot, name, *configured.estimator);
+        run.record.options = std::move(configured.options);
         const BenchmarkRecord& r = run.record;
         std::fprintf(stderr,
                      "  %-28s %-18s final %6.2f cm (%5.1f %% of %.3f m), ATE %5.2f cm, contacts "
@@ -176,7 +256,10 @@ int main(int argc, char** argv) {
     }
     const std::string table = ResultsMarkdown(records);
     WriteTextFileAtomically(table, (fs::path(out) / "results.md").string());
-    WriteResultsJson(records, (fs::path(out) / "results.json").string());
+    nlohmann::ordered_json config;
+    if (!scenario_description.empty()) config["scenario"] = scenario_description;
+    config["settings"] = run_settings.record;
+    WriteResultsJson(records, (fs::path(out) / "results.json").string(), config);
     std::printf("%s\n", table.c_str());
     std::printf("results: %s/results.json, %s/results.md", out.c_str(), out.c_str());
     if (!no_plots) std::printf(", plots: %s/<dataset>/error.png", out.c_str());

@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "datasets/atomic_file.h"
 #include "datasets/dataset.h"
 #include "datasets/dataset_error.h"
 #include "vision/camera_model.h"
@@ -108,58 +109,49 @@ std::string LocalTime() {
 }
 
 void WriteIntrinsicsYaml(const freedog::IntrinsicCalibrationResult& result, const std::string& out) {
-  const fs::path out_path(out);
-  // Same folder as the target so that the rename is atomic; ".yaml" ending so that
-  // cv::FileStorage picks the YAML format.
-  const fs::path tmp = out_path.parent_path() / (out_path.filename().string() + ".tmp-" +
-                                                 std::to_string(::getpid()) + ".yaml");
-  std::error_code ec;
+  // The temporary file ends in ".yaml" like `out`, so that cv::FileStorage picks YAML.
   try {
-    cv::FileStorage file(tmp.string(), cv::FileStorage::WRITE);
-    if (!file.isOpened()) throw UserError{"cannot write '" + out + "' (folder missing or not writable?)"};
-    const freedog::IntrinsicCalibrationOptions& o = result.options;
-    file << "calibration_time" << LocalTime();
-    file << "nr_of_frames" << result.NumGoodViews();
-    file << "image_width" << result.image_width;
-    file << "image_height" << result.image_height;
-    file << "board_width" << o.board.cols;
-    file << "board_height" << o.board.rows;
-    file << "square_size" << o.board.square_size;
-    file << "fix_aspect_ratio" << static_cast<int>(o.fix_aspect_ratio);
-    file << "estimate_k3" << static_cast<int>(o.estimate_k3);
-    file << "camera_matrix" << freedog::CameraMatrix(result.camera);
-    file << "distortion_coefficients" << freedog::DistortionCoefficients(result.camera);
-    // 1σ of fx fy cx cy k1 k2 p1 p2 k3 (cv::calibrateCamera's stdDeviationsIntrinsics).
-    const Eigen::Matrix<double, 9, 1> sigma = result.camera_sigma.ToVector();
-    cv::Mat sigma_mat(1, 9, CV_64F);
-    for (int i = 0; i < 9; ++i) sigma_mat.at<double>(0, i) = sigma(i);
-    file << "intrinsics_std_deviations" << sigma_mat;
-    file << "avg_reprojection_error" << result.rms_reprojection_error_px;
-    std::vector<double> errors;
-    std::vector<std::string> used, rejected;
-    for (const freedog::CalibrationViewResult& v : result.views) {
-      if (v.board_found) {
-        errors.push_back(v.rms_reprojection_error_px);
-        used.push_back(v.name);
-      } else {
-        rejected.push_back(v.name);
+    freedog::WriteFileAtomically(out, [&](const std::string& temporary) {
+      cv::FileStorage file(temporary, cv::FileStorage::WRITE);
+      if (!file.isOpened()) throw UserError{"cannot write '" + out + "' (folder missing or not writable?)"};
+      const freedog::IntrinsicCalibrationOptions& o = result.options;
+      file << "calibration_time" << LocalTime();
+      file << "nr_of_frames" << result.NumGoodViews();
+      file << "image_width" << result.image_width;
+      file << "image_height" << result.image_height;
+      file << "board_width" << o.board.cols;
+      file << "board_height" << o.board.rows;
+      file << "square_size" << o.board.square_size;
+      file << "fix_aspect_ratio" << static_cast<int>(o.fix_aspect_ratio);
+      file << "estimate_k3" << static_cast<int>(o.estimate_k3);
+      file << "camera_matrix" << freedog::CameraMatrix(result.camera);
+      file << "distortion_coefficients" << freedog::DistortionCoefficients(result.camera);
+      // 1σ of fx fy cx cy k1 k2 p1 p2 k3 (cv::calibrateCamera's stdDeviationsIntrinsics).
+      const Eigen::Matrix<double, 9, 1> sigma = result.camera_sigma.ToVector();
+      cv::Mat sigma_mat(1, 9, CV_64F);
+      for (int i = 0; i < 9; ++i) sigma_mat.at<double>(0, i) = sigma(i);
+      file << "intrinsics_std_deviations" << sigma_mat;
+      file << "avg_reprojection_error" << result.rms_reprojection_error_px;
+      std::vector<double> errors;
+      std::vector<std::string> used, rejected;
+      for (const freedog::CalibrationViewResult& v : result.views) {
+        if (v.board_found) {
+          errors.push_back(v.rms_reprojection_error_px);
+          used.push_back(v.name);
+        } else {
+          rejected.push_back(v.name);
+        }
       }
-    }
-    file << "per_view_reprojection_errors" << cv::Mat(errors, true);
-    file << "views" << used;
-    file << "rejected_views" << rejected;
-    file.release();
+      file << "per_view_reprojection_errors" << cv::Mat(errors, true);
+      file << "views" << used;
+      file << "rejected_views" << rejected;
+      file.release();
+      return true;
+    });
   } catch (const cv::Exception& e) {
-    fs::remove(tmp, ec);
     throw UserError{"cannot write '" + out + "': " + e.what()};
-  } catch (...) {
-    fs::remove(tmp, ec);
-    throw;
-  }
-  fs::rename(tmp, out_path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw UserError{"cannot write '" + out + "': " + ec.message()};
+  } catch (const std::runtime_error& e) {
+    throw UserError{e.what()};
   }
 }
 

@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   uint64_t seed = 0;
   std::string camera;
   std::vector<std::string> sets;
+  std::string config_file;
   bool list = false;
   bool force = false;
   bool quiet = false;
@@ -80,6 +81,8 @@ int main(int argc, char** argv) {
   app.add_option("--camera", camera, "camera preset: none, usb (15 fps, td -60 ms) or firewire (30 fps, td +30 ms); default: the scenario's");
   app.add_option("--set", sets, "override an option, key=value (repeatable; --list shows keys)")
       ->allow_extra_args(false);  // one value per --set: a scenario after it stays positional
+  app.add_option("--config", config_file,
+                 "YAML file of option keys and values (as --set; applied before the --set options)");
   app.add_flag("--list", list, "list scenarios and options, then exit");
   app.add_flag("--force", force, "replace a non-empty output folder");
   app.add_flag("--quiet,-q", quiet, "no progress output");
@@ -95,18 +98,10 @@ int main(int argc, char** argv) {
         return 1;
       }
     }
-    for (const std::string& set : sets) {
-      const size_t eq = set.find('=');
-      if (eq == std::string::npos || eq == 0) {
-        std::cerr << "freedog-sim: --set expects key=value, got '" << set << "'\n";
-        return 1;
-      }
-      std::string error;
-      if (!SetScenarioOption(&options, set.substr(0, eq), set.substr(eq + 1), &error)) {
-        std::cerr << "freedog-sim: " << error << "\n";
-        return 1;
-      }
-    }
+    OptionSettings settings;
+    if (!config_file.empty()) settings = SettingsFromYamlFile(config_file);
+    for (const std::string& set : sets) settings.push_back(SettingFromText(set, "--set " + set));
+    ApplyScenarioOptions(settings, &options);
     if (list) {
       PrintList(options);
       return 0;

@@ -4,6 +4,7 @@
 # (datasets/sim/, freedog::sim and freedog::sim_render) sits above it and is added by the
 # top-level CMakeLists.txt.
 set(_datasets_sources
+  atomic_file.cc
   calibration.cc
   csv_reader.cc
   dataset_error.cc
@@ -12,8 +13,10 @@ set(_datasets_sources
   example_dataset.cc
   fault_injection.cc
   measurements.cc
+  options_io.cc
   number_format.cc
   png_file.cc
+  random_stream.cc
   replay.cc
   tum_trajectory.cc
   yaml_fields.cc
@@ -26,6 +29,7 @@ freedog_add_library(datasets
     freedog::vision
     Eigen3::Eigen
     yaml-cpp
+    nlohmann_json::nlohmann_json
     ${OpenCV_LIBS}
     glog::glog
 )

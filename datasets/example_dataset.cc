@@ -1,10 +1,10 @@
 #include "datasets/example_dataset.h"
 
 #include <cmath>
-#include <random>
 
 #include <opencv2/imgproc.hpp>
 
+#include "datasets/random_stream.h"
 #include "kinematics/gravity.h"
 
 namespace freedog {
@@ -13,9 +13,6 @@ namespace {
 constexpr int64_t kStartNs = 1000000000;  // 1 s: non-zero so "t == 0" bugs show
 constexpr double kPi = 3.14159265358979323846;
 
-// Uniform in [0, 1) from the engine's bits: std::uniform_real_distribution is not
-// specified exactly, the engine is, so this keeps the data identical across platforms.
-double Uniform(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
 
 // The body trajectory all sensors observe: forward at 0.1 m/s, swaying and yawing.
 struct BodyMotion {
@@ -75,14 +72,14 @@ std::vector<std::string> LittleDogFootNames() { return {"fl", "fr", "hl", "hr"};
 Dataset MakeExampleDataset(const std::vector<std::string>& joint_names,
                            const std::vector<std::string>& foot_names, double duration_s,
                            uint64_t seed) {
-  std::mt19937_64 rng(seed);
+  RandomStream rng(seed, "example_dataset");
   const BodyMotion motion;
   const int n_joints = static_cast<int>(joint_names.size());
   const int n_feet = static_cast<int>(foot_names.size());
   Eigen::VectorXd joint_phase(n_joints), joint_offset(n_joints);
   for (int j = 0; j < n_joints; ++j) {
-    joint_phase[j] = 2.0 * kPi * Uniform(&rng);
-    joint_offset[j] = 0.5 * (Uniform(&rng) - 0.5);
+    joint_phase[j] = 2.0 * kPi * rng.Uniform(0.0, 1.0);
+    joint_offset[j] = 0.5 * (rng.Uniform(0.0, 1.0) - 0.5);
   }
   const double gait_omega = 2.0 * kPi * 1.3;
 
@@ -99,11 +96,11 @@ Dataset MakeExampleDataset(const std::vector<std::string>& joint_names,
   CameraIntrinsics K;
   K.image_width = 64;
   K.image_height = 48;
-  K.fx = 52.0 + Uniform(&rng);
-  K.fy = 52.0 + Uniform(&rng);
-  K.cx = 31.5 + 0.1 * Uniform(&rng);
-  K.cy = 23.5 + 0.1 * Uniform(&rng);
-  K.distortion = {-0.1 * Uniform(&rng), 0.01 * Uniform(&rng), 1e-4, -2e-4, 0.001};
+  K.fx = 52.0 + rng.Uniform(0.0, 1.0);
+  K.fy = 52.0 + rng.Uniform(0.0, 1.0);
+  K.cx = 31.5 + 0.1 * rng.Uniform(0.0, 1.0);
+  K.cy = 23.5 + 0.1 * rng.Uniform(0.0, 1.0);
+  K.distortion = {-0.1 * rng.Uniform(0.0, 1.0), 0.01 * rng.Uniform(0.0, 1.0), 1e-4, -2e-4, 0.001};
   StoredTransform T_b_c;
   T_b_c.translation = Eigen::Vector3d(0.12, 0.0, 0.05);
   // Camera looking forward and 20 degrees down: C's z along B's x.
@@ -176,7 +173,7 @@ Dataset MakeExampleDataset(const std::vector<std::string>& joint_names,
     MocapSample board;
     board.t_ns = t_ns;
     board.object = "board";
-    board.p = Eigen::Vector3d(1.0, 0.05, 0.0) + 1e-4 * Eigen::Vector3d(Uniform(&rng), 0, 0);
+    board.p = Eigen::Vector3d(1.0, 0.05, 0.0) + 1e-4 * Eigen::Vector3d(rng.Uniform(0.0, 1.0), 0, 0);
     board.q = q_w_board;
     d.mocap.push_back(board);
 

@@ -35,6 +35,15 @@ struct AttitudeNoiseOptions {
   // Floor on the per-factor sigma [rad] so that a tiny dt cannot make the factor rigid.
   double min_sigma = 1e-4;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("yaw_random_walk", yaw_random_walk, "onboard yaw drift [rad/sqrt(s)]");
+    v.Field("tilt_sigma", tilt_sigma, "onboard roll/pitch error [rad]");
+    v.Field("tilt_time_constant_s", tilt_time_constant_s, "roll/pitch error correlation time [s]");
+    v.Field("min_sigma", min_sigma, "floor of the relative-attitude sigma [rad]");
+  }
+
   bool IsValid(std::string* error) const;
   static AttitudeNoiseOptions FromCalibration(const Calibration& calibration, const AttitudeNoiseOptions& defaults);
   // L (L^T L = Sigma^-1) of the relative rotation over dt seconds, for the world vertical

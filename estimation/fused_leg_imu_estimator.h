@@ -100,6 +100,37 @@ struct FusedLegImuOptions {
   // Pose covariance (ceres::Covariance) is computed every this many nodes (0: never).
   int covariance_every_nodes = 10;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("node_period_s", node_period_s, "time between graph nodes [s]");
+    v.Group("window", window);
+    v.Field("use_imu_orientation", use_imu_orientation, "relative-attitude factors from the onboard orientation");
+    v.Group("attitude", attitude);
+    v.Field("use_imu", use_imu, "false: the legs alone (ablation)");
+    v.Field("batch", batch, "smooth the whole run instead of the window");
+    v.Group("leg_noise", leg_noise);
+    v.Field("rolling_correction", rolling_correction, "§4.2 rolling-contact correction of the footholds");
+    v.Group("contact", contact);
+    v.Field("use_foot_force", use_foot_force, "use the foot force sensors in contact detection");
+    v.Field("max_force_age_s", max_force_age_s, "longest a joint tick waits for its foot force [s]");
+    v.Field("initial_position_sigma_m", initial_position_sigma_m, "prior on the known start [m]");
+    v.Field("initial_rotation_sigma_rad", initial_rotation_sigma_rad, "prior on the known start [rad]");
+    v.Field("initial_velocity_sigma_mps", initial_velocity_sigma_mps, "prior on the start velocity [m/s]");
+    v.Field("initial_gyro_bias_sigma", initial_gyro_bias_sigma, "[rad/s]");
+    v.Field("initial_accel_bias_sigma", initial_accel_bias_sigma, "[m/s^2]");
+    v.Field("imu_interval_mean", imu_interval_mean, "samples are means over the interval since the previous one");
+    v.Field("max_imu_gap_s", max_imu_gap_s, "longest IMU interval integrated [s]");
+    v.Field("max_joint_step_rad", max_joint_step_rad, "one-tick step that is an encoder jump [rad]");
+    v.Field("correct_encoder_jumps", correct_encoder_jumps, "subtract a jump from later readings");
+    v.Field("use_leg_velocity", use_leg_velocity, "leg-velocity factors");
+    v.Group("leg_velocity", leg_velocity);
+    v.Field("leg_velocity_max_step_rad", leg_velocity_max_step_rad, "joint step that leaves a leg out of the velocity factor [rad]");
+    v.Field("slip_release_sigma", slip_release_sigma, "whitened leg residual that releases a foothold");
+    v.Field("record_history", record_history, "keep the per-tick output history");
+    v.Field("covariance_every_nodes", covariance_every_nodes, "pose covariance every this many nodes (0: never)");
+  }
+
   bool IsValid(std::string* error) const;
 };
 

@@ -48,6 +48,16 @@ struct ImuNoiseOptions {
   double accel_bias_random_walk = 1e-4;    // m/s^3/sqrt(Hz)
 
   // All four finite and > 0 (a zero density would make the covariance singular).
+
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("gyro_noise_density", gyro_noise_density, "[rad/s/sqrt(Hz)]");
+    v.Field("accel_noise_density", accel_noise_density, "[m/s^2/sqrt(Hz)]");
+    v.Field("gyro_bias_random_walk", gyro_bias_random_walk, "[rad/s^2/sqrt(Hz)]");
+    v.Field("accel_bias_random_walk", accel_bias_random_walk, "[m/s^3/sqrt(Hz)]");
+  }
+
   bool IsValid(std::string* error) const;
   // Takes those four keys (same names) from calibration.noise when present; defaults
   // otherwise. Other keys are ignored.

@@ -44,6 +44,15 @@ struct LegVelocityNoiseOptions {
   // Encoder quantisation step [rad] (calibration.yaml encoder_resolution).
   double encoder_resolution_rad = 1e-4;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("foot_speed_sigma_mps", foot_speed_sigma_mps, "speed of a stance foot the model does not explain [m/s]");
+    v.Field("gyro_noise_density", gyro_noise_density, "[rad/s/sqrt(Hz)] (calibration.yaml wins)");
+    v.Field("gyro_rate_hz", gyro_rate_hz, "IMU rate [Hz]");
+    v.Field("encoder_resolution_rad", encoder_resolution_rad, "[rad] (calibration.yaml wins)");
+  }
+
   bool IsValid(std::string* error) const;
 };
 

@@ -54,6 +54,13 @@ struct MarginalizationOptions {
   // Relative floor: eigenvalues <= relative_eigenvalue_threshold * lambda_max are also zero.
   // Guards against round-off in gauge directions when lambda_max is large.
   double relative_eigenvalue_threshold = 1e-12;
+
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("eigenvalue_threshold", eigenvalue_threshold, "absolute eigenvalue floor of the prior's information");
+    v.Field("relative_eigenvalue_threshold", relative_eigenvalue_threshold, "eigenvalue floor relative to the largest");
+  }
 };
 
 namespace internal {

@@ -63,6 +63,28 @@ struct SlidingWindowOptions {
   ImuNoiseOptions imu;
   MarginalizationOptions marginalization;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("window_nodes", window_nodes, "nodes kept in the window (>= 2)");
+    v.Field("keep_history", keep_history, "keep marginalised states for SolveBatch");
+    v.Field("max_iterations", max_iterations, "solver iterations per window solve");
+    v.Field("max_solver_time_s", max_solver_time_s, "time budget per window solve [s]");
+    v.Enum("linear_solver", linear_solver,
+           {{"dense_schur", ceres::DENSE_SCHUR}, {"sparse_schur", ceres::SPARSE_SCHUR},
+            {"sparse_normal_cholesky", ceres::SPARSE_NORMAL_CHOLESKY},
+            {"dense_normal_cholesky", ceres::DENSE_NORMAL_CHOLESKY}, {"dense_qr", ceres::DENSE_QR},
+            {"iterative_schur", ceres::ITERATIVE_SCHUR}, {"cgnr", ceres::CGNR}},
+           "Ceres linear solver of the window");
+    v.Field("batch_max_iterations", batch_max_iterations, "solver iterations of SolveBatch");
+    v.Enum("leg_loss", leg_loss, {{"none", Loss::kNone}, {"huber", Loss::kHuber}, {"cauchy", Loss::kCauchy}},
+           "robust loss on the leg factors");
+    v.Field("leg_loss_scale", leg_loss_scale, "robust loss scale [sigma]");
+    v.Field("gap_velocity_random_walk", gap_velocity_random_walk, "velocity random walk across an IMU gap [m/s/sqrt(s)]");
+    v.Group("imu", imu);
+    v.Group("marginalization", marginalization);
+  }
+
   bool IsValid(std::string* error) const;
 };
 

@@ -32,6 +32,12 @@ struct RigidRegistrationOptions {
   // only rejects genuinely degenerate configurations.
   double min_spread_m = 1e-3;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("min_spread_m", min_spread_m, "point sets flatter than this are collinear [m]");
+  }
+
   bool IsValid(std::string* error) const;
 };
 

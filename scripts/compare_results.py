@@ -3,8 +3,8 @@
 
 Usage: scripts/compare_results.py BEFORE.json AFTER.json [--ignore REGEX ...]
 
-Wall-clock fields (keys matching wall|time_s|realtime|latency|_ms|solve_p) and the effective
-options record ("options") are skipped by default: they differ run to run or are new. Every
+Wall-clock fields (keys matching wall|time_s|realtime|latency|_ms|solve_p), the effective
+options of each record ("options") and the run's configuration ("config") are skipped by default: they differ run to run or are new. Every
 other value must be equal exactly (numbers bit for bit as printed). Prints each difference with
 its JSON path and exits 1 when there is one, 0 otherwise.
 """
@@ -13,7 +13,7 @@ import json
 import re
 import sys
 
-DEFAULT_IGNORE = [r"wall", r"time_s$", r"realtime", r"latency", r"_ms$", r"^solve_p", r"^options$"]
+DEFAULT_IGNORE = [r"wall", r"time_s$", r"realtime", r"latency", r"_ms$", r"^solve_p", r"^options$", r"^config$"]
 
 
 def compare(a, b, path, ignore, out):

@@ -16,6 +16,7 @@ PACKAGES=(
   libmujoco-dev            # physics of the simulator (datasets/sim/)
   libceres-dev             # tests push ceres::Jet through the kinematics; later the estimator
   libapriltag-dev          # AprilTag detection (vision/)
+  nlohmann-json3-dev       # results.json and the options record (header-only)
 )
 
 missing=()

@@ -21,7 +21,6 @@ add_subdirectory(render)
 
 freedog_add_library(sim
   SOURCES
-    sim_random.cc
     joint_encoder_model.cc
     imu_model.cc
     imu_increments.cc

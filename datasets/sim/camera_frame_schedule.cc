@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 
 namespace freedog {
 
 std::vector<CameraFrameTiming> ScheduleCameraFrames(const SimCameraOptions& options,
                                                     double duration_s, uint64_t seed) {
-  SimRandom jitter(seed, "camera_jitter");
-  SimRandom fault(seed, "camera_stale");
+  RandomStream jitter(seed, "camera_jitter");
+  RandomStream fault(seed, "camera_stale");
   std::vector<CameraFrameTiming> frames;
   std::vector<CameraFrameTiming> fresh;
   const double period_s = 1.0 / options.rate_hz;

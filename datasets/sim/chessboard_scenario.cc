@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 #include "kinematics/robot_model.h"
 #include "kinematics/rotation.h"
 
@@ -106,7 +106,7 @@ bool BoardFitsImage(const ChessboardScenarioOptions& o, const Rigid3d& T_c_board
 std::vector<Rigid3d> SampleChessboardPoses(const ChessboardScenarioOptions& o) {
   std::string error;
   if (!o.IsValid(&error)) throw std::invalid_argument(error);
-  SimRandom random(o.seed, "chessboard_poses");
+  RandomStream random(o.seed, "chessboard_poses");
   const double w = o.renderer.image_width, h = o.renderer.image_height;
   const Eigen::Vector3d centre_board((o.board_cols - 1) * o.square_size / 2.0,
                                      (o.board_rows - 1) * o.square_size / 2.0, 0.0);
@@ -154,7 +154,7 @@ Dataset MakeChessboardIntrinsicsDataset(const ChessboardScenarioOptions& o, std:
   const Rigid3d T_w_c = o.T_w_b * T_b_c;
   const std::vector<Rigid3d> poses = SampleChessboardPoses(o);
   const CameraRenderer renderer(o.camera, o.renderer);
-  SimRandom photometric_random(o.seed, "chessboard_photometric");
+  RandomStream photometric_random(o.seed, "chessboard_photometric");
 
   Dataset d;
   d.info.robot = "littledog";
@@ -196,7 +196,7 @@ Dataset MakeChessboardIntrinsicsDataset(const ChessboardScenarioOptions& o, std:
   truth.td_s = 0.0;
   d.truth.calibration = truth;
 
-  SimRandom nominal_random(o.seed, "chessboard_nominal_camera");
+  RandomStream nominal_random(o.seed, "chessboard_nominal_camera");
   PinholeRadtand nominal = o.camera;
   nominal.fx *= 1.0 + nominal_random.Uniform(-1.0, 1.0) * o.nominal_focal_error;
   nominal.fy *= 1.0 + nominal_random.Uniform(-1.0, 1.0) * o.nominal_focal_error;

@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 
 namespace freedog {
 
@@ -48,7 +48,7 @@ class FootForceModel {
 
  private:
   FootForceOptions options_;
-  SimRandom rng_;
+  RandomStream rng_;
   Eigen::VectorXd gain_;
   Eigen::VectorXd offset_;
 };

@@ -8,7 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "datasets/measurements.h"
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 
 namespace freedog {
 
@@ -69,7 +69,7 @@ class ImuModel {
 
  private:
   ImuOptions options_;
-  SimRandom rng_;
+  RandomStream rng_;
   Eigen::Vector3d gyro_bias_;
   Eigen::Vector3d accel_bias_;
   double yaw_error_ = 0.0;

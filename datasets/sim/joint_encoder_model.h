@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 
 namespace freedog {
 
@@ -75,8 +75,8 @@ class JointEncoderModel {
 
  private:
   JointEncoderOptions options_;
-  SimRandom rng_;
-  SimRandom torque_rng_;
+  RandomStream rng_;
+  RandomStream torque_rng_;
   Eigen::VectorXd backlash_rad_;
   Eigen::VectorXd side_;  // s_j in {-1, 0, +1}; 0 until the first load is seen
   Eigen::VectorXd missed_offset_rad_;

@@ -10,7 +10,7 @@
 
 #include "datasets/png_file.h"
 #include "datasets/sim/chessboard_scenario.h"
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 #include "kinematics/robot_model.h"
 #include "kinematics/rotation.h"
 
@@ -150,7 +150,7 @@ MarkerBoxesScenario::MarkerBoxesScenario(const MarkerBoxesOptions& options)
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument(error);
   const ColorBandMarkerLibrary all = DefaultMarkerBoxesLibrary();
-  SimRandom random(options_.seed, "marker_boxes_layout");
+  RandomStream random(options_.seed, "marker_boxes_layout");
   scene_.ground.noise_seed = options_.seed;
   int next_marker = 0;
   for (int k = 0; k < options_.num_boxes; ++k) {
@@ -196,7 +196,7 @@ MarkerBoxesScenario::MarkerBoxesScenario(const MarkerBoxesOptions& options)
 }
 
 RenderScene MarkerBoxesScenario::SceneForFrame(int index) const {
-  SimRandom random(options_.seed, "marker_boxes_light_" + std::to_string(index));
+  RandomStream random(options_.seed, "marker_boxes_light_" + std::to_string(index));
   RenderScene scene = scene_;
   const double elevation = random.Uniform(0.5, 1.4), azimuth = random.Uniform(0.0, 2.0 * M_PI);
   scene.light_direction_w = Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
@@ -251,7 +251,7 @@ std::vector<MarkerTruth> MarkerBoxesScenario::MarkerTruths(const Rigid3d& T_w_c)
 }
 
 MarkerBoxesFrame MarkerBoxesScenario::RenderAt(const Rigid3d& T_w_c, int index, bool render) const {
-  SimRandom random(options_.seed, "marker_boxes_photometric_" + std::to_string(index));
+  RandomStream random(options_.seed, "marker_boxes_photometric_" + std::to_string(index));
   MarkerBoxesFrame f;
   f.index = index;
   f.t_ns = static_cast<int64_t>(std::llround(index * options_.frame_period_s * 1e9));
@@ -269,7 +269,7 @@ MarkerBoxesFrame MarkerBoxesScenario::RenderAt(const Rigid3d& T_w_c, int index, 
 
 MarkerBoxesFrame MarkerBoxesScenario::FrameTruth(int index) const {
   if (index < 0 || index >= options_.num_frames) throw std::out_of_range("MarkerBoxesScenario: frame index out of range");
-  SimRandom random(options_.seed, "marker_boxes_camera_" + std::to_string(index));
+  RandomStream random(options_.seed, "marker_boxes_camera_" + std::to_string(index));
   const size_t target = static_cast<size_t>(index) % library_.markers.size();
   const Rigid3d& T_w_m = T_w_markers_[target];
   const Eigen::Vector3d n_w = T_w_m.Rotation().col(2);

@@ -8,7 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "datasets/measurements.h"
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 
 namespace freedog {
 
@@ -39,7 +39,7 @@ class MocapModel {
  private:
   MocapOptions options_;
   std::string object_;
-  SimRandom rng_;
+  RandomStream rng_;
 };
 
 }  // namespace freedog

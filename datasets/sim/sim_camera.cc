@@ -11,7 +11,7 @@
 
 #include "datasets/png_file.h"
 #include "datasets/sim/chessboard_scenario.h"
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 
 namespace freedog {
 
@@ -104,7 +104,7 @@ Calibration TrueCameraCalibration(const SimCameraOptions& options, const Pinhole
 
 Calibration NominalCameraCalibration(const SimCameraOptions& options, const PinholeRadtand& intrinsics,
                                      const Rigid3d& T_b_c, uint64_t seed, Calibration base) {
-  SimRandom rng(seed, "camera_nominal");
+  RandomStream rng(seed, "camera_nominal");
   auto u = [&rng]() { return rng.Uniform(-1.0, 1.0); };
   PinholeRadtand nominal = intrinsics;
   nominal.fx *= 1.0 + u() * options.nominal_focal_error;

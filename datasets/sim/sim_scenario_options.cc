@@ -1,10 +1,7 @@
 #include "datasets/sim/sim_scenario_options.h"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,268 +16,23 @@ std::string Format(double v) {
   return buffer;
 }
 
-bool ParseDouble(const std::string& text, double* value) {
-  if (text.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v)) return false;
-  *value = v;
-  return true;
-}
-
-bool ParseInt(const std::string& text, int* value) {
-  if (text.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (errno != 0 || end != text.c_str() + text.size() || v < -1000000 || v > 1000000) return false;
-  *value = static_cast<int>(v);
-  return true;
-}
-
-bool ParseBool(const std::string& text, bool* value) {
-  if (text == "true" || text == "1" || text == "yes" || text == "on") {
-    *value = true;
-    return true;
+// "key=value" of every field, doubles with 10 significant digits: the line dataset.yaml's
+// notes carry (kept as it was so that datasets stay byte-identical).
+class DescribeVisitor {
+ public:
+  explicit DescribeVisitor(std::ostringstream* out) : out_(*out) {}
+  template <typename T, typename... Hook>
+  void Field(const char* key, T& value, const char* /*help*/, Hook&&...) {
+    out_ << " " << key << "=" << Text(value);
   }
-  if (text == "false" || text == "0" || text == "no" || text == "off") {
-    *value = false;
-    return true;
-  }
-  return false;
-}
 
-// One entry of the key table: how to show and how to set a field of `options`.
-struct Field {
-  std::string key;
-  std::string help;
-  std::function<std::string(const SimScenarioOptions&)> get;
-  std::function<bool(SimScenarioOptions*, const std::string&)> set;
+ private:
+  static std::string Text(double v) { return Format(v); }
+  static std::string Text(int v) { return std::to_string(v); }
+  static std::string Text(bool v) { return v ? "true" : "false"; }
+  static std::string Text(const std::string& v) { return v; }
+  std::ostringstream& out_;
 };
-
-template <typename Group>
-Field DoubleField(const std::string& key, Group SimScenarioOptions::*group, double Group::*member,
-                  const std::string& help) {
-  return {key, help, [group, member](const SimScenarioOptions& o) { return Format(o.*group.*member); },
-          [group, member](SimScenarioOptions* o, const std::string& text) {
-            double v;
-            if (!ParseDouble(text, &v)) return false;
-            (o->*group).*member = v;
-            return true;
-          }};
-}
-
-template <typename Group>
-Field IntField(const std::string& key, Group SimScenarioOptions::*group, int Group::*member,
-               const std::string& help) {
-  return {key, help, [group, member](const SimScenarioOptions& o) { return std::to_string(o.*group.*member); },
-          [group, member](SimScenarioOptions* o, const std::string& text) {
-            int v;
-            if (!ParseInt(text, &v)) return false;
-            (o->*group).*member = v;
-            return true;
-          }};
-}
-
-template <typename Group>
-Field BoolField(const std::string& key, Group SimScenarioOptions::*group, bool Group::*member,
-                const std::string& help) {
-  return {key, help,
-          [group, member](const SimScenarioOptions& o) { return std::string(o.*group.*member ? "true" : "false"); },
-          [group, member](SimScenarioOptions* o, const std::string& text) {
-            bool v;
-            if (!ParseBool(text, &v)) return false;
-            (o->*group).*member = v;
-            return true;
-          }};
-}
-
-template <typename Group>
-Field StringField(const std::string& key, Group SimScenarioOptions::*group, std::string Group::*member,
-                  const std::string& help) {
-  return {key, help, [group, member](const SimScenarioOptions& o) { return o.*group.*member; },
-          [group, member](SimScenarioOptions* o, const std::string& text) {
-            if (text.empty()) return false;
-            (o->*group).*member = text;
-            return true;
-          }};
-}
-
-Field TopBool(const std::string& key, bool SimScenarioOptions::*member, const std::string& help) {
-  return {key, help, [member](const SimScenarioOptions& o) { return std::string(o.*member ? "true" : "false"); },
-          [member](SimScenarioOptions* o, const std::string& text) {
-            bool v;
-            if (!ParseBool(text, &v)) return false;
-            o->*member = v;
-            return true;
-          }};
-}
-
-Field VectorComponentField(const std::string& key,
-                           Eigen::Vector3d BodyOscillationOptions::*member, int index,
-                           const std::string& help) {
-  return {key, help,
-          [member, index](const SimScenarioOptions& o) { return Format((o.oscillation.*member)[index]); },
-          [member, index](SimScenarioOptions* o, const std::string& text) {
-            double v;
-            if (!ParseDouble(text, &v)) return false;
-            (o->oscillation.*member)[index] = v;
-            return true;
-          }};
-}
-
-Field TopString(const std::string& key, std::string SimScenarioOptions::*member,
-                const std::string& help) {
-  return {key, help, [member](const SimScenarioOptions& o) { return o.*member; },
-          [member](SimScenarioOptions* o, const std::string& text) {
-            if (text.empty()) return false;
-            o->*member = text;
-            return true;
-          }};
-}
-
-Field TopDouble(const std::string& key, double SimScenarioOptions::*member, const std::string& help) {
-  return {key, help, [member](const SimScenarioOptions& o) { return Format(o.*member); },
-          [member](SimScenarioOptions* o, const std::string& text) {
-            double v;
-            if (!ParseDouble(text, &v)) return false;
-            o->*member = v;
-            return true;
-          }};
-}
-
-const std::vector<Field>& Fields() {
-  using O = SimScenarioOptions;
-  static const std::vector<Field> fields = {
-      // Short aliases for the figures most often varied.
-      DoubleField("friction", &O::physics, &MjcfOptions::friction, "foot-ground friction coefficient"),
-      IntField("steps", &O::gait, &CrawlGaitOptions::steps, "number of single-foot crawl steps"),
-      DoubleField("step_length", &O::gait, &CrawlGaitOptions::step_length_m, "forward step of each foot [m]"),
-      DoubleField("step_height", &O::gait, &CrawlGaitOptions::step_height_m, "foot lift [m]"),
-      DoubleField("step_duration", &O::gait, &CrawlGaitOptions::step_duration_s, "duration of one step [s]"),
-      DoubleField("backlash", &O::encoders, &JointEncoderOptions::backlash_rad, "total gear backlash per joint [rad]"),
-      // Physics.
-      DoubleField("physics.kp", &O::physics, &MjcfOptions::kp, "joint servo stiffness [N m/rad]"),
-      DoubleField("physics.foot_radius", &O::physics, &MjcfOptions::foot_radius_m, "foot sphere radius [m], 0: the robot description's"),
-      DoubleField("physics.damping", &O::physics, &MjcfOptions::damping, "joint damping [N m s/rad]"),
-      DoubleField("physics.armature", &O::physics, &MjcfOptions::armature, "reflected rotor inertia [kg m^2]"),
-      DoubleField("physics.torque_limit", &O::physics, &MjcfOptions::torque_limit_nm, "actuator torque limit [N m]"),
-      DoubleField("physics.impratio", &O::physics, &MjcfOptions::impratio, "frictional/normal contact impedance ratio"),
-      BoolField("physics.elliptic_cone", &O::physics, &MjcfOptions::elliptic_cone, "elliptic friction cone instead of MuJoCo's default pyramid"),
-      DoubleField("physics.contact_time_constant", &O::physics, &MjcfOptions::contact_time_constant_s, "contact solref time constant [s]"),
-      // Gait.
-      DoubleField("gait.shift_fraction", &O::gait, &CrawlGaitOptions::shift_fraction, "fraction of a step shifting the body"),
-      DoubleField("gait.swing_fraction", &O::gait, &CrawlGaitOptions::swing_fraction, "fraction of a step swinging the foot"),
-      DoubleField("gait.stability_margin", &O::gait, &CrawlGaitOptions::stability_margin_m, "centre of mass to support-edge margin [m]"),
-      DoubleField("gait.settle", &O::gait, &CrawlGaitOptions::settle_s, "standing time before and after walking [s]"),
-      DoubleField("gait.foot_depth", &O::gait, &CrawlGaitOptions::foot_depth_m, "foot centres below the body origin [m]"),
-      // Standing body oscillation (sway, wiggle, stand).
-      TopString("motion", &O::motion, "crawl or oscillation"),
-      DoubleField("oscillation.duration", &O::oscillation, &BodyOscillationOptions::duration_s, "oscillation time [s]"),
-      DoubleField("oscillation.settle", &O::oscillation, &BodyOscillationOptions::settle_s, "standing time before and after [s]"),
-      DoubleField("oscillation.ramp", &O::oscillation, &BodyOscillationOptions::ramp_s, "amplitude fade in/out time [s]"),
-      VectorComponentField("oscillation.amplitude_x", &BodyOscillationOptions::amplitude_m, 0, "[m]"),
-      VectorComponentField("oscillation.amplitude_y", &BodyOscillationOptions::amplitude_m, 1, "[m]"),
-      VectorComponentField("oscillation.amplitude_z", &BodyOscillationOptions::amplitude_m, 2, "[m]"),
-      VectorComponentField("oscillation.period_x", &BodyOscillationOptions::period_s, 0, "[s]"),
-      VectorComponentField("oscillation.period_y", &BodyOscillationOptions::period_s, 1, "[s]"),
-      VectorComponentField("oscillation.period_z", &BodyOscillationOptions::period_s, 2, "[s]"),
-      VectorComponentField("oscillation.amplitude_roll", &BodyOscillationOptions::amplitude_rad, 0, "[rad]"),
-      VectorComponentField("oscillation.amplitude_pitch", &BodyOscillationOptions::amplitude_rad, 1, "[rad]"),
-      VectorComponentField("oscillation.amplitude_yaw", &BodyOscillationOptions::amplitude_rad, 2, "[rad]"),
-      VectorComponentField("oscillation.period_roll", &BodyOscillationOptions::angular_period_s, 0, "[s]"),
-      VectorComponentField("oscillation.period_pitch", &BodyOscillationOptions::angular_period_s, 1, "[s]"),
-      VectorComponentField("oscillation.period_yaw", &BodyOscillationOptions::angular_period_s, 2, "[s]"),
-      // Encoders.
-      DoubleField("encoders.backlash_spread", &O::encoders, &JointEncoderOptions::backlash_spread, "per-joint backlash variation (fraction)"),
-      DoubleField("encoders.backlash_switch_torque", &O::encoders, &JointEncoderOptions::backlash_switch_torque_nm, "torque that flips the backlash side [N m]"),
-      BoolField("encoders.report_torque", &O::encoders, &JointEncoderOptions::report_torque, "write the actuator torques as joints.csv tau_ columns"),
-      DoubleField("encoders.torque_sigma", &O::encoders, &JointEncoderOptions::torque_sigma_nm, "noise of the reported actuator torques [N m]"),
-      DoubleField("encoders.resolution", &O::encoders, &JointEncoderOptions::resolution_rad, "encoder resolution at the joint [rad]"),
-      DoubleField("encoders.missed_count_rate", &O::encoders, &JointEncoderOptions::missed_count_rate_hz, "missed-count events per joint [1/s]"),
-      IntField("encoders.missed_count_max", &O::encoders, &JointEncoderOptions::missed_count_max, "largest missed-count jump [counts]"),
-      // IMU.
-      DoubleField("imu.rate", &O::imu, &ImuOptions::rate_hz, "IMU rate [Hz]"),
-      DoubleField("imu.gyro_noise_density", &O::imu, &ImuOptions::gyro_noise_density, "[rad/s/sqrt(Hz)]"),
-      DoubleField("imu.gyro_bias_random_walk", &O::imu, &ImuOptions::gyro_bias_random_walk, "[rad/s^2/sqrt(Hz)]"),
-      DoubleField("imu.gyro_bias_sigma", &O::imu, &ImuOptions::gyro_bias_sigma, "initial gyro bias sigma [rad/s]"),
-      DoubleField("imu.accel_noise_density", &O::imu, &ImuOptions::accel_noise_density, "[m/s^2/sqrt(Hz)]"),
-      DoubleField("imu.accel_bias_random_walk", &O::imu, &ImuOptions::accel_bias_random_walk, "[m/s^3/sqrt(Hz)]"),
-      DoubleField("imu.accel_bias_sigma", &O::imu, &ImuOptions::accel_bias_sigma, "initial accelerometer bias sigma [m/s^2]"),
-      BoolField("imu.orientation", &O::imu, &ImuOptions::orientation, "write the onboard orientation estimate"),
-      DoubleField("imu.orientation_yaw_random_walk", &O::imu, &ImuOptions::orientation_yaw_random_walk, "yaw drift [rad/sqrt(s)]"),
-      DoubleField("imu.orientation_tilt_sigma", &O::imu, &ImuOptions::orientation_tilt_sigma, "roll/pitch error sigma [rad]"),
-      DoubleField("imu.orientation_tilt_time_constant", &O::imu, &ImuOptions::orientation_tilt_time_constant_s, "roll/pitch error correlation time [s]"),
-      // Foot force.
-      DoubleField("feet.noise", &O::foot_force, &FootForceOptions::noise_sigma_n, "foot force white noise [N]"),
-      DoubleField("feet.offset_sigma", &O::foot_force, &FootForceOptions::offset_sigma_n, "initial offset sigma [N]"),
-      DoubleField("feet.drift_random_walk", &O::foot_force, &FootForceOptions::drift_random_walk, "offset drift [N/sqrt(s)]"),
-      DoubleField("feet.gain_sigma", &O::foot_force, &FootForceOptions::gain_sigma, "per-foot gain error sigma"),
-      // Mocap.
-      DoubleField("mocap.rate", &O::mocap, &MocapOptions::rate_hz, "mocap rate [Hz]"),
-      DoubleField("mocap.position_sigma", &O::mocap, &MocapOptions::position_sigma_m, "position noise [m]"),
-      DoubleField("mocap.orientation_sigma", &O::mocap, &MocapOptions::orientation_sigma_rad, "orientation noise [rad]"),
-      // Rates.
-      TopDouble("command_rate", &O::command_rate_hz, "joint targets and joints.csv rate [Hz]"),
-      TopDouble("truth_rate", &O::truth_rate_hz, "truth/ rate [Hz]"),
-      // Trot.
-      IntField("trot.cycles", &O::trot, &TrotGaitOptions::cycles, "trot cycles (two diagonal swings each)"),
-      DoubleField("trot.cycle_duration", &O::trot, &TrotGaitOptions::cycle_duration_s, "duration of one trot cycle [s]"),
-      DoubleField("trot.step_length", &O::trot, &TrotGaitOptions::step_length_m, "body advance per cycle [m]"),
-      DoubleField("trot.step_height", &O::trot, &TrotGaitOptions::step_height_m, "foot lift [m]"),
-      DoubleField("trot.swing_fraction", &O::trot, &TrotGaitOptions::swing_fraction, "share of a half cycle in the air"),
-      DoubleField("trot.ramp_cycles", &O::trot, &TrotGaitOptions::ramp_cycles, "speed ramp at start and end [cycles]"),
-      DoubleField("trot.turn_rate", &O::trot, &TrotGaitOptions::turn_rate_rad_s, "constant turn rate at full speed [rad/s]"),
-      DoubleField("trot.max_turn_rate", &O::trot, &TrotGaitOptions::max_turn_rate_rad_s, "steering clamp [rad/s]"),
-      DoubleField("trot.settle", &O::trot, &TrotGaitOptions::settle_s, "standing time before and after [s]"),
-      // Steering.
-      TopString("steering", &O::steering, "trot steering: none or line (pure pursuit of the painted line)"),
-      DoubleField("steering.lookahead", &O::pursuit, &PurePursuitOptions::lookahead_m, "pure-pursuit look-ahead [m]"),
-      DoubleField("steering.gain", &O::pursuit, &PurePursuitOptions::gain, "pure-pursuit gain"),
-      // Camera.
-      {"camera", "camera preset: none, usb (15 fps, td -60 ms) or firewire (30 fps, td +30 ms)",
-       [](const SimScenarioOptions& o) { return o.camera; },
-       [](SimScenarioOptions* o, const std::string& text) { return SetCameraPreset(o, text, nullptr); }},
-      DoubleField("camera.rate", &O::camera_options, &SimCameraOptions::rate_hz, "frames per second"),
-      IntField("camera.width", &O::camera_options, &SimCameraOptions::image_width, "image width [px]"),
-      IntField("camera.height", &O::camera_options, &SimCameraOptions::image_height, "image height [px]"),
-      IntField("camera.supersampling", &O::camera_options, &SimCameraOptions::supersampling, "renderer subsamples per pixel axis"),
-      DoubleField("camera.td", &O::camera_options, &SimCameraOptions::td_s, "true time offset, t_true = t_stamp + td [s]"),
-      DoubleField("camera.jitter", &O::camera_options, &SimCameraOptions::stamp_jitter_sigma_s, "stamp jitter sigma [s]"),
-      DoubleField("camera.delivery_delay", &O::camera_options, &SimCameraOptions::delivery_delay_s, "host reception after exposure/stamp [s]"),
-      DoubleField("camera.stale_rate", &O::camera_options, &SimCameraOptions::stale_rate_hz, "re-deliveries of old frames [1/s] (5.2.3 driver fault)"),
-      DoubleField("camera.stale_min_age", &O::camera_options, &SimCameraOptions::stale_min_age_s, "youngest re-delivered frame [s]"),
-      DoubleField("camera.stale_max_age", &O::camera_options, &SimCameraOptions::stale_max_age_s, "oldest re-delivered frame [s]"),
-      DoubleField("camera.noise", &O::camera_options, &SimCameraOptions::noise_sigma, "image noise [grey levels]"),
-      DoubleField("camera.gamma", &O::camera_options, &SimCameraOptions::gamma, "display gamma"),
-      DoubleField("camera.nominal_focal_error", &O::camera_options, &SimCameraOptions::nominal_focal_error, "calibration.yaml fx, fy error bound (relative)"),
-      DoubleField("camera.nominal_principal_point_error", &O::camera_options, &SimCameraOptions::nominal_principal_point_error_px, "cx, cy error bound [px]"),
-      DoubleField("camera.nominal_distortion_error", &O::camera_options, &SimCameraOptions::nominal_distortion_error, "distortion error bound (relative)"),
-      DoubleField("camera.nominal_translation_error", &O::camera_options, &SimCameraOptions::nominal_translation_error_m, "T_b_c translation error bound [m]"),
-      DoubleField("camera.nominal_rotation_error", &O::camera_options, &SimCameraOptions::nominal_rotation_error_rad, "T_b_c rotation error bound [rad]"),
-      DoubleField("camera.nominal_td_error", &O::camera_options, &SimCameraOptions::nominal_td_error_s, "td error bound [s]"),
-      // Scene.
-      StringField("scene", &O::scene, &SimSceneOptions::kind, "what the camera sees: ground, chessboard, obstacles, line"),
-      DoubleField("scene.board_distance", &O::scene, &SimSceneOptions::board_distance_m, "chessboard distance along the optical axis [m]"),
-      DoubleField("scene.board_square", &O::scene, &SimSceneOptions::board_square_m, "chessboard square [m]"),
-      IntField("scene.patches", &O::scene, &SimSceneOptions::num_patches, "number of no-step patches"),
-      DoubleField("scene.patch_start", &O::scene, &SimSceneOptions::patch_start_m, "patch field start ahead of the robot [m]"),
-      DoubleField("scene.patch_field_length", &O::scene, &SimSceneOptions::patch_field_length_m, "patch field length [m]"),
-      DoubleField("scene.line_straight", &O::scene, &SimSceneOptions::line_straight_m, "line: straight part before the turn [m]"),
-      DoubleField("scene.line_turn_radius", &O::scene, &SimSceneOptions::line_turn_radius_m, "line: turn radius [m]"),
-      DoubleField("scene.line_turn_angle", &O::scene, &SimSceneOptions::line_turn_angle_rad, "line: turn angle, + left [rad]"),
-      DoubleField("scene.line_exit", &O::scene, &SimSceneOptions::line_exit_m, "line: straight part after the turn [m]"),
-      TopBool("mocap_chessboard", &O::mocap_chessboard, "track the chessboard with mocap (object chessboard)"),
-      // Chessboard stills (motion stills).
-      IntField("stills.num_views", &O::stills, &ChessboardScenarioOptions::num_views, "chessboard stills to render"),
-      // Marker boxes (motion markers).
-      IntField("markers.num_frames", &O::markers, &MarkerBoxesOptions::num_frames, "marker_boxes frames to render"),
-      IntField("markers.boxes", &O::markers, &MarkerBoxesOptions::num_boxes, "boxes with markers (1..3)"),
-      IntField("markers.distractors", &O::markers, &MarkerBoxesOptions::num_distractors, "coloured ground patches (distractors)"),
-  };
-  return fields;
-}
 
 // True if rate divides the physics rate 1 / timestep into a whole number of steps.
 bool DividesPhysicsRate(double rate_hz, double timestep_s) {
@@ -290,6 +42,135 @@ bool DividesPhysicsRate(double rate_hz, double timestep_s) {
 }
 
 }  // namespace
+
+// The keys of --set and freedog-sim --list, in the order they are listed and described.
+template <typename Visitor>
+void SimScenarioOptions::VisitFields(Visitor& v) {
+  // Short aliases for the figures most often varied.
+  v.Field("friction", physics.friction, "foot-ground friction coefficient");
+  v.Field("steps", gait.steps, "number of single-foot crawl steps");
+  v.Field("step_length", gait.step_length_m, "forward step of each foot [m]");
+  v.Field("step_height", gait.step_height_m, "foot lift [m]");
+  v.Field("step_duration", gait.step_duration_s, "duration of one step [s]");
+  v.Field("backlash", encoders.backlash_rad, "total gear backlash per joint [rad]");
+  // Physics.
+  v.Field("physics.kp", physics.kp, "joint servo stiffness [N m/rad]");
+  v.Field("physics.foot_radius", physics.foot_radius_m, "foot sphere radius [m], 0: the robot description's");
+  v.Field("physics.damping", physics.damping, "joint damping [N m s/rad]");
+  v.Field("physics.armature", physics.armature, "reflected rotor inertia [kg m^2]");
+  v.Field("physics.torque_limit", physics.torque_limit_nm, "actuator torque limit [N m]");
+  v.Field("physics.impratio", physics.impratio, "frictional/normal contact impedance ratio");
+  v.Field("physics.elliptic_cone", physics.elliptic_cone, "elliptic friction cone instead of MuJoCo's default pyramid");
+  v.Field("physics.contact_time_constant", physics.contact_time_constant_s, "contact solref time constant [s]");
+  // Gait.
+  v.Field("gait.shift_fraction", gait.shift_fraction, "fraction of a step shifting the body");
+  v.Field("gait.swing_fraction", gait.swing_fraction, "fraction of a step swinging the foot");
+  v.Field("gait.stability_margin", gait.stability_margin_m, "centre of mass to support-edge margin [m]");
+  v.Field("gait.settle", gait.settle_s, "standing time before and after walking [s]");
+  v.Field("gait.foot_depth", gait.foot_depth_m, "foot centres below the body origin [m]");
+  // Standing body oscillation (sway, wiggle, stand).
+  v.Field("motion", motion, "crawl or oscillation");
+  v.Field("oscillation.duration", oscillation.duration_s, "oscillation time [s]");
+  v.Field("oscillation.settle", oscillation.settle_s, "standing time before and after [s]");
+  v.Field("oscillation.ramp", oscillation.ramp_s, "amplitude fade in/out time [s]");
+  v.Field("oscillation.amplitude_x", oscillation.amplitude_m[0], "[m]");
+  v.Field("oscillation.amplitude_y", oscillation.amplitude_m[1], "[m]");
+  v.Field("oscillation.amplitude_z", oscillation.amplitude_m[2], "[m]");
+  v.Field("oscillation.period_x", oscillation.period_s[0], "[s]");
+  v.Field("oscillation.period_y", oscillation.period_s[1], "[s]");
+  v.Field("oscillation.period_z", oscillation.period_s[2], "[s]");
+  v.Field("oscillation.amplitude_roll", oscillation.amplitude_rad[0], "[rad]");
+  v.Field("oscillation.amplitude_pitch", oscillation.amplitude_rad[1], "[rad]");
+  v.Field("oscillation.amplitude_yaw", oscillation.amplitude_rad[2], "[rad]");
+  v.Field("oscillation.period_roll", oscillation.angular_period_s[0], "[s]");
+  v.Field("oscillation.period_pitch", oscillation.angular_period_s[1], "[s]");
+  v.Field("oscillation.period_yaw", oscillation.angular_period_s[2], "[s]");
+  // Encoders.
+  v.Field("encoders.backlash_spread", encoders.backlash_spread, "per-joint backlash variation (fraction)");
+  v.Field("encoders.backlash_switch_torque", encoders.backlash_switch_torque_nm, "torque that flips the backlash side [N m]");
+  v.Field("encoders.report_torque", encoders.report_torque, "write the actuator torques as joints.csv tau_ columns");
+  v.Field("encoders.torque_sigma", encoders.torque_sigma_nm, "noise of the reported actuator torques [N m]");
+  v.Field("encoders.resolution", encoders.resolution_rad, "encoder resolution at the joint [rad]");
+  v.Field("encoders.missed_count_rate", encoders.missed_count_rate_hz, "missed-count events per joint [1/s]");
+  v.Field("encoders.missed_count_max", encoders.missed_count_max, "largest missed-count jump [counts]");
+  // IMU.
+  v.Field("imu.rate", imu.rate_hz, "IMU rate [Hz]");
+  v.Field("imu.gyro_noise_density", imu.gyro_noise_density, "[rad/s/sqrt(Hz)]");
+  v.Field("imu.gyro_bias_random_walk", imu.gyro_bias_random_walk, "[rad/s^2/sqrt(Hz)]");
+  v.Field("imu.gyro_bias_sigma", imu.gyro_bias_sigma, "initial gyro bias sigma [rad/s]");
+  v.Field("imu.accel_noise_density", imu.accel_noise_density, "[m/s^2/sqrt(Hz)]");
+  v.Field("imu.accel_bias_random_walk", imu.accel_bias_random_walk, "[m/s^3/sqrt(Hz)]");
+  v.Field("imu.accel_bias_sigma", imu.accel_bias_sigma, "initial accelerometer bias sigma [m/s^2]");
+  v.Field("imu.orientation", imu.orientation, "write the onboard orientation estimate");
+  v.Field("imu.orientation_yaw_random_walk", imu.orientation_yaw_random_walk, "yaw drift [rad/sqrt(s)]");
+  v.Field("imu.orientation_tilt_sigma", imu.orientation_tilt_sigma, "roll/pitch error sigma [rad]");
+  v.Field("imu.orientation_tilt_time_constant", imu.orientation_tilt_time_constant_s, "roll/pitch error correlation time [s]");
+  // Foot force.
+  v.Field("feet.noise", foot_force.noise_sigma_n, "foot force white noise [N]");
+  v.Field("feet.offset_sigma", foot_force.offset_sigma_n, "initial offset sigma [N]");
+  v.Field("feet.drift_random_walk", foot_force.drift_random_walk, "offset drift [N/sqrt(s)]");
+  v.Field("feet.gain_sigma", foot_force.gain_sigma, "per-foot gain error sigma");
+  // Mocap.
+  v.Field("mocap.rate", mocap.rate_hz, "mocap rate [Hz]");
+  v.Field("mocap.position_sigma", mocap.position_sigma_m, "position noise [m]");
+  v.Field("mocap.orientation_sigma", mocap.orientation_sigma_rad, "orientation noise [rad]");
+  // Rates.
+  v.Field("command_rate", command_rate_hz, "joint targets and joints.csv rate [Hz]");
+  v.Field("truth_rate", truth_rate_hz, "truth/ rate [Hz]");
+  // Trot.
+  v.Field("trot.cycles", trot.cycles, "trot cycles (two diagonal swings each)");
+  v.Field("trot.cycle_duration", trot.cycle_duration_s, "duration of one trot cycle [s]");
+  v.Field("trot.step_length", trot.step_length_m, "body advance per cycle [m]");
+  v.Field("trot.step_height", trot.step_height_m, "foot lift [m]");
+  v.Field("trot.swing_fraction", trot.swing_fraction, "share of a half cycle in the air");
+  v.Field("trot.ramp_cycles", trot.ramp_cycles, "speed ramp at start and end [cycles]");
+  v.Field("trot.turn_rate", trot.turn_rate_rad_s, "constant turn rate at full speed [rad/s]");
+  v.Field("trot.max_turn_rate", trot.max_turn_rate_rad_s, "steering clamp [rad/s]");
+  v.Field("trot.settle", trot.settle_s, "standing time before and after [s]");
+  // Steering.
+  v.Field("steering", steering, "trot steering: none or line (pure pursuit of the painted line)");
+  v.Field("steering.lookahead", pursuit.lookahead_m, "pure-pursuit look-ahead [m]");
+  v.Field("steering.gain", pursuit.gain, "pure-pursuit gain");
+  // Camera.
+  v.Field("camera", camera, "camera preset: none, usb (15 fps, td -60 ms) or firewire (30 fps, td +30 ms)",
+          [this] { return SetCameraPreset(this, camera, nullptr); });
+  v.Field("camera.rate", camera_options.rate_hz, "frames per second");
+  v.Field("camera.width", camera_options.image_width, "image width [px]");
+  v.Field("camera.height", camera_options.image_height, "image height [px]");
+  v.Field("camera.supersampling", camera_options.supersampling, "renderer subsamples per pixel axis");
+  v.Field("camera.td", camera_options.td_s, "true time offset, t_true = t_stamp + td [s]");
+  v.Field("camera.jitter", camera_options.stamp_jitter_sigma_s, "stamp jitter sigma [s]");
+  v.Field("camera.delivery_delay", camera_options.delivery_delay_s, "host reception after exposure/stamp [s]");
+  v.Field("camera.stale_rate", camera_options.stale_rate_hz, "re-deliveries of old frames [1/s] (5.2.3 driver fault)");
+  v.Field("camera.stale_min_age", camera_options.stale_min_age_s, "youngest re-delivered frame [s]");
+  v.Field("camera.stale_max_age", camera_options.stale_max_age_s, "oldest re-delivered frame [s]");
+  v.Field("camera.noise", camera_options.noise_sigma, "image noise [grey levels]");
+  v.Field("camera.gamma", camera_options.gamma, "display gamma");
+  v.Field("camera.nominal_focal_error", camera_options.nominal_focal_error, "calibration.yaml fx, fy error bound (relative)");
+  v.Field("camera.nominal_principal_point_error", camera_options.nominal_principal_point_error_px, "cx, cy error bound [px]");
+  v.Field("camera.nominal_distortion_error", camera_options.nominal_distortion_error, "distortion error bound (relative)");
+  v.Field("camera.nominal_translation_error", camera_options.nominal_translation_error_m, "T_b_c translation error bound [m]");
+  v.Field("camera.nominal_rotation_error", camera_options.nominal_rotation_error_rad, "T_b_c rotation error bound [rad]");
+  v.Field("camera.nominal_td_error", camera_options.nominal_td_error_s, "td error bound [s]");
+  // Scene.
+  v.Field("scene", scene.kind, "what the camera sees: ground, chessboard, obstacles, line");
+  v.Field("scene.board_distance", scene.board_distance_m, "chessboard distance along the optical axis [m]");
+  v.Field("scene.board_square", scene.board_square_m, "chessboard square [m]");
+  v.Field("scene.patches", scene.num_patches, "number of no-step patches");
+  v.Field("scene.patch_start", scene.patch_start_m, "patch field start ahead of the robot [m]");
+  v.Field("scene.patch_field_length", scene.patch_field_length_m, "patch field length [m]");
+  v.Field("scene.line_straight", scene.line_straight_m, "line: straight part before the turn [m]");
+  v.Field("scene.line_turn_radius", scene.line_turn_radius_m, "line: turn radius [m]");
+  v.Field("scene.line_turn_angle", scene.line_turn_angle_rad, "line: turn angle, + left [rad]");
+  v.Field("scene.line_exit", scene.line_exit_m, "line: straight part after the turn [m]");
+  v.Field("mocap_chessboard", mocap_chessboard, "track the chessboard with mocap (object chessboard)");
+  // Chessboard stills (motion stills).
+  v.Field("stills.num_views", stills.num_views, "chessboard stills to render");
+  // Marker boxes (motion markers).
+  v.Field("markers.num_frames", markers.num_frames, "marker_boxes frames to render");
+  v.Field("markers.boxes", markers.num_boxes, "boxes with markers (1..3)");
+  v.Field("markers.distractors", markers.num_distractors, "coloured ground patches (distractors)");
+}
 
 bool SimScenarioOptions::IsValid(std::string* error) const {
   if (scenario.empty()) {
@@ -459,31 +340,30 @@ SimScenarioOptions ScenarioPreset(const std::string& name) {
 }
 
 std::vector<ScenarioOptionKey> ScenarioOptionKeys(const SimScenarioOptions& options) {
-  std::vector<ScenarioOptionKey> keys;
-  for (const Field& f : Fields()) keys.push_back({f.key, f.get(options), f.help});
-  return keys;
+  return OptionKeys(options);
+}
+
+void ApplyScenarioOptions(const OptionSettings& settings, SimScenarioOptions* options) {
+  ApplyOptions(settings, options);
 }
 
 bool SetScenarioOption(SimScenarioOptions* options, const std::string& key,
                        const std::string& value, std::string* error) {
-  for (const Field& f : Fields()) {
-    if (f.key != key) continue;
-    SimScenarioOptions copy = *options;
-    if (!f.set(&copy, value)) {
-      if (error) *error = "option '" + key + "': cannot read '" + value + "' as its value";
-      return false;
-    }
-    *options = copy;
-    return true;
+  try {
+    ApplyOptions({{key, YAML::Node(value), "--set " + key + "=" + value}}, options);
+  } catch (const OptionsError& e) {
+    if (error) *error = e.what();
+    return false;
   }
-  if (error) *error = "unknown option '" + key + "' (--list shows the keys)";
-  return false;
+  return true;
 }
 
 std::string DescribeScenarioOptions(const SimScenarioOptions& options) {
   std::ostringstream out;
   out << "scenario=" << options.scenario;
-  for (const Field& f : Fields()) out << " " << f.key << "=" << f.get(options);
+  DescribeVisitor visitor(&out);
+  SimScenarioOptions copy = options;
+  copy.VisitFields(visitor);
   // Given footsteps (no --set key: they come through the API) as leg:x:y in W.
   if (!options.gait.footsteps.empty()) {
     out << " gait.footsteps=";

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "datasets/options_io.h"
 #include "datasets/sim/body_oscillation.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/crawl_gait.h"
@@ -63,6 +64,11 @@ struct SimScenarioOptions {
   // frame of RenderChessboard), as the extrinsic calibration rig of §5.2.2.
   bool mocap_chessboard = false;
 
+  // The option keys (--set, freedog-sim --list) over the fields above, for
+  // datasets/options_io.h; defined in sim_scenario_options.cc, the only place that uses it.
+  template <typename Visitor>
+  void VisitFields(Visitor& v);
+
   bool IsValid(std::string* error) const;
 };
 
@@ -78,15 +84,15 @@ SimScenarioOptions ScenarioPreset(const std::string& name);
 
 // One settable option: its key (e.g. "friction", "imu.gyro_noise_density"), its current
 // value as text and what it does.
-struct ScenarioOptionKey {
-  std::string key;
-  std::string value;
-  std::string help;
-};
+using ScenarioOptionKey = OptionKey;
 std::vector<ScenarioOptionKey> ScenarioOptionKeys(const SimScenarioOptions& options);
 
+// Applies settings (from a YAML file or --set texts; later ones win); throws OptionsError
+// naming the setting's source for an unknown key or a bad value, leaving *options unchanged.
+// Range checks are IsValid's job.
+void ApplyScenarioOptions(const OptionSettings& settings, SimScenarioOptions* options);
 // Sets one option from text. Returns false with a message naming the key (unknown key,
-// malformed number) and leaves `options` unchanged; range checks are IsValid's job.
+// malformed number) and leaves `options` unchanged.
 bool SetScenarioOption(SimScenarioOptions* options, const std::string& key,
                        const std::string& value, std::string* error);
 

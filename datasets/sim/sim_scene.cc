@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 
 namespace freedog {
 
@@ -68,7 +68,7 @@ std::vector<Eigen::Vector2d> LineCoursePoints(const SimSceneOptions& o) {
 
 RenderScene MakeSimScene(const SimSceneOptions& o, const Rigid3d& T_w_c0, uint64_t seed) {
   RenderScene scene;
-  SimRandom rng(seed, "scene");
+  RandomStream rng(seed, "scene");
   scene.ground.noise_seed = seed + 1;
   if (o.kind == "chessboard") {
     RenderChessboard board;

@@ -12,5 +12,6 @@ freedog_add_library(evaluation
     freedog::kinematics
     freedog::datasets
     Eigen3::Eigen
+    nlohmann_json::nlohmann_json
     ${OpenCV_LIBS}
 )

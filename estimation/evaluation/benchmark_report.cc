@@ -15,28 +15,8 @@
 namespace freedog {
 namespace {
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buffer[8];
-          std::snprintf(buffer, sizeof(buffer), "\\u%04x", c);
-          out += buffer;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-
-std::string JsonNumber(double v) { return std::isfinite(v) ? FormatDouble(v) : "null"; }
+// A double for results.json: NaN and infinities become null (JSON has neither).
+nlohmann::ordered_json JsonNumber(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
 
 struct Spread {
   double median = std::nan(""), min = std::nan(""), max = std::nan("");
@@ -77,67 +57,49 @@ std::optional<double> ThesisFinalErrorM(const std::string& estimator) {
   return std::nullopt;
 }
 
-std::string ResultsJson(const std::vector<BenchmarkRecord>& records) {
-  std::ostringstream out;
-  out << "{\n  \"records\": [";
-  for (size_t i = 0; i < records.size(); ++i) {
-    const BenchmarkRecord& r = records[i];
-    out << (i ? "," : "") << "\n    {";
-    out << "\"dataset\": " << JsonString(r.dataset) << ", \"scenario\": " << JsonString(r.scenario)
-        << ", \"seed\": " << r.seed << ", \"estimator\": " << JsonString(r.estimator)
-        << ", \"reference\": " << JsonString(r.reference) << ", \"poses\": " << r.poses
-        << ", \"distance_m\": " << JsonNumber(r.distance_m)
-        << ", \"displacement_m\": " << JsonNumber(r.displacement_m)
-        << ", \"duration_s\": " << JsonNumber(r.duration_s)
-        << ", \"final_error_m\": " << JsonNumber(r.final_error_m)
-        << ", \"max_error_m\": " << JsonNumber(r.max_error_m)
-        << ", \"drift_pct\": " << JsonNumber(r.drift_pct)
-        << ", \"drift_pct_of_displacement\": " << JsonNumber(r.drift_pct_of_displacement)
-        << ", \"yaw_drift_rad\": " << JsonNumber(r.yaw_drift_rad)
-        << ", \"ate_rmse_m\": " << JsonNumber(r.ate_rmse_m)
-        << ", \"rpe_trans_pct\": " << JsonNumber(r.rpe_trans_pct)
-        << ", \"contact_min_precision\": " << JsonNumber(r.contact_min_precision)
-        << ", \"contact_min_recall\": " << JsonNumber(r.contact_min_recall)
-        << ", \"wall_s\": " << JsonNumber(r.wall_s)
-        << ", \"realtime_factor\": " << JsonNumber(r.realtime_factor)
-        << ", \"nees_samples\": " << r.nees_samples
-        << ", \"nees_pose_mean\": " << JsonNumber(r.nees_pose_mean)
-        << ", \"nees_position_mean\": " << JsonNumber(r.nees_position_mean)
-        << ", \"rejected\": " << r.health.rejected << ", \"degraded\": " << r.health.degraded
-        << ", \"notes\": [";
-    for (size_t k = 0; k < r.health.notes.size(); ++k) {
-      out << (k ? ", " : "") << JsonString(r.health.notes[k]);
-    }
-    out << "]}";
-  }
-  out << "\n  ]\n}\n";
-  return out.str();
+nlohmann::ordered_json RecordJson(const BenchmarkRecord& r) {
+  nlohmann::ordered_json out;
+  out["dataset"] = r.dataset;
+  out["scenario"] = r.scenario;
+  out["seed"] = r.seed;
+  out["estimator"] = r.estimator;
+  out["reference"] = r.reference;
+  out["poses"] = r.poses;
+  out["distance_m"] = JsonNumber(r.distance_m);
+  out["displacement_m"] = JsonNumber(r.displacement_m);
+  out["duration_s"] = JsonNumber(r.duration_s);
+  out["final_error_m"] = JsonNumber(r.final_error_m);
+  out["max_error_m"] = JsonNumber(r.max_error_m);
+  out["drift_pct"] = JsonNumber(r.drift_pct);
+  out["drift_pct_of_displacement"] = JsonNumber(r.drift_pct_of_displacement);
+  out["yaw_drift_rad"] = JsonNumber(r.yaw_drift_rad);
+  out["ate_rmse_m"] = JsonNumber(r.ate_rmse_m);
+  out["rpe_trans_pct"] = JsonNumber(r.rpe_trans_pct);
+  out["contact_min_precision"] = JsonNumber(r.contact_min_precision);
+  out["contact_min_recall"] = JsonNumber(r.contact_min_recall);
+  out["wall_s"] = JsonNumber(r.wall_s);
+  out["realtime_factor"] = JsonNumber(r.realtime_factor);
+  out["nees_samples"] = r.nees_samples;
+  out["nees_pose_mean"] = JsonNumber(r.nees_pose_mean);
+  out["nees_position_mean"] = JsonNumber(r.nees_position_mean);
+  out["rejected"] = r.health.rejected;
+  out["degraded"] = r.health.degraded;
+  out["notes"] = r.health.notes;
+  if (!r.options.is_null()) out["options"] = r.options;
+  return out;
 }
 
-void WriteTextFileAtomically(const std::string& text, const std::string& path) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path temporary =
-      target.parent_path() / ("." + target.filename().string() + ".tmp");
-  {
-    std::ofstream stream(temporary, std::ios::binary | std::ios::trunc);
-    stream << text;
-    stream.flush();
-    if (!stream) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw std::runtime_error("cannot write " + path);
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, target, ec);
-  if (ec) {
-    std::filesystem::remove(temporary, ec);
-    throw std::runtime_error("cannot write " + path + ": " + ec.message());
-  }
+std::string ResultsJson(const std::vector<BenchmarkRecord>& records, const nlohmann::ordered_json& config) {
+  nlohmann::ordered_json out;
+  if (!config.is_null()) out["config"] = config;
+  out["records"] = nlohmann::ordered_json::array();
+  for (const BenchmarkRecord& r : records) out["records"].push_back(RecordJson(r));
+  return out.dump(2) + "\n";
 }
 
-void WriteResultsJson(const std::vector<BenchmarkRecord>& records, const std::string& path) {
-  WriteTextFileAtomically(ResultsJson(records), path);
+void WriteResultsJson(const std::vector<BenchmarkRecord>& records, const std::string& path,
+                      const nlohmann::ordered_json& config) {
+  WriteTextFileAtomically(ResultsJson(records, config), path);
 }
 
 std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records) {

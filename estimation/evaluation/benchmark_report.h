@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "datasets/atomic_file.h"
 #include "estimation/evaluation/benchmark_run.h"
 
 namespace freedog {
@@ -15,21 +18,23 @@ namespace freedog {
 // in metres, when there is one: naive 0.14, rolling / rolling_mocap 0.06, kinodynamic 0.19.
 std::optional<double> ThesisFinalErrorM(const std::string& estimator);
 
-// results.json: {"records": [ {dataset, scenario, seed, estimator, reference, poses,
-// distance_m, duration_s, final_error_m, max_error_m, drift_pct, yaw_drift_rad, ate_rmse_m,
-// rpe_trans_pct, wall_s, realtime_factor, rejected, degraded, notes}, … ]}. NaN is written
-// as null. Written atomically (temporary file, then rename). Throws std::runtime_error
-// naming the path on failure.
-void WriteResultsJson(const std::vector<BenchmarkRecord>& records, const std::string& path);
-std::string ResultsJson(const std::vector<BenchmarkRecord>& records);
+// results.json: {"config": {...}, "records": [ {dataset, scenario, seed, estimator,
+// reference, poses, distance_m, displacement_m, duration_s, final_error_m, max_error_m,
+// drift_pct, drift_pct_of_displacement, yaw_drift_rad, ate_rmse_m, rpe_trans_pct,
+// contact_min_precision, contact_min_recall, wall_s, realtime_factor, nees_samples,
+// nees_pose_mean, nees_position_mean, rejected, degraded, notes, options}, … ]}: `config`
+// (left out when null) is what the run was asked for (freedog-bench writes the scenario
+// options and the settings), `options` every record's effective estimator options. NaN is
+// written as null. Written atomically (temporary file, then rename). Throws
+// std::runtime_error naming the path on failure.
+void WriteResultsJson(const std::vector<BenchmarkRecord>& records, const std::string& path,
+                      const nlohmann::ordered_json& config = nullptr);
+std::string ResultsJson(const std::vector<BenchmarkRecord>& records, const nlohmann::ordered_json& config = nullptr);
 
 // Markdown: per scenario and estimator, the median and the min–max spread over seeds of
 // the final error (cm and % of distance), ATE RMSE, RPE, yaw drift and real-time factor,
 // and the thesis's figure beside it.
 std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records);
-
-// Writes `text` to `path` atomically; throws std::runtime_error naming the path.
-void WriteTextFileAtomically(const std::string& text, const std::string& path);
 
 // Fig. 4.5 of the thesis for one dataset: tracking error against time for every estimator,
 // distance travelled, and which foot is in flight (from the dataset's truth contacts when

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "datasets/replay.h"
 #include "kinematics/rotation.h"
 
 namespace freedog {

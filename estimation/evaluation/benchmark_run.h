@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "datasets/dataset.h"
 #include "estimation/estimator.h"
 #include "estimation/evaluation/trajectory_metrics.h"
@@ -54,6 +56,9 @@ struct BenchmarkRecord {
   double wall_s = 0.0;         // estimator time only (Initialize … Finish)
   double realtime_factor = 0.0;  // dataset duration / wall_s
   EstimatorHealth health;
+  // The estimator's effective options (estimator_registry.h), recorded with the result;
+  // null when the caller made the estimator itself.
+  nlohmann::ordered_json options;
 };
 
 // The result of one run, with the series needed for plots.

@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "datasets/atomic_file.h"
 
 namespace freedog {
 namespace {
@@ -212,20 +213,7 @@ cv::Mat RenderLinePlot(const std::vector<PlotPanel>& panels, const LinePlotOptio
 void WriteLinePlotPng(const std::vector<PlotPanel>& panels, const LinePlotOptions& options,
                       const std::string& path) {
   const cv::Mat image = RenderLinePlot(panels, options);
-  const std::filesystem::path target(path);
-  const std::filesystem::path temporary =
-      target.parent_path() / ("." + target.filename().string() + ".tmp.png");
-  if (!cv::imwrite(temporary.string(), image)) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw std::runtime_error("cannot write plot " + path);
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, target, ec);
-  if (ec) {
-    std::filesystem::remove(temporary, ec);
-    throw std::runtime_error("cannot write plot " + path + ": " + ec.message());
-  }
+  WriteFileAtomically(path, [&image](const std::string& temporary) { return cv::imwrite(temporary, image); });
 }
 
 }  // namespace freedog

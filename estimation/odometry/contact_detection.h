@@ -74,6 +74,32 @@ struct ContactDetectorOptions {
   double probability_on = 0.7;
   double probability_off = 0.3;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("force_on_n", force_on_n, "force above the baseline that means contact [N]");
+    v.Field("force_off_n", force_off_n, "force above the baseline that means no contact [N]");
+    v.Field("baseline_rate", baseline_rate, "baseline tracking rate per tick while in flight");
+    v.Field("initial_baseline_n", initial_baseline_n, "[N]");
+    v.Field("baseline_min_height_m", baseline_min_height_m, "foot height above which the baseline is tracked [m]");
+    v.Field("max_baseline_abs_n", max_baseline_abs_n, "largest baseline magnitude [N]");
+    v.Field("force_mid_n", force_mid_n, "force cue midpoint [N]");
+    v.Field("force_scale_n", force_scale_n, "force cue scale [N]");
+    v.Field("force_weight", force_weight, "force cue weight");
+    v.Field("height_mid_m", height_mid_m, "height cue midpoint [m]");
+    v.Field("height_scale_m", height_scale_m, "height cue scale [m]");
+    v.Field("height_weight", height_weight, "height cue weight");
+    v.Field("speed_mid_mps", speed_mid_mps, "speed cue midpoint [m/s]");
+    v.Field("speed_scale_mps", speed_scale_mps, "speed cue scale [m/s]");
+    v.Field("speed_weight", speed_weight, "speed cue weight");
+    v.Field("schedule_confidence", schedule_confidence, "trust in the gait schedule");
+    v.Field("schedule_weight", schedule_weight, "schedule cue weight");
+    v.Field("prior_probability", prior_probability, "contact prior");
+    v.Field("max_evidence_logodds", max_evidence_logodds, "clamp of each cue's log-odds");
+    v.Field("probability_on", probability_on, "probability above which a foot is in stance");
+    v.Field("probability_off", probability_off, "probability below which a foot is in flight");
+  }
+
   bool IsValid(std::string* error) const;
 };
 

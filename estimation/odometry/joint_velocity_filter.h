@@ -37,6 +37,17 @@ struct JointVelocityFilterOptions {
   // kSavitzkyGolay window in samples (>= 3). 7 samples = 60 ms at 100 Hz.
   int window = 7;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Enum("method", method,
+           {{"raw_difference", Method::kRawDifference}, {"low_pass", Method::kLowPass},
+            {"savitzky_golay", Method::kSavitzkyGolay}},
+           "joint velocity estimate");
+    v.Field("cutoff_hz", cutoff_hz, "low-pass cutoff [Hz]");
+    v.Field("window", window, "Savitzky-Golay window [samples]");
+  }
+
   bool IsValid(std::string* error) const;
 };
 
@@ -102,6 +113,13 @@ struct EncoderStepFilterOptions {
   // threshold of increment change absorbed with a step: 0.063 rad. A removal that would
   // exceed it is motion (or noise far above the encoders' 1e-4 rad), and is passed on.
   double max_offset_rad = 0.063;
+
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Field("step_threshold_rad", step_threshold_rad, "one-tick change above which a stance joint stepped a flank [rad]");
+    v.Field("max_offset_rad", max_offset_rad, "largest correction per joint and stance [rad]");
+  }
 
   bool IsValid(std::string* error) const;
 };

@@ -71,6 +71,20 @@ struct KinodynamicChainOptions {
   // Body points closer than this to a common line (m) are rejected by IsValid.
   double min_point_spread_m = 1e-3;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Enum("chains", chains, {{"thesis", Chains::kThesis}, {"all_chains", Chains::kAllChains}}, "closed chains used");
+    v.Enum("pivot", pivot, {{"contact_point", Pivot::kContactPoint}, {"foot_centre", Pivot::kFootCentre}},
+           "instantaneous centre of a stance foot");
+    v.Field("body_point_0", body_points_b[0], "body point r_0 in B [m]");
+    v.Field("body_point_1", body_points_b[1], "body point r_1 in B [m]");
+    v.Field("body_point_2", body_points_b[2], "body point r_2 in B [m]");
+    v.Field("rigid_constraint_weight", rigid_constraint_weight, "rigid-body rows relative to chain rows");
+    v.Field("foot_rate_damping", foot_rate_damping, "Tikhonov damping of the foot rates [m^2]");
+    v.Field("min_point_spread_m", min_point_spread_m, "body points closer to a line are rejected [m]");
+  }
+
   bool IsValid(std::string* error) const;
 };
 

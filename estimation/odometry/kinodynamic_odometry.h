@@ -81,6 +81,29 @@ struct KinodynamicOdometryOptions {
   // medians stay 6.6 cm (a few samples trip it, changing single seeds by < 0.1 cm).
   EncoderStepFilterOptions flank_steps;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Enum("support_rule", support_rule,
+           {{"stance_at_both_ticks", SupportRule::kStanceAtBothTicks},
+            {"stance_at_previous_tick", SupportRule::kStanceAtPreviousTick}},
+           "which feet support the body over a tick");
+    v.Enum("integrator", integrator, {{"euler", Integrator::kEuler}, {"midpoint", Integrator::kMidpoint}},
+           "integration rule");
+    v.Enum("body_position", body_position,
+           {{"from_foot_centres", BodyPosition::kFromFootCentres},
+            {"integrate_body_velocity", BodyPosition::kIntegrateBodyVelocity}},
+           "how the body position follows");
+    v.Enum("ground_normal", ground_normal,
+           {{"fit_at_initialization", GroundNormal::kFitAtInitialization}, {"given", GroundNormal::kGiven}},
+           "ground normal source");
+    v.Field("ground_normal_w", ground_normal_w, "given ground normal in W");
+    v.Field("max_interval_s", max_interval_s, "longest tick interval integrated [s]");
+    v.Group("chains", chains);
+    v.Group("joint_velocity", joint_velocity);
+    v.Group("flank_steps", flank_steps);
+  }
+
   bool IsValid(std::string* error) const;
 };
 

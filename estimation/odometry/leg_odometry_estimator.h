@@ -46,6 +46,20 @@ struct LegOdometryEstimatorOptions {
   // no orientation and holds its pose (s). 0.05 s covers a dropped 100 Hz IMU sample or two.
   double max_orientation_age_s = 0.05;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Enum("orientation", orientation,
+           {{"none", Orientation::kNone}, {"imu", Orientation::kImu}, {"mocap", Orientation::kMocap}},
+           "orientation source of the model");
+    v.Group("contact", contact);
+    v.Field("compensate_backlash", compensate_backlash, "take the gear backlash out of the encoders (torque flank)");
+    v.Field("backlash_torque_nm", backlash_torque_nm, "torque above which the flank is trusted [N m]");
+    v.Field("use_foot_force", use_foot_force, "use the foot force sensors in contact detection");
+    v.Field("max_force_age_s", max_force_age_s, "longest a joint tick waits for its foot force [s]");
+    v.Field("max_orientation_age_s", max_orientation_age_s, "oldest orientation sample used [s]");
+  }
+
   bool IsValid(std::string* error) const;
 };
 

@@ -52,6 +52,23 @@ struct RollingContactOdometryOptions {
   // (avoids normalising a vanishing great-circle normal). 1e-12 rad moves a 1 cm foot 1e-14 m.
   double min_roll_angle = 1e-12;
 
+  // The fields for datasets/options_io.h (YAML, --set, the options record).
+  template <typename Visitor>
+  void VisitFields(Visitor& v) {
+    v.Enum("support_rule", support_rule,
+           {{"stance_at_both_ticks", SupportRule::kStanceAtBothTicks},
+            {"stance_at_previous_tick", SupportRule::kStanceAtPreviousTick}},
+           "which feet support the body over a tick");
+    v.Enum("ground_normal", ground_normal,
+           {{"fit_at_initialization", GroundNormal::kFitAtInitialization}, {"given", GroundNormal::kGiven}},
+           "ground normal source");
+    v.Field("ground_normal_w", ground_normal_w, "given ground normal in W");
+    v.Enum("roll_update", roll_update,
+           {{"contact_arc", RollUpdate::kContactArc}, {"incremental_rotation", RollUpdate::kIncrementalRotation}},
+           "how a rolled foot moves its centre");
+    v.Field("min_roll_angle", min_roll_angle, "smallest roll angle applied [rad]");
+  }
+
   bool IsValid(std::string* error) const;
 };
 

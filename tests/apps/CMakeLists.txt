@@ -22,3 +22,13 @@ add_test(NAME app_bench_malformed_dataset_writes_nothing
 # End to end on a 4-step simulated walk: every output file is there.
 add_test(NAME app_bench_scenario_end_to_end
   COMMAND sh -c "rm -rf '${_apps_tmp}/bench_e2e' && '$<TARGET_FILE:freedog-bench>' --scenario walk_straight --seeds 0-1 --set steps=4 --out '${_apps_tmp}/bench_e2e' > /dev/null && test -s '${_apps_tmp}/bench_e2e/results.json' && test -s '${_apps_tmp}/bench_e2e/results.md' && test -s '${_apps_tmp}/bench_e2e/walk_straight_seed1/naive.tum' && test -s '${_apps_tmp}/bench_e2e/walk_straight_seed1/error.png'")
+
+# Estimator options from the command line and a config file: an unknown key is refused with
+# the valid keys listed and nothing written; a set option is recorded in results.json.
+add_test(NAME app_bench_rejects_unknown_estimator_option
+  COMMAND sh -c "rm -rf '${_apps_tmp}/bench_badopt'; ! '$<TARGET_FILE:freedog-bench>' --scenario walk_straight --set steps=2 --estimators naive --set estimator.naive.contact.force_onn=2 --out '${_apps_tmp}/bench_badopt' 2>'${_apps_tmp}/bench_badopt.err' && grep -q \"unknown option 'contact.force_onn'\" '${_apps_tmp}/bench_badopt.err' && grep -q 'contact.force_on_n' '${_apps_tmp}/bench_badopt.err' && test ! -e '${_apps_tmp}/bench_badopt/results.json'")
+add_test(NAME app_bench_records_options_from_config
+  COMMAND sh -c "rm -rf '${_apps_tmp}/bench_cfg' && mkdir -p '${_apps_tmp}' && printf 'scenario:\\n  steps: 2\\nestimator:\\n  fused_leg_imu:\\n    rolling_correction: true\\n    window: {window_nodes: 6}\\n' > '${_apps_tmp}/bench_cfg.yaml' && '$<TARGET_FILE:freedog-bench>' --scenario walk_straight --config '${_apps_tmp}/bench_cfg.yaml' --set estimator.fused_leg_imu.window.window_nodes=7 --estimators fused_leg_imu --no-plots --out '${_apps_tmp}/bench_cfg' > /dev/null && grep -q '\"rolling_correction\": true' '${_apps_tmp}/bench_cfg/results.json' && grep -q '\"window_nodes\": 7' '${_apps_tmp}/bench_cfg/results.json' && grep -q 'bench_cfg.yaml:5' '${_apps_tmp}/bench_cfg/results.json'")
+add_test(NAME app_bench_lists_options COMMAND freedog-bench --list-options fused_leg_imu)
+set_tests_properties(app_bench_lists_options PROPERTIES
+  PASS_REGULAR_EXPRESSION "estimator.fused_leg_imu.window.window_nodes=10")

@@ -7,6 +7,7 @@ freedog_add_test(datasets_test
     camera_arrival_test.cc
     tum_trajectory_test.cc
     png_file_test.cc
+    options_io_test.cc
   DEPS
     freedog::datasets
 )

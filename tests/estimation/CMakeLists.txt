@@ -19,6 +19,10 @@ freedog_add_test(estimation_factors_test
   SOURCES leg_kinematics_factor_test.cc leg_velocity_factor_test.cc attitude_factor_test.cc
   DEPS freedog::estimation)
 
+freedog_add_test(estimation_registry_test
+  SOURCES estimator_registry_test.cc
+  DEPS freedog::estimation)
+
 freedog_add_test(estimation_smoother_test
   SOURCES sliding_window_smoother_test.cc
   DEPS freedog::estimation)

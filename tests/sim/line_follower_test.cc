@@ -10,7 +10,7 @@
 
 #include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 #include "kinematics/rotation.h"
 #include "vision/line_follower.h"
 
@@ -47,7 +47,7 @@ TEST(LineFollowerRender, OffsetCorrelatesWithTruth) {
   ASSERT_TRUE(Unproject(camera, Eigen::Vector2d(camera.cx, options.band_center * render_options.image_height), &ray));
   const Eigen::Vector3d d_w = T_w_c.Rotation() * ray;
   const double look_ahead = T_w_c.t.z() / -d_w.z() * d_w.x();
-  SimRandom random(5, "line_follower");
+  RandomStream random(5, "line_follower");
   std::vector<double> truth, measured;
   int wrong_sign = 0;
   for (int k = 0; k < 24; ++k) {

@@ -10,7 +10,7 @@
 #include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/marker_scenario.h"
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 #include "kinematics/rotation.h"
 #include "vision/color_band_detector.h"
 #include "vision/marker_pose.h"
@@ -28,7 +28,7 @@ TEST(MarkerPoseRender, OneMetreMedianErrors) {
   const CameraRenderer renderer(camera);
   const ColorBandMarkerLibrary library = DefaultMarkerBoxesLibrary();
   const ColorBandDetector detector(library, {}, camera);
-  SimRandom random(11, "marker_pose_render");
+  RandomStream random(11, "marker_pose_render");
   // Camera at 0.5 m height looking along +y of W (x right, y down = -z of W).
   const Rigid3d T_w_c(Eigen::Matrix3d((Eigen::Matrix3d() << 1, 0, 0, 0, 0, 1, 0, -1, 0).finished()),
                       Eigen::Vector3d(0, 0, 0.5));

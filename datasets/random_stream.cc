@@ -1,4 +1,4 @@
-#include "datasets/sim/sim_random.h"
+#include "datasets/random_stream.h"
 
 namespace freedog {
 namespace {
@@ -23,22 +23,22 @@ uint64_t HashName(const std::string& name) {
 
 }  // namespace
 
-SimRandom::SimRandom(uint64_t seed, const std::string& stream_name)
+RandomStream::RandomStream(uint64_t seed, const std::string& stream_name)
     : engine_(Mix(seed ^ Mix(HashName(stream_name)))) {}
 
-double SimRandom::Gaussian(double sigma) {
+double RandomStream::Gaussian(double sigma) {
   if (sigma == 0.0) return 0.0;
   return sigma * normal_(engine_);
 }
 
-double SimRandom::Uniform(double lo, double hi) {
+double RandomStream::Uniform(double lo, double hi) {
   // Built from raw engine output rather than std::uniform_real_distribution so that the
   // sequence does not depend on the standard library's implementation.
   const double u = static_cast<double>(engine_() >> 11) * (1.0 / 9007199254740992.0);
   return lo + (hi - lo) * u;
 }
 
-bool SimRandom::Bernoulli(double p) {
+bool RandomStream::Bernoulli(double p) {
   if (p <= 0.0) return false;
   return Uniform(0.0, 1.0) < p;
 }
