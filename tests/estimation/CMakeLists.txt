@@ -8,7 +8,7 @@ freedog_add_test(estimation_state_blocks_test
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_marginalization_test
-  SOURCES marginalization_test.cc
+  SOURCES marginalization_linear_test.cc marginalization_pose_test.cc marginalization_robust_test.cc
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_imu_test
