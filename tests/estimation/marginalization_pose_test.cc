@@ -1,12 +1,10 @@
 // Marginalisation on PoseManifold: a noisy pose chain (optimum kept, prior Jacobian vs
-// central differences), chained pose priors, the gauge-free pose graph, and the time taken
-// on a window-sized problem.
+// central differences), chained pose priors, the gauge-free pose graph, and the
+// window-sized problem that tests/bench/bench_marginalization.cc times.
 #include <algorithm>
-#include <chrono>
 #include <iostream>
 #include <memory>
 #include <random>
-#include <string>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -238,30 +236,19 @@ TEST(MarginalizationTest, GaugeFreePoseGraphGivesFinitePriorOfRankSix) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Timing: the window-sized problem (marginalization_test_problems.h).
+// The window-sized problem (marginalization_test_problems.h); its cost is measured by
+// tests/bench/bench_marginalization.cc.
 
-TEST(MarginalizationTest, FortyDimensionalMarginalizationTiming) {
+TEST(MarginalizationTest, FortyTwoDimensionalWindowPriorIsFiniteAndFullRank) {
   WindowProblem w;
-  auto prior = w.marg.Marginalize(w.gone);
-  ASSERT_EQ(prior->tangent_size() + 15, 42);
+  const auto prior = w.marg.Marginalize(w.gone);
+  ASSERT_EQ(prior->tangent_size() + WindowProblem::kEliminatedSize, WindowProblem::kTangentSize);
   EXPECT_TRUE(prior->information().allFinite());
-
-  constexpr int kRuns = 200;
-  std::vector<double> us;
-  for (int i = 0; i < kRuns; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    prior = w.marg.Marginalize(w.gone);
-    const auto t1 = std::chrono::steady_clock::now();
-    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-  }
-  std::sort(us.begin(), us.end());
-  const double median = us[us.size() / 2];
-  std::cout << "42-dim marginalisation (15 eliminated, 27 kept, rank " << prior->rank()
-            << "): median " << median << " us, min " << us.front() << " us\n";
-  RecordProperty("median_us", std::to_string(median));
-  // Target 300 us in Release; the bound is loose because the test shares cores with other
-  // builds (and may be compiled without optimisation).
-  EXPECT_LT(median, 5000.0);
+  EXPECT_TRUE(prior->gradient().allFinite());
+  // Full rank 27: the absolute prior on pose 0 fixes the gauge, so poses 1, 2 are fully
+  // constrained through the relative factors, and the dense old prior (24 rows over sb0,
+  // sb1 and both footholds) constrains every Euclidean direction.
+  EXPECT_EQ(prior->rank(), 27);
 }
 
 }  // namespace

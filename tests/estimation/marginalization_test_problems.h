@@ -1,7 +1,7 @@
-// Problems shared by the marginalisation tests (marginalization_*_test.cc): linear residuals
-// over Euclidean blocks, a noisy pose chain on PoseManifold, and the window-sized problem of
-// 42 tangent dimensions. Randomised from a std::mt19937 the caller seeds, so that every test
-// builds the same numbers.
+// Problems shared by the marginalisation tests (marginalization_*_test.cc) and
+// tests/bench/bench_marginalization.cc: linear residuals over Euclidean blocks, a noisy pose
+// chain on PoseManifold, and the window-sized problem of 42 tangent dimensions. Randomised
+// from a std::mt19937 the caller seeds, so that every test builds the same numbers.
 #ifndef FREEDOG_TESTS_ESTIMATION_MARGINALIZATION_TEST_PROBLEMS_H_
 #define FREEDOG_TESTS_ESTIMATION_MARGINALIZATION_TEST_PROBLEMS_H_
 
