@@ -74,7 +74,8 @@ TEST(MarginalizationTest, LinearChainMatchesFullSolveAndCovariance) {
   SolveTight(&red_problem);
 
   // 1e-9: both are exact linear least-squares solutions; they differ only by round-off
-  // (condition number ~1e2) and the solver's termination, far below 1e-9.
+  // (J^T J of the full problem has condition number ~1e2) and the solver's termination, far
+  // below 1e-9.
   for (int i = 2; i < 5; ++i) {
     EXPECT_LT((red[static_cast<size_t>(i)] - full[static_cast<size_t>(i)]).norm(), 1e-9) << "x" << i;
   }

@@ -102,7 +102,7 @@ TEST(MarginalizationTest, PoseChainOptimumUnchangedAndJacobianMatchesNumerical) 
   // 1e-8: at the full optimum the prior's gradient b* = b_r(marginalised factors) cancels the
   // remaining factors' gradient exactly (b_m = 0 there), so the reduced problem has the same
   // stationary point; the re-solve from 1e-2 away converges to it (both solves polished to
-  // |gradient| < 1e-12, see Polish), leaving round-off ~1e-13.
+  // |gradient| < 1e-12, see Polish), leaving round-off (measured 4e-14).
   // (The reduced cost is not the full one away from the optimum, but it is
   // tangent to second order there, so the start converges back.)
   double worst = 0.0;
@@ -115,8 +115,8 @@ TEST(MarginalizationTest, PoseChainOptimumUnchangedAndJacobianMatchesNumerical) 
   std::cout << "pose chain: max |x_reduced [-] x_full| = " << worst << "\n";
 
   // Jacobian of the prior at the linearisation point vs central differences through
-  // PoseManifold::Plus. 1e-6 relative: h = 1e-5 gives O(h^2) ~ 1e-10 truncation and
-  // ~1e-11 round-off; the analytic Jacobian is exact at x = x_lin.
+  // PoseManifold::Plus. 1e-6 relative: h = 1e-5 gives O(h^2) truncation and O(1e-16 / h)
+  // ~ 1e-11 round-off (measured 7e-12); the analytic Jacobian is exact at x = x_lin.
   for (int i = 1; i < 5; ++i) x[static_cast<size_t>(i)] = optimum[static_cast<size_t>(i)];
   {
     const auto A = AnalyticTangentJacobians(*prior_cost, manifold, prior->blocks());
@@ -127,8 +127,9 @@ TEST(MarginalizationTest, PoseChainOptimumUnchangedAndJacobianMatchesNumerical) 
     }
   }
   // Away from x_lin: translation-only displacement keeps the Jacobian exact (the Minus is a
-  // plain difference there), a rotation of 1e-3 rad makes it first-order, error ~ |dphi|/2
-  // (the omitted Jr^-1(dphi)); bound 1e-3 for |dphi| = 1.7e-3.
+  // plain difference there), a rotation of 1e-3 rad makes it first-order, error up to about
+  // |dphi|/2 (the omitted Jr^-1(dphi)) = 8.7e-4 for |dphi| = 1.7e-3 (measured 5.5e-4);
+  // bound 1e-3.
   {
     Vector6d d;
     d << 0.3, -0.2, 0.1, 0.0, 0.0, 0.0;
@@ -208,7 +209,8 @@ TEST(MarginalizationTest, GaugeFreePoseGraphGivesFinitePriorOfRankSix) {
   EXPECT_EQ(significant, 6);
 
   // The gauge T -> G T (G applied to both poses) lies in the null space: |H v| / (lmax |v|)
-  // < 1e-8 (central differences of the orbit with eps = 1e-6 are exact to ~1e-12).
+  // < 1e-8 (central differences of the orbit with eps = 1e-6: O(eps^2) truncation and
+  // O(1e-16 / eps) ~ 1e-10 round-off; measured at most 4e-11).
   PoseManifold m;
   for (int g = 0; g < 6; ++g) {
     Eigen::VectorXd v(12);
