@@ -5,8 +5,9 @@
 // keeping 27. Each iteration linearises every residual, forms H and b, takes the Schur
 // complement and the square root of the prior (the problem itself is built once).
 // Measured 2026-12-17 (Release, a 2-core machine shared with other builds, load average
-// ~4.5; --benchmark_repetitions=5): median 63 us CPU, 64 us wall per Marginalize. Read the
-// _median rows, never single figures.
+// 4.5-5.6; --benchmark_repetitions=5, two runs): median 63-67 us CPU per Marginalize; the
+// wall-time median went from 64 to 137 us with the other builds' load, so read CPU time.
+// Read the _median rows, never single figures.
 #include <memory>
 
 #include <benchmark/benchmark.h>
