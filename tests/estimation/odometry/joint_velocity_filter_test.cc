@@ -122,7 +122,9 @@ TEST(EncoderStepFilter, RestoresPersistentRateChange) {
   ASSERT_TRUE(filter.Reset(reading(0)));
   for (int k = 1; k < 30; ++k) {
     ASSERT_TRUE(filter.Add(reading(k), {true}));
-    if (k == 10) EXPECT_NEAR(filter.corrected()(0), 0.1, 1e-12);  // taken for a step at first
+    if (k == 10) {
+      EXPECT_NEAR(filter.corrected()(0), 0.1, 1e-12);  // taken for a step at first
+    }
     if (k > 10) EXPECT_EQ(filter.corrected()(0), reading(k)(0)) << "tick " << k;
   }
   EXPECT_EQ(filter.steps_removed(), 1);
@@ -142,8 +144,12 @@ TEST(EncoderStepFilter, BoundsTotalRemovalAndForgetsOnLiftOff) {
   for (int k = 1; k < 30; ++k) {
     ASSERT_TRUE(filter.Add(reading(k), {true}));
     max_offset = std::max(max_offset, std::abs(filter.offset()(0)));
-    if (k == 9) EXPECT_NEAR(filter.corrected()(0), 0.0, 1e-12);    // first step removed
-    if (k == 10) EXPECT_NEAR(filter.corrected()(0), 0.035, 1e-12);  // second passed on
+    if (k == 9) {
+      EXPECT_NEAR(filter.corrected()(0), 0.0, 1e-12);    // first step removed
+    }
+    if (k == 10) {
+      EXPECT_NEAR(filter.corrected()(0), 0.035, 1e-12);  // second passed on
+    }
   }
   EXPECT_LE(max_offset, filter.options().max_offset_rad);
   ASSERT_TRUE(filter.Add(reading(30), {false}));
