@@ -10,8 +10,10 @@ freedog_add_library(estimation
     estimator_registry.cc
     fused_leg_imu_estimator.cc
     imu_factor.cc
+    imu_front_end.cc
     imu_preintegration.cc
     joint_force_pairing.cc
+    leg_front_end.cc
     leg_kinematics_factor.cc
     leg_velocity_factor.cc
     leg_odometry_estimator.cc

@@ -3,7 +3,9 @@
 // order, exactly as a robot would deliver them, and a T_w_b trajectory comes out.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,13 @@ struct EstimatorHealth {
   static constexpr size_t kMaxNotes = 20;
   void Note(const std::string& note) {
     if (notes.size() < kMaxNotes) notes.push_back(note);
+  }
+  // A stamp as the notes print it: seconds to the millisecond, "12.345 s".
+  static std::string Seconds(int64_t t_ns) {
+    std::ostringstream out;
+    out.precision(3);
+    out << std::fixed << 1e-9 * static_cast<double>(t_ns) << " s";
+    return out.str();
   }
 };
 

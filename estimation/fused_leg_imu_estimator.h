@@ -2,19 +2,19 @@
 // thesis ran each odometry model alone (§4.5: "some form of filtering or other sort of
 // optimal estimation should be used ... This was not done").
 //
-// Front end (this class), per measurement in time order:
-//   * IMU samples (rotated into B) are preintegrated between nodes (each held over the
-//     interval it averages, or the midpoint of point samples; zero-order hold up to a node
-//     stamp). A gap longer than max_imu_gap_s, a
-//     duplicate, an out-of-order or a non-finite sample is flagged; an interval with a gap
-//     is bridged by a random-walk factor instead of preintegration.
-//   * Joint ticks (100 Hz) run the contact detector (foot force fused with kinematic cues,
-//     as the leg-odometry estimators do) and, every node_period_s, create a node: every
-//     stance foot observes its foothold (opened at touchdown, closed at liftoff) through a
-//     leg-kinematics factor, the window is solved, and footholds whose residual exceeds
-//     slip_release_sigma are released (the foot slipped: it starts a new foothold).
-//   * An encoder jump (a stance joint moving more than max_joint_step_rad in one tick) is
-//     flagged and, as missed counts persist, subtracted from that joint's later readings.
+// This class orchestrates; the work is done by
+//   * the IMU front end (imu_front_end.h): sample checks, preintegration between nodes, gap
+//     detection, propagation of the newest node, relative-attitude factors from the onboard
+//     orientation;
+//   * the leg front end (leg_front_end.h): joint/force pairing, contact detection,
+//     footholds (landmarks opened at touchdown, closed at liftoff) observed through
+//     leg-kinematics factors, encoder-jump correction, slip release;
+//   * the sliding-window smoother (sliding_window_smoother.h), which knows only nodes,
+//     landmarks and factors.
+// Per measurement in time order: IMU samples go to the IMU front end; every joint tick
+// (100 Hz) goes to the leg front end and, every node_period_s, makes a node: the IMU
+// interval (or a random-walk bridge over a gap) joins it to the previous one, the legs
+// observe it, the window is solved, and slipped footholds are released.
 // Output: a pose per joint tick, the newest node propagated by the IMU between solves.
 // Batch mode keeps everything and re-solves the whole run jointly in Finish().
 #ifndef FREEDOG_ESTIMATION_FUSED_LEG_IMU_ESTIMATOR_H_
@@ -28,8 +28,9 @@
 
 #include "estimation/attitude_factor.h"
 #include "estimation/estimator.h"
+#include "estimation/imu_front_end.h"
 #include "estimation/imu_preintegration.h"
-#include "estimation/joint_force_pairing.h"
+#include "estimation/leg_front_end.h"
 #include "estimation/leg_kinematics_factor.h"
 #include "estimation/leg_velocity_factor.h"
 #include "estimation/sliding_window_smoother.h"
@@ -148,73 +149,26 @@ class FusedLegImuEstimator : public Estimator {
   const std::vector<StampedPoseCovariance>& covariances() const { return covariances_; }
   const FusedLegImuHealth& fused_health() const { return fused_health_; }
   // The contact detector's belief after the latest joint tick (which feet are in stance).
-  const ContactEstimate& contact_estimate() const { return contact_detector_.estimate(); }
+  const ContactEstimate& contact_estimate() const { return legs_.contact_estimate(); }
   // Wall time of every window solve (Ceres + marginalisation) [s], for latency statistics.
   const std::vector<double>& solve_times_s() const { return solve_times_s_; }
   const FusedLegImuOptions& options() const { return options_; }
 
  private:
-  void AddImu(const ImuSample& imu);
   void ProcessTick(const JointSample& joints);
   void StartGraph(int64_t t_ns, const Eigen::VectorXd& q);
-  void DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags* usable);
-  // Leg k in stance at the newest node: opens a foothold at touchdown, then observes it.
-  void ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3d& T_w_b, const Eigen::Vector3d& load);
-  // The leg-velocity factor of stance leg k at the newest node, if its inputs are good.
-  void ObserveStanceLegVelocity(int k, const Eigen::VectorXd& q);
-  void MakeNode(int64_t t_ns, const Eigen::VectorXd& q, const FootFlags& stance, const FootFlags& usable);
-  void ExtendPreintegrationTo(int64_t t_ns);
-  void ResetPreintegration(int64_t t_ns);
-  NodeState Propagated() const;
-  void Note(const std::string& note);
-  Eigen::Vector3d LegAngles(const Eigen::VectorXd& q, int leg) const;
-  std::optional<Eigen::Quaterniond> OrientationAt(int64_t t_ns) const;
-  // The ground's force on each stance foot in B, the weight shared evenly (for backlash).
-  Eigen::Vector3d StanceLoad(const Eigen::Quaterniond& q_w_b, int stance_feet) const;
+  void MakeNode(const LegFrontEnd::Tick& tick);
+  void Note(const std::string& note) { health_.Note(note); }
+  // Copies the front ends' counts into fused_health_ (which counts the solves itself).
+  void SyncHealth();
 
   FusedLegImuOptions options_;
+  // The front ends own the losses of their factors, so they are declared before (and
+  // outlive) the smoother.
+  ImuFrontEnd imu_;
+  LegFrontEnd legs_;
   std::unique_ptr<SlidingWindowSmoother> smoother_;  // made in Initialize (IMU noise from calibration)
-  const RobotModel* robot_ = nullptr;
-  ContactDetector contact_detector_;
-  std::vector<int> joint_column_;
-  std::vector<int> foot_column_;
   StampedPose initial_pose_;
-  Eigen::Quaterniond q_b_i_ = Eigen::Quaterniond::Identity();
-  LegNoiseOptions leg_noise_;
-  AttitudeNoiseOptions attitude_;
-  struct TimedOrientation {
-    int64_t t_ns = 0;
-    Eigen::Quaterniond q_w_b;
-  };
-  std::optional<TimedOrientation> latest_orientation_;  // onboard estimate, as R_w_b
-  std::optional<Eigen::Quaterniond> node_orientation_;  // ... at the newest node
-
-  // IMU front end
-  std::optional<ImuSample> last_imu_;            // last accepted sample (gyro, accel in B)
-  std::shared_ptr<ImuPreintegration> preint_;    // since the newest node
-  int64_t preint_end_ns_ = 0;                    // integrated up to here
-  bool gap_in_interval_ = false;
-  bool imu_silent_ = false;                      // in a dropout already counted
-
-  // Leg front end
-  JointForcePairing pairing_;  // joint ticks wait for their foot-force sample
-  Eigen::VectorXd q_prev_;   // last finite joint vector
-  int64_t t_prev_ns_ = 0;
-  Eigen::VectorXd tau_;      // this tick's actuator torques in robot order (empty: none)
-  Eigen::VectorXd q_last_;   // last tick's joints and contact (for the closing node)
-  Eigen::VectorXd joint_step_;      // this tick's joints minus the previous tick's (robot order)
-  double joint_step_dt_s_ = 0.0;    // and the time between them
-  LegVelocityNoiseOptions leg_velocity_noise_;
-  FootFlags stance_last_{};
-  int64_t t_last_ns_ = 0;
-  std::optional<Eigen::Quaterniond> q_prev_cue_;
-  std::array<int64_t, kOdometryLegs> foothold_{};   // open foothold per leg, -1 none
-  std::array<Eigen::Vector3d, kOdometryLegs> d_roll_{};
-  std::array<Eigen::Matrix3d, kOdometryLegs> R_w_f_prev_{};
-  Eigen::VectorXd joint_offset_;                    // encoder-jump corrections, robot order
-  Eigen::VectorXd jump_candidate_;                  // step of a suspected jump (0: none)
-  std::vector<int> joint_leg_;                      // robot joint -> its leg
-  Eigen::VectorXd previous_step_;                   // last tick's step per joint
   int64_t last_node_t_ns_ = 0;
   int nodes_since_covariance_ = 0;
 

@@ -46,32 +46,35 @@ bool SlidingWindowOptions::IsValid(std::string* error) const {
   return true;
 }
 
-SlidingWindowSmoother::SlidingWindowSmoother(const SlidingWindowOptions& options) : options_(options) {
-  std::string error;
-  if (!options_.IsValid(&error)) throw std::invalid_argument("SlidingWindowOptions: " + error);
-  switch (options_.leg_loss) {
+std::unique_ptr<ceres::LossFunction> MakeRobustLoss(SlidingWindowOptions::Loss loss, double scale) {
+  switch (loss) {
     case SlidingWindowOptions::Loss::kNone:
       break;
     case SlidingWindowOptions::Loss::kHuber:
-      leg_loss_ = std::make_unique<ceres::HuberLoss>(options_.leg_loss_scale);
-      break;
+      return std::make_unique<ceres::HuberLoss>(scale);
     case SlidingWindowOptions::Loss::kCauchy:
-      leg_loss_ = std::make_unique<ceres::CauchyLoss>(options_.leg_loss_scale);
-      break;
+      return std::make_unique<ceres::CauchyLoss>(scale);
   }
+  return nullptr;
+}
+
+SlidingWindowSmoother::SlidingWindowSmoother(const SlidingWindowOptions& options) : options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("SlidingWindowOptions: " + error);
 }
 
 void SlidingWindowSmoother::Initialize(const NodeState& start, const Matrix6d& pose_sqrt_information,
                                        const Matrix9d& speed_bias_sqrt_information) {
   nodes_.clear();
-  footholds_.clear();
+  landmarks_.clear();
   factors_.clear();
   prior_.reset();
   archived_nodes_.clear();
-  archived_footholds_.clear();
+  archived_landmarks_.clear();
   archived_factors_.clear();
   next_node_id_ = 0;
-  next_foothold_id_ = 0;
+  next_landmark_id_ = 0;
+  next_factor_id_ = 0;
 
   auto node = std::make_unique<Node>();
   node->id = next_node_id_++;
@@ -117,52 +120,39 @@ int64_t SlidingWindowSmoother::AddNode(const NodeState& guess, std::shared_ptr<c
   return nodes_.back()->id;
 }
 
-int64_t SlidingWindowSmoother::AddFoothold(int leg, const Eigen::Vector3d& p_w_f) {
-  auto f = std::make_unique<Foothold>();
-  f->id = next_foothold_id_++;
-  f->leg = leg;
-  Eigen::Map<Eigen::Vector3d>(f->p_w_f) = p_w_f;
-  footholds_.push_back(std::move(f));
-  return footholds_.back()->id;
+int64_t SlidingWindowSmoother::AddLandmark(const double* initial, int size) {
+  if (!initial || size < 1) throw std::invalid_argument("SlidingWindowSmoother::AddLandmark: bad landmark");
+  auto l = std::make_unique<Landmark>();
+  l->id = next_landmark_id_++;
+  l->value.assign(initial, initial + size);
+  landmarks_.push_back(std::move(l));
+  return landmarks_.back()->id;
 }
 
-SlidingWindowSmoother::Foothold* SlidingWindowSmoother::FindFoothold(int64_t id) const {
-  for (const auto& f : footholds_) {
-    if (f->id == id) return f.get();
+SlidingWindowSmoother::Landmark* SlidingWindowSmoother::FindLandmark(int64_t id) const {
+  for (const auto& l : landmarks_) {
+    if (l->id == id) return l.get();
   }
   return nullptr;
 }
 
-void SlidingWindowSmoother::CloseFoothold(int64_t foothold_id) {
-  if (Foothold* f = FindFoothold(foothold_id)) f->open = false;
+void SlidingWindowSmoother::CloseLandmark(int64_t landmark_id) {
+  if (Landmark* l = FindLandmark(landmark_id)) l->open = false;
 }
 
-bool SlidingWindowSmoother::IsFootholdOpen(int64_t foothold_id) const {
-  const Foothold* f = FindFoothold(foothold_id);
-  return f != nullptr && f->open;
+bool SlidingWindowSmoother::IsLandmarkOpen(int64_t landmark_id) const {
+  const Landmark* l = FindLandmark(landmark_id);
+  return l != nullptr && l->open;
 }
 
-size_t SlidingWindowSmoother::num_open_footholds() const {
-  return static_cast<size_t>(std::count_if(footholds_.begin(), footholds_.end(),
-                                           [](const auto& f) { return f->open; }));
+const double* SlidingWindowSmoother::landmark(int64_t landmark_id) const {
+  const Landmark* l = FindLandmark(landmark_id);
+  return l ? l->value.data() : nullptr;
 }
 
-void SlidingWindowSmoother::AddLegObservation(int64_t foothold_id, const LegKinematicsMeasurement& measurement,
-                                              const Eigen::Vector3d& d_roll_w) {
-  Foothold* foothold = FindFoothold(foothold_id);
-  if (!foothold || !foothold->open) {
-    throw std::invalid_argument("SlidingWindowSmoother::AddLegObservation: foothold " +
-                                std::to_string(foothold_id) + " is not open");
-  }
-  Node& node = *nodes_.back();
-  Factor f;
-  f.cost.reset(MakeLegKinematicsFactor(measurement, d_roll_w));
-  f.loss = leg_loss_.get();
-  f.blocks = {node.pose, foothold->p_w_f};
-  f.node_id = node.id;
-  f.foothold_id = foothold_id;
-  foothold->last_node_id = node.id;
-  factors_.push_back(std::move(f));
+size_t SlidingWindowSmoother::num_open_landmarks() const {
+  return static_cast<size_t>(std::count_if(landmarks_.begin(), landmarks_.end(),
+                                           [](const auto& l) { return l->open; }));
 }
 
 void SlidingWindowSmoother::AddFactorBetweenNewestPoses(ceres::CostFunction* cost) {
@@ -180,15 +170,29 @@ void SlidingWindowSmoother::AddStaticBlock(double* block, int ambient_size, cons
   static_blocks_.push_back({block, ambient_size, manifold});
 }
 
-void SlidingWindowSmoother::AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss,
-                                      const std::vector<double*>& blocks) {
+int64_t SlidingWindowSmoother::AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss,
+                                         const std::vector<double*>& blocks, const std::vector<int64_t>& landmark_ids) {
   std::shared_ptr<ceres::CostFunction> owned(cost);
   if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::AddFactor before Initialize");
   Factor f;
   f.cost = std::move(owned);
   f.loss = loss;
   f.blocks = blocks;
+  std::vector<Landmark*> observed;
+  for (int64_t id : landmark_ids) {
+    Landmark* l = FindLandmark(id);
+    if (!l || !l->open) {
+      throw std::invalid_argument("SlidingWindowSmoother::AddFactor: landmark " + std::to_string(id) +
+                                  " is not open");
+    }
+    f.blocks.push_back(l->value.data());
+    observed.push_back(l);
+  }
+  // The newest node observes the landmarks: they stay until that node is marginalised.
+  for (Landmark* l : observed) l->last_node_id = nodes_.back()->id;
+  f.id = next_factor_id_++;
   factors_.push_back(std::move(f));
+  return factors_.back().id;
 }
 
 void SlidingWindowSmoother::AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors,
@@ -284,13 +288,13 @@ void SlidingWindowSmoother::MarginalizeOldest() {
   std::unique_ptr<Node> oldest = std::move(nodes_.front());
   nodes_.pop_front();
 
-  // Footholds no later node sees go with the node.
+  // Landmarks no later node observes go with the node.
   std::unordered_set<const double*> drop = {oldest->pose, oldest->speed_bias};
   std::vector<double*> marginalize = {oldest->pose, oldest->speed_bias};
-  for (const auto& f : footholds_) {
-    if (f->last_node_id <= oldest->id) {
-      drop.insert(f->p_w_f);
-      marginalize.push_back(f->p_w_f);
+  for (const auto& l : landmarks_) {
+    if (l->last_node_id <= oldest->id) {
+      drop.insert(l->value.data());
+      marginalize.push_back(l->value.data());
     }
   }
 
@@ -307,7 +311,10 @@ void SlidingWindowSmoother::MarginalizeOldest() {
     for (const StaticBlock& b : static_blocks_) {
       if (block == b.block) return marginalizer.AddParameterBlock(block, b.size, b.manifold);
     }
-    marginalizer.AddParameterBlock(block, kFootholdSize);
+    for (const auto& l : landmarks_) {
+      if (block == l->value.data()) return marginalizer.AddParameterBlock(block, static_cast<int>(l->value.size()));
+    }
+    throw std::logic_error("SlidingWindowSmoother: a factor joins a block that is no node, landmark or static block");
   };
 
   for (double* b : marginalize) declare(b);
@@ -334,15 +341,15 @@ void SlidingWindowSmoother::MarginalizeOldest() {
   }
 
   // Archive (batch) or forget what was marginalised.
-  std::deque<std::unique_ptr<Foothold>> alive;
-  for (auto& f : footholds_) {
-    if (drop.count(f->p_w_f)) {
-      if (options_.keep_history) archived_footholds_.push_back(std::move(f));
+  std::deque<std::unique_ptr<Landmark>> alive;
+  for (auto& l : landmarks_) {
+    if (drop.count(l->value.data())) {
+      if (options_.keep_history) archived_landmarks_.push_back(std::move(l));
     } else {
-      alive.push_back(std::move(f));
+      alive.push_back(std::move(l));
     }
   }
-  footholds_ = std::move(alive);
+  landmarks_ = std::move(alive);
   if (options_.keep_history) {
     for (Factor& f : folded) {
       if (!f.marginal_prior) archived_factors_.push_back(std::move(f));
@@ -379,14 +386,13 @@ std::vector<NodeState> SlidingWindowSmoother::AllNodes() const {
   return out;
 }
 
-std::optional<double> SlidingWindowSmoother::NewestLegResidualNorm(int64_t foothold_id) const {
-  if (nodes_.empty()) return std::nullopt;
-  const int64_t newest = nodes_.back()->id;
+std::optional<double> SlidingWindowSmoother::ResidualNorm(int64_t factor_id) const {
+  if (factor_id < 0) return std::nullopt;
   for (auto it = factors_.rbegin(); it != factors_.rend(); ++it) {
-    if (it->foothold_id != foothold_id || it->node_id != newest) continue;
-    double r[3];
-    if (!it->cost->Evaluate(it->blocks.data(), r, nullptr)) return std::nullopt;
-    return Eigen::Map<const Eigen::Vector3d>(r).norm();
+    if (it->id != factor_id) continue;
+    Eigen::VectorXd r(it->cost->num_residuals());
+    if (!it->cost->Evaluate(it->blocks.data(), r.data(), nullptr)) return std::nullopt;
+    return r.norm();
   }
   return std::nullopt;
 }

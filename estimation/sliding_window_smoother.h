@@ -1,20 +1,25 @@
-// The factor graph behind fused_leg_imu and batch_leg_imu: nodes (T_w_b, v_w_b, biases) at a
-// fixed rate joined by IMU preintegration factors (Forster et al. 2017), footholds
-// (landmarks alive from touchdown to liftoff) tied to the nodes by leg-kinematics factors,
-// and a Gaussian prior that carries what the window has forgotten.
+// The factor graph behind fused_leg_imu and batch_leg_imu, and behind any front end that
+// adds to it: nodes (T_w_b, v_w_b, biases) at a fixed rate joined by IMU preintegration
+// factors (Forster et al. 2017) or a random-walk bridge, landmarks (Euclidean blocks open
+// from their creation until closed, e.g. a foothold from touchdown to liftoff)
+// tied to the nodes by the front ends' factors, and a Gaussian prior that carries what the
+// window has forgotten. The smoother knows blocks and factors only; what a landmark or a
+// factor means is its front end's business.
 //
 // Sliding window: after each solve, nodes beyond `window_nodes` are marginalised oldest
 // first by Schur complement into the prior (Sibley et al. 2010; Leutenegger et al., OKVIS,
-// 2015; Qin et al., VINS-Mono, 2018), together with the footholds no later node sees.
+// 2015; Qin et al., VINS-Mono, 2018), together with the landmarks no later node observes.
 // The graph stays small and the solve time flat however long the robot walks.
 //
-// Batch: with keep_history the marginalised nodes, footholds and factors are archived
+// Batch: with keep_history the marginalised nodes, landmarks and factors are archived
 // (their states frozen at their last window estimate, which is a good starting point), and
 // SolveBatch() re-solves everything jointly without the marginal priors — full smoothing,
 // the accuracy reference for the window.
 //
-// The state layout is state_blocks.h's; the problem is rebuilt from the factor lists at each
-// solve (cheap at this size) so that blocks and factors can come and go freely.
+// The state layout is state_blocks.h's; the problem is rebuilt from the factor list at each
+// solve (cheap at this size) so that blocks and factors can come and go freely. Factors
+// enter the problem, and are folded into the prior, in the order they were added, which
+// fixes the floating-point result.
 #ifndef FREEDOG_ESTIMATION_SLIDING_WINDOW_SMOOTHER_H_
 #define FREEDOG_ESTIMATION_SLIDING_WINDOW_SMOOTHER_H_
 
@@ -29,7 +34,6 @@
 #include <Eigen/Core>
 
 #include "estimation/imu_preintegration.h"
-#include "estimation/leg_kinematics_factor.h"
 #include "estimation/marginalization.h"
 #include "estimation/prior_factors.h"
 #include "estimation/state_blocks.h"
@@ -54,6 +58,8 @@ struct SlidingWindowOptions {
   int batch_max_iterations = 30;
   // Robust loss on the leg-kinematics factors, in whitened units (sigma): a slipping foot's
   // residual grows far beyond it and is down-weighted instead of dragging the body along.
+  // The smoother does not apply it: the leg front end makes the loss (MakeRobustLoss) and
+  // passes it with its factors. Kept here so the fused options keep their layout.
   enum class Loss { kNone, kHuber, kCauchy };
   Loss leg_loss = Loss::kHuber;
   double leg_loss_scale = 3.0;
@@ -65,6 +71,9 @@ struct SlidingWindowOptions {
 
   bool IsValid(std::string* error) const;
 };
+
+// The loss `loss` at `scale` (whitened units); nullptr for kNone.
+std::unique_ptr<ceres::LossFunction> MakeRobustLoss(SlidingWindowOptions::Loss loss, double scale);
 
 // State of one node.
 struct NodeState {
@@ -103,14 +112,6 @@ class SlidingWindowSmoother {
   // initialises the new node. Returns the node's id (ids increase from 0).
   int64_t AddNode(const NodeState& guess, std::shared_ptr<const ImuPreintegration> imu);
 
-  // A new foothold at p_w_f (initial guess) for foot `leg`; returns its id.
-  int64_t AddFoothold(int leg, const Eigen::Vector3d& p_w_f);
-  // The foothold is observed no more (liftoff or slip release).
-  void CloseFoothold(int64_t foothold_id);
-  // Leg-kinematics observation of foothold `foothold_id` from the newest node.
-  void AddLegObservation(int64_t foothold_id, const LegKinematicsMeasurement& measurement,
-                         const Eigen::Vector3d& d_roll_w);
-
   // A factor between the two newest nodes' poses (e.g. the relative attitude), owned here.
   void AddFactorBetweenNewestPoses(ceres::CostFunction* cost);
 
@@ -118,16 +119,36 @@ class SlidingWindowSmoother {
   // camera time offset td) and map landmarks (marker poses). Owned by the caller, which
   // must keep them alive as long as the smoother; manifold nullptr = Euclidean.
   void AddStaticBlock(double* block, int ambient_size, const ceres::Manifold* manifold = nullptr);
-  // A factor (owned here) on window blocks (newest_pose_block(), node blocks still in the
-  // window, open footholds) and static blocks, e.g. a marker-corner reprojection residual
-  // over [pose, T_b_c, td, marker]. It is folded into the prior with the oldest node it
-  // touches; static blocks stay in the prior.
-  void AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss, const std::vector<double*>& blocks);
+
+  // A landmark: a Euclidean block of `size` values (copied from `initial`), owned here, open
+  // until CloseLandmark. Observed by factors through AddFactor's landmark_ids; marginalised
+  // with the last node that observed it. Returns its id (ids increase from 0).
+  int64_t AddLandmark(const double* initial, int size);
+  // The landmark is observed no more (e.g. the foot lifted off, or slipped).
+  void CloseLandmark(int64_t landmark_id);
+  // False once a landmark is closed or was marginalised (its observer must start a new one).
+  bool IsLandmarkOpen(int64_t landmark_id) const;
+  // The landmark's current value (size values); nullptr once marginalised.
+  const double* landmark(int64_t landmark_id) const;
+  // Landmarks in the window, open or closed (a closed one stays until it is marginalised).
+  size_t num_landmarks() const { return landmarks_.size(); }
+  size_t num_open_landmarks() const;
+
+  // A factor (owned here) on `blocks` — window blocks (newest_pose_block(), node blocks still
+  // in the window) and static blocks — followed by the blocks of the open landmarks
+  // `landmark_ids`, in that order: e.g. a leg-kinematics residual over [pose, foothold] or a
+  // marker-corner reprojection residual over [pose, T_b_c, td, marker]. The landmarks count
+  // as observed by the newest node. The factor is folded into the prior with the oldest node
+  // it touches; static blocks stay in the prior. `loss` (nullptr: none) belongs to the
+  // caller and must outlive the smoother. Returns the factor's id (ids increase from 0).
+  int64_t AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss, const std::vector<double*>& blocks,
+                    const std::vector<int64_t>& landmark_ids = {});
   double* newest_pose_block() { return nodes_.back()->pose; }
-  // The robust loss of the leg factors (options' leg_loss), for leg factors added through
-  // AddFactor; nullptr for none.
-  const ceres::LossFunction* leg_loss() const { return leg_loss_.get(); }
   double* newest_speed_bias_block() { return nodes_.back()->speed_bias; }
+  // Whitened residual norm of a factor at the current estimate (after a solve: at the
+  // optimum), e.g. of the newest node's observation of a landmark; nullopt once the factor
+  // was folded into the prior, or when it does not evaluate.
+  std::optional<double> ResidualNorm(int64_t factor_id) const;
 
   // Solves the window, then marginalises the nodes beyond window_nodes.
   WindowSolveSummary Solve();
@@ -138,15 +159,8 @@ class SlidingWindowSmoother {
   NodeState newest() const;
   int64_t newest_id() const;
   size_t num_window_nodes() const { return nodes_.size(); }
-  size_t num_open_footholds() const;
-  // False once a foothold is closed or was marginalised (its foot must start a new one).
-  bool IsFootholdOpen(int64_t foothold_id) const;
-  size_t num_footholds() const { return footholds_.size(); }
   // Every node (archived and in the window) in time order; the window's only without history.
   std::vector<NodeState> AllNodes() const;
-  // Whitened residual norm of the newest node's observation of a foothold (after a solve);
-  // nullopt when there is none.
-  std::optional<double> NewestLegResidualNorm(int64_t foothold_id) const;
   // Marginal covariance of the newest pose, [dp; dphi] in the manifold's tangent (W, B), by
   // ceres::Covariance on the window. nullopt if it could not be computed.
   std::optional<Matrix6d> NewestPoseCovariance();
@@ -158,20 +172,18 @@ class SlidingWindowSmoother {
     double pose[kPoseSize];
     double speed_bias[kSpeedBiasSize];
   };
-  struct Foothold {
+  struct Landmark {
     int64_t id = 0;
-    int leg = 0;
     bool open = true;
     int64_t last_node_id = -1;  // newest node observing it
-    double p_w_f[kFootholdSize];
+    std::vector<double> value;
   };
-  // A factor and the blocks it joins; `loss` applies to leg factors.
+  // A factor and the blocks it joins.
   struct Factor {
     std::shared_ptr<ceres::CostFunction> cost;
-    const ceres::LossFunction* loss = nullptr;
+    const ceres::LossFunction* loss = nullptr;  // not owned
     std::vector<double*> blocks;
-    int64_t foothold_id = -1;    // for leg factors
-    int64_t node_id = -1;        // for leg factors: the observing node
+    int64_t id = -1;              // AddFactor's id; -1 for the smoother's own factors
     bool marginal_prior = false;  // the marginalisation prior (left out of SolveBatch)
     std::shared_ptr<const ImuPreintegration> imu;  // for IMU factors (re-linearised on bias change)
   };
@@ -182,17 +194,17 @@ class SlidingWindowSmoother {
   WindowSolveSummary RunSolver(ceres::Problem* problem, const ceres::Solver::Options& options);
   void MarginalizeOldest();
   NodeState StateOf(const Node& node) const;
-  Foothold* FindFoothold(int64_t id) const;
+  Landmark* FindLandmark(int64_t id) const;
 
   SlidingWindowOptions options_;
   PoseManifold pose_manifold_;
-  std::unique_ptr<ceres::LossFunction> leg_loss_;
   std::deque<std::unique_ptr<Node>> nodes_;
-  std::deque<std::unique_ptr<Foothold>> footholds_;
+  std::deque<std::unique_ptr<Landmark>> landmarks_;  // in the order they were added
   std::vector<Factor> factors_;
   std::shared_ptr<const MarginalizationPrior> prior_;
   int64_t next_node_id_ = 0;
-  int64_t next_foothold_id_ = 0;
+  int64_t next_landmark_id_ = 0;
+  int64_t next_factor_id_ = 0;
   struct StaticBlock {
     double* block = nullptr;
     int size = 0;
@@ -201,7 +213,7 @@ class SlidingWindowSmoother {
   std::vector<StaticBlock> static_blocks_;
   // keep_history archive
   std::vector<std::unique_ptr<Node>> archived_nodes_;
-  std::vector<std::unique_ptr<Foothold>> archived_footholds_;
+  std::vector<std::unique_ptr<Landmark>> archived_landmarks_;
   std::vector<Factor> archived_factors_;
 };
 

@@ -50,3 +50,7 @@ endif()
 freedog_add_test(estimation_smoother_test
   SOURCES sliding_window_smoother_test.cc
   DEPS freedog::estimation)
+
+freedog_add_test(estimation_front_ends_test
+  SOURCES imu_front_end_test.cc leg_front_end_test.cc
+  DEPS freedog::estimation)

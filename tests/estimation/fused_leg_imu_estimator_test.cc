@@ -93,7 +93,7 @@ TEST(FusedLegImuEstimatorTest, WindowStaysBoundedAndCovarianceIsConsistent) {
   RunThrough(ShortWalk(), &estimator, [&] {
     if (estimator.initialized()) {
       max_nodes = std::max(max_nodes, estimator.smoother()->num_window_nodes());
-      max_footholds = std::max(max_footholds, estimator.smoother()->num_footholds());
+      max_footholds = std::max(max_footholds, estimator.smoother()->num_landmarks());
     }
   });
   // The window holds window_nodes after each solve (+1 while the next node is added), and

@@ -1,5 +1,6 @@
 #include "estimation/sliding_window_smoother.h"
 
+#include <optional>
 #include <random>
 
 #include <ceres/autodiff_cost_function.h>
@@ -14,6 +15,18 @@ struct OffsetResidual {
   template <typename T>
   bool operator()(const T* pose, const T* c, T* r) const {
     for (int i = 0; i < 3; ++i) r[i] = (pose[i] + c[i] - T(z[i])) / T(sigma);
+    return true;
+  }
+  Eigen::Vector3d z;
+  double sigma;
+};
+
+// z = p_l - p_w_b: a landmark seen from a node's position (a foothold seen through the leg
+// kinematics, without the rotation).
+struct LandmarkResidual {
+  template <typename T>
+  bool operator()(const T* pose, const T* l, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = (l[i] - pose[i] - T(z[i])) / T(sigma);
     return true;
   }
   Eigen::Vector3d z;
@@ -65,6 +78,73 @@ TEST(SlidingWindowSmootherTest, StaticBlockIsEstimatedThroughMarginalisation) {
     const Eigen::Vector3d mean = sum / 40.0;
     EXPECT_LT((Eigen::Map<Eigen::Vector3d>(c) - mean).norm(), 2e-4) << (batch ? "batch" : "window");
   }
+}
+
+TEST(SlidingWindowSmootherTest, LandmarkStaysUntilItsLastObserverIsMarginalised) {
+  // Nodes pinned by 1 mm priors at x = 0.05 k; a landmark at p_true seen without noise from
+  // nodes 1-4 (1 cm sigma), then closed. The window keeps 3 nodes, so the landmark must stay
+  // while node 4 is in the window and go with it; its estimate after the solves equals
+  // p_true to 1e-6 m (noise-free observations, the priors at the true poses).
+  SlidingWindowOptions options;
+  options.window_nodes = 3;
+  options.max_iterations = 20;
+  options.max_solver_time_s = 1.0;
+  SlidingWindowSmoother smoother(options);
+  NodeState start;
+  smoother.Initialize(start, Diagonal6(1e-3), Diagonal9(1.0));
+  const Eigen::Vector3d p_true(1.0, 2.0, 0.5);
+  const Eigen::Vector3d p_initial = Eigen::Vector3d::Zero();
+  const int64_t id = smoother.AddLandmark(p_initial.data(), 3);
+  EXPECT_EQ(id, 0);
+  EXPECT_TRUE(smoother.IsLandmarkOpen(id));
+  auto add_node = [&](int k) {
+    NodeState guess;
+    guess.t_ns = k * 100000000LL;
+    guess.T_w_b = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.05 * k, 0.0, 0.0));
+    smoother.AddNode(guess, nullptr);
+    smoother.AddFactor(MakePosePriorFactor(guess.T_w_b, Diagonal6(1e-3)), nullptr, {smoother.newest_pose_block()});
+    return guess.T_w_b.t;
+  };
+  int64_t last_observation = -1;
+  for (int k = 1; k <= 4; ++k) {
+    const Eigen::Vector3d p_w_b = add_node(k);
+    last_observation = smoother.AddFactor(
+        new ceres::AutoDiffCostFunction<LandmarkResidual, 3, kPoseSize, 3>(new LandmarkResidual{p_true - p_w_b, 0.01}),
+        nullptr, {smoother.newest_pose_block()}, {id});
+    if (k == 1) {
+      // Before any solve the whitened residual is at the initial guess: |p_initial - p_true| / sigma.
+      const std::optional<double> norm = smoother.ResidualNorm(last_observation);
+      ASSERT_TRUE(norm.has_value());
+      EXPECT_NEAR(*norm, (p_initial - p_true).norm() / 0.01, 1e-9);
+    }
+    ASSERT_TRUE(smoother.Solve().usable);
+  }
+  smoother.CloseLandmark(id);
+  EXPECT_FALSE(smoother.IsLandmarkOpen(id));
+  EXPECT_EQ(smoother.num_open_landmarks(), 0u);
+  ASSERT_NE(smoother.landmark(id), nullptr);
+  EXPECT_LT((Eigen::Map<const Eigen::Vector3d>(smoother.landmark(id)) - p_true).norm(), 1e-6);
+  const std::optional<double> norm = smoother.ResidualNorm(last_observation);
+  ASSERT_TRUE(norm.has_value());
+  EXPECT_LT(*norm, 1e-3);
+  // A closed landmark takes no more observations.
+  EXPECT_THROW(smoother.AddFactor(new ceres::AutoDiffCostFunction<LandmarkResidual, 3, kPoseSize, 3>(
+                                      new LandmarkResidual{Eigen::Vector3d::Zero(), 0.01}),
+                                  nullptr, {smoother.newest_pose_block()}, {id}),
+               std::invalid_argument);
+  // Nodes 5 and 6: node 4 (the last observer) is still in the window [4, 5, 6].
+  for (int k = 5; k <= 6; ++k) {
+    add_node(k);
+    ASSERT_TRUE(smoother.Solve().usable);
+  }
+  EXPECT_EQ(smoother.num_landmarks(), 1u);
+  // Node 7 pushes node 4 out, and the landmark with it (into the prior).
+  add_node(7);
+  ASSERT_TRUE(smoother.Solve().usable);
+  EXPECT_EQ(smoother.num_window_nodes(), 3u);
+  EXPECT_EQ(smoother.num_landmarks(), 0u);
+  EXPECT_EQ(smoother.landmark(id), nullptr);
+  EXPECT_FALSE(smoother.ResidualNorm(last_observation).has_value());
 }
 
 }  // namespace
