@@ -116,9 +116,13 @@ TEST(FusedLegImuEstimatorTest, WindowStaysBoundedAndCovarianceIsConsistent) {
 
 // An online process turns the output history off: every per-tick record stays at one entry
 // however long the robot walks, and the estimate is the same as with the history (the
-// history is output only; the graph does not read it).
+// history is output only; the graph does not read it). Both runs stop each solve at its
+// iteration limit, not at the wall-clock budget (max_solver_time_s), which on a loaded
+// machine cuts the two runs' solves at different iterations.
 TEST(FusedLegImuEstimatorTest, WithoutHistoryEveryRecordStaysAtOneEntry) {
-  FusedLegImuOptions options;
+  FusedLegImuOptions with_history;
+  with_history.window.max_solver_time_s = 10.0;
+  FusedLegImuOptions options = with_history;
   options.record_history = false;
   FusedLegImuEstimator online(options);
   size_t max_records = 0;
@@ -127,7 +131,7 @@ TEST(FusedLegImuEstimatorTest, WithoutHistoryEveryRecordStaysAtOneEntry) {
                             online.solve_times_s().size(), online.covariances().size()});
   });
   EXPECT_EQ(max_records, 1u);
-  FusedLegImuEstimator recorded;
+  FusedLegImuEstimator recorded(with_history);
   RunThrough(ShortWalk(), &recorded);
   EXPECT_GT(recorded.trajectory().size(), 1000u);
   ASSERT_EQ(online.trajectory().size(), 1u);
