@@ -78,8 +78,9 @@ class LegFrontEnd {
 
   explicit LegFrontEnd(const LegFrontEndOptions& options = {});
 
-  // Maps the dataset's columns to the robot (throws std::invalid_argument on a missing
-  // joint), takes the noise figures from the calibration and forgets everything. Rejected
+  // Maps the dataset's columns to the robot (setup.robot: four legs; throws
+  // std::invalid_argument on a missing joint), takes the noise figures from the
+  // calibration and forgets everything. Rejected
   // samples, degraded ticks and notes go to *health (not owned).
   void Initialize(const EstimatorSetup& setup, EstimatorHealth* health);
 
