@@ -23,15 +23,14 @@ bool ImuNoiseOptions::IsValid(std::string* error) const {
          CheckPositive(accel_bias_random_walk, "accel_bias_random_walk", error);
 }
 
-ImuNoiseOptions ImuNoiseOptions::FromCalibration(const Calibration& calibration) {
-  ImuNoiseOptions options;
+ImuNoiseOptions ImuNoiseOptions::FromCalibration(const Calibration& calibration, const ImuNoiseOptions& defaults) {
+  ImuNoiseOptions options = defaults;
   ReadNoise(calibration, "gyro_noise_density", &options.gyro_noise_density);
   ReadNoise(calibration, "accel_noise_density", &options.accel_noise_density);
   ReadNoise(calibration, "gyro_bias_random_walk", &options.gyro_bias_random_walk);
   ReadNoise(calibration, "accel_bias_random_walk", &options.accel_bias_random_walk);
   return options;
 }
-
 
 ImuPreintegration::ImuPreintegration(const Eigen::Vector3d& gyro_bias,
                                      const Eigen::Vector3d& accel_bias,

@@ -52,16 +52,16 @@ struct ImuNoiseOptions {
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
   void VisitFields(Visitor& v) {
-    v.Field("gyro_noise_density", gyro_noise_density, "[rad/s/sqrt(Hz)]");
-    v.Field("accel_noise_density", accel_noise_density, "[m/s^2/sqrt(Hz)]");
-    v.Field("gyro_bias_random_walk", gyro_bias_random_walk, "[rad/s^2/sqrt(Hz)]");
-    v.Field("accel_bias_random_walk", accel_bias_random_walk, "[m/s^3/sqrt(Hz)]");
+    v.Field("gyro_noise_density", gyro_noise_density, "[rad/s/sqrt(Hz)] (calibration.yaml wins)");
+    v.Field("accel_noise_density", accel_noise_density, "[m/s^2/sqrt(Hz)] (calibration.yaml wins)");
+    v.Field("gyro_bias_random_walk", gyro_bias_random_walk, "[rad/s^2/sqrt(Hz)] (calibration.yaml wins)");
+    v.Field("accel_bias_random_walk", accel_bias_random_walk, "[m/s^3/sqrt(Hz)] (calibration.yaml wins)");
   }
 
   bool IsValid(std::string* error) const;
   // Takes those four keys (same names) from calibration.noise when present; defaults
   // otherwise. Other keys are ignored.
-  static ImuNoiseOptions FromCalibration(const Calibration& calibration);
+  static ImuNoiseOptions FromCalibration(const Calibration& calibration, const ImuNoiseOptions& defaults = {});
 };
 
 

@@ -38,3 +38,7 @@ freedog_add_test(estimation_fused_faults_test
 freedog_add_test(estimation_fused_synthetic_test
   SOURCES fused_synthetic_test.cc odometry/synthetic_crawl.cc
   DEPS freedog::estimation freedog::evaluation freedog::sim)
+
+freedog_add_test(estimation_front_ends_test
+  SOURCES imu_front_end_test.cc leg_front_end_test.cc
+  DEPS freedog::estimation)

@@ -125,7 +125,9 @@ TEST(EncoderStepFilter, RestoresPersistentRateChange) {
     if (k == 10) {
       EXPECT_NEAR(filter.corrected()(0), 0.1, 1e-12);  // taken for a step at first
     }
-    if (k > 10) EXPECT_EQ(filter.corrected()(0), reading(k)(0)) << "tick " << k;
+    if (k > 10) {
+      EXPECT_EQ(filter.corrected()(0), reading(k)(0)) << "tick " << k;
+    }
   }
   EXPECT_EQ(filter.steps_removed(), 1);
   EXPECT_EQ(filter.steps_restored(), 1);
