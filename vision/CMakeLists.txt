@@ -26,4 +26,5 @@ freedog_add_library(vision
     ${OpenCV_LIBS}
     apriltag::apriltag
     Eigen3::Eigen
+    yaml-cpp  # the marker library files (color_band_marker.cc)
 )
