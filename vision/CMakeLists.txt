@@ -27,4 +27,5 @@ freedog_add_library(vision
     apriltag::apriltag
     Eigen3::Eigen
     yaml-cpp  # the marker library files (color_band_marker.cc)
+    Ceres::ceres  # ceres::TinySolver in the marker-wide corner refinement (color_band_detector.cc)
 )

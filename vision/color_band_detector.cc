@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <ceres/tiny_solver.h>
+#include <ceres/tiny_solver_autodiff_function.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -390,6 +392,31 @@ class CornerFitter {
   const std::optional<PinholeRadtand>& camera_;
 };
 
+// Residuals of RefineMarkerHomography for ceres::TinySolverAutoDiffFunction: the signed
+// distance of every edge sample to the image (through H) of the band side it was taken on,
+// with H's (2, 2) entry fixed at 1 and the other eight the parameters.
+struct SideDistanceResiduals {
+  struct Obs {
+    Eigen::Vector3d line_m;  // side line in homogeneous marker-plane coordinates
+    Eigen::Vector2d x;
+  };
+  std::vector<Obs> obs;
+
+  int NumResiduals() const { return static_cast<int>(obs.size()); }
+  template <typename T>
+  bool operator()(const T* h, T* r) const {
+    Eigen::Matrix<T, 3, 3> Hm;
+    Hm << h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], T(1.0);
+    // Lines map by H^-T.
+    const Eigen::Matrix<T, 3, 3> Hit = Hm.inverse().transpose();
+    for (size_t i = 0; i < obs.size(); ++i) {
+      const Eigen::Matrix<T, 3, 1> l = Hit * obs[i].line_m.cast<T>();
+      r[i] = (l.x() * obs[i].x.x() + l.y() * obs[i].x.y() + l.z()) / l.template head<2>().norm();
+    }
+    return true;
+  }
+};
+
 // Marker-wide refinement (step 7): the homography H from the marker plane (x, y of M, in
 // units of `scale` metres) to the fitting plane that minimises the distances of all edge
 // samples to the images of the band sides they were taken on. Every corner then rests on
@@ -398,66 +425,34 @@ class CornerFitter {
 // corner 4 i + j to the next corner of that band).
 bool RefineMarkerHomography(const std::vector<Eigen::Vector3d>& corners_marker, double scale,
                             const std::vector<std::vector<Eigen::Vector2d>>& samples, Eigen::Matrix3d* H) {
-  struct Obs {
-    Eigen::Vector3d line_m;  // side line in homogeneous marker-plane coordinates
-    Eigen::Vector2d x;
-  };
-  std::vector<Obs> obs;
+  SideDistanceResiduals residuals;
   for (size_t k = 0; k < samples.size(); ++k) {
     const size_t band = k / 4, j = k % 4;
     const Eigen::Vector3d& A = corners_marker[4 * band + j];
     const Eigen::Vector3d& B = corners_marker[4 * band + (j + 1) % 4];
     const Eigen::Vector3d line_m = Eigen::Vector3d(A.x() / scale, A.y() / scale, 1.0)
                                        .cross(Eigen::Vector3d(B.x() / scale, B.y() / scale, 1.0));
-    for (const Eigen::Vector2d& x : samples[k]) obs.push_back({line_m, x});
+    for (const Eigen::Vector2d& x : samples[k]) residuals.obs.push_back({line_m, x});
   }
-  if (obs.size() < 16) return false;
-  auto residuals = [&](const Eigen::Matrix<double, 8, 1>& h, Eigen::VectorXd* r) {
-    Eigen::Matrix3d Hm;
-    Hm << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1.0;
-    const Eigen::Matrix3d Hit = Hm.inverse().transpose();
-    r->resize(static_cast<Eigen::Index>(obs.size()));
-    for (size_t i = 0; i < obs.size(); ++i) {
-      const Eigen::Vector3d l = Hit * obs[i].line_m;
-      (*r)(static_cast<Eigen::Index>(i)) = (l.x() * obs[i].x.x() + l.y() * obs[i].x.y() + l.z()) / l.head<2>().norm();
-    }
-  };
-  Eigen::Matrix3d H0 = *H / (*H)(2, 2);
+  if (residuals.obs.size() < 16) return false;
+  const Eigen::Matrix3d H0 = *H / (*H)(2, 2);
   Eigen::Matrix<double, 8, 1> h;
   h << H0(0, 0), H0(0, 1), H0(0, 2), H0(1, 0), H0(1, 1), H0(1, 2), H0(2, 0), H0(2, 1);
-  Eigen::VectorXd r, r2;
-  residuals(h, &r);
-  double cost = r.squaredNorm();
-  double lambda = 1e-6;
-  for (int iteration = 0; iteration < 8; ++iteration) {
-    // Forward differences: the residuals are smooth and the step tiny against their scale.
-    Eigen::MatrixXd J(r.size(), 8);
-    Eigen::VectorXd rp;
-    for (int k = 0; k < 8; ++k) {
-      const double step = 1e-7 * std::max(1.0, std::abs(h(k)));
-      Eigen::Matrix<double, 8, 1> hp = h;
-      hp(k) += step;
-      residuals(hp, &rp);
-      J.col(k) = (rp - r) / step;
-    }
-    Eigen::Matrix<double, 8, 8> JtJ = J.transpose() * J;
-    const Eigen::Matrix<double, 8, 1> g = J.transpose() * r;
-    bool improved = false, converged = false;
-    for (int attempt = 0; attempt < 6 && !improved; ++attempt) {
-      Eigen::Matrix<double, 8, 8> A = JtJ;
-      A.diagonal() *= 1.0 + lambda;
-      const Eigen::Matrix<double, 8, 1> dh = -A.ldlt().solve(g);
-      const Eigen::Matrix<double, 8, 1> hn = h + dh;
-      residuals(hn, &r2);
-      if (r2.allFinite() && r2.squaredNorm() < cost) {
-        converged = r2.squaredNorm() > (1.0 - 1e-6) * cost;
-        h = hn, r = r2, cost = r2.squaredNorm(), lambda *= 0.1, improved = true;
-      } else {
-        lambda *= 10.0;
-      }
-    }
-    if (!improved || converged) break;
-  }
+  using Function = ceres::TinySolverAutoDiffFunction<SideDistanceResiduals, Eigen::Dynamic, 8>;
+  const Function function(residuals);
+  ceres::TinySolver<Function> solver;
+  // Levenberg-Marquardt from the corners' homography, started nearly undamped (the start is
+  // close and the residuals smooth) and stopped after 8 steps or once a step lowers the sum
+  // of squares by less than 1e-6 of its starting value; no gradient, step-size or cost floor.
+  Eigen::VectorXd r0(residuals.NumResiduals());
+  residuals(h.data(), r0.data());
+  solver.options.max_num_iterations = 9;  // iterations 1..8 each try one step
+  solver.options.initial_trust_region_radius = 1e6;
+  solver.options.function_tolerance = 1e-6 * r0.squaredNorm();
+  solver.options.gradient_tolerance = 0.0;
+  solver.options.parameter_tolerance = 0.0;
+  solver.options.cost_threshold = 0.0;
+  solver.Solve(function, &h);
   Eigen::Matrix3d Hm;
   Hm << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1.0;
   if (!Hm.allFinite()) return false;
