@@ -21,11 +21,12 @@ freedog_add_library(vision
     line_follower.cc
     color_band_marker.cc
     color_band_detector.cc
+    color_band_corners.cc
   DEPS
     freedog::kinematics
     ${OpenCV_LIBS}
     apriltag::apriltag
     Eigen3::Eigen
     yaml-cpp  # the marker library files (color_band_marker.cc)
-    Ceres::ceres  # ceres::TinySolver in the marker-wide corner refinement (color_band_detector.cc)
+    Ceres::ceres  # ceres::TinySolver in the marker-wide corner refinement (color_band_corners.cc)
 )
