@@ -269,84 +269,85 @@ class FrameTracer {
       board_min_.emplace_back(-margin, -margin);
       board_max_.emplace_back((b.cols - 1) * b.square_size + margin, (b.rows - 1) * b.square_size + margin);
     }
-    // Bounding boxes (slightly enlarged against rounding) of line segments and patches,
-    // later entries first so that the first hit in a cell is the one drawn on top.
-    constexpr double kSlack = 1e-9;
-    std::vector<GroundGrid::Box> boxes;
-    for (int l = static_cast<int>(scene.lines.size()) - 1; l >= 0; --l) {
-      const RenderPaintedLine& line = scene.lines[l];
-      const double r = 0.5 * line.width + kSlack;
-      for (size_t i = 0; i + 1 < line.points_xy.size(); ++i) {
-        Segment seg;
-        seg.a = line.points_xy[i];
-        seg.ab = line.points_xy[i + 1] - line.points_xy[i];
-        seg.len2 = seg.ab.squaredNorm();
-        seg.half_width = 0.5 * line.width;
-        seg.line = l;
-        const Eigen::Vector2d lo = line.points_xy[i].cwiseMin(line.points_xy[i + 1]);
-        const Eigen::Vector2d hi = line.points_xy[i].cwiseMax(line.points_xy[i + 1]);
-        boxes.push_back({(lo.array() - r).matrix(), (hi.array() + r).matrix(), static_cast<int>(segments_.size())});
-        segments_.push_back(seg);
-      }
-    }
-    line_grid_.Build(boxes);
-    boxes.clear();
-    for (int k = static_cast<int>(scene.patches.size()) - 1; k >= 0; --k) {
-      const std::vector<Eigen::Vector2d>& polygon = scene.patches[k].polygon_xy;
-      Eigen::Vector2d lo = polygon[0], hi = polygon[0];
-      for (const Eigen::Vector2d& q : polygon) {
-        lo = lo.cwiseMin(q);
-        hi = hi.cwiseMax(q);
-      }
-      boxes.push_back({(lo.array() - kSlack).matrix(), (hi.array() + kSlack).matrix(), k});
-    }
-    patch_grid_.Build(boxes);
+    BuildLineGrid();
+    BuildPatchGrid();
     ground_only_ = scene.ground.enabled && scene.chessboards.empty() && scene.boxes.empty() && scene.plates.empty();
-    auto shade = [&](const Eigen::Vector3d& n) {
-      return scene_.ambient + (1.0 - scene_.ambient) * std::max(0.0, n.dot(light_w_));
-    };
-    ground_shade_up_ = shade(Eigen::Vector3d::UnitZ());
-    ground_shade_down_ = shade(-Eigen::Vector3d::UnitZ());
+    ground_shade_up_ = Lambert(Eigen::Vector3d::UnitZ());
+    ground_shade_down_ = Lambert(-Eigen::Vector3d::UnitZ());
   }
 
-  // Colour seen along the ray (x', y', 1) in C.
+  // Colour seen along the ray (x', y', 1) in C: the nearest hit over the ground, the
+  // chessboards, the boxes and the plates, in that order (a later object replaces a hit only
+  // when strictly nearer), shaded by its face's normal.
   Eigen::Vector3d Trace(const Eigen::Vector3f& ray_c) const {
     if (ray_c.z() == 0.0f) return scene_.background_bgr;
     const Eigen::Vector3d d_w = R_w_c_ * ray_c.cast<double>();
-    if (ground_only_) {
-      // Only the ground plane: the same computation without the object loops, with the
-      // shading of its two sides precomputed.
-      if (!(std::abs(d_w.z()) > 1e-15)) return scene_.background_bgr;
-      const double t = (scene_.ground.height - p_w_c_.z()) / d_w.z();
-      if (!(t > kMinRayDistance)) return scene_.background_bgr;
-      const Eigen::Vector3d p = p_w_c_ + t * d_w;
-      return GroundColor(p.x(), p.y()) * (d_w.z() > 0.0 ? ground_shade_down_ : ground_shade_up_);
-    }
-    double best_t = kNoHit;
-    Eigen::Vector3d color = scene_.background_bgr;
-    Eigen::Vector3d normal_w = Eigen::Vector3d::UnitZ();
+    if (ground_only_) return TraceGroundOnly(d_w);
+    Hit hit{kNoHit, scene_.background_bgr, Eigen::Vector3d::UnitZ()};
+    HitGround(d_w, &hit);
+    HitChessboards(d_w, &hit);
+    HitBoxes(d_w, &hit);
+    HitPlates(d_w, &hit);
+    if (hit.t == kNoHit) return hit.color;
+    // Lambertian shading with the normal turned towards the camera.
+    if (hit.normal_w.dot(d_w) > 0.0) hit.normal_w = -hit.normal_w;
+    return hit.color * Lambert(hit.normal_w);
+  }
 
-    if (scene_.ground.enabled && std::abs(d_w.z()) > 1e-15) {
-      const double t = (scene_.ground.height - p_w_c_.z()) / d_w.z();
-      if (t > kMinRayDistance) {
-        best_t = t;
-        const Eigen::Vector3d p = p_w_c_ + t * d_w;
-        color = GroundColor(p.x(), p.y());
-        normal_w = Eigen::Vector3d::UnitZ();
-      }
-    }
+ private:
+  // The nearest surface found so far along a ray: distance, unshaded colour, normal in W.
+  struct Hit {
+    double t;
+    Eigen::Vector3d color;
+    Eigen::Vector3d normal_w;
+  };
+
+  // Shade of a face with normal n (turned towards the camera): ambient plus the diffuse share.
+  double Lambert(const Eigen::Vector3d& n) const {
+    return scene_.ambient + (1.0 - scene_.ambient) * std::max(0.0, n.dot(light_w_));
+  }
+
+  // Only the ground plane: the same computation as Trace without the object loops, with the
+  // shading of its two sides precomputed.
+  Eigen::Vector3d TraceGroundOnly(const Eigen::Vector3d& d_w) const {
+    if (!(std::abs(d_w.z()) > 1e-15)) return scene_.background_bgr;
+    const double t = (scene_.ground.height - p_w_c_.z()) / d_w.z();
+    if (!(t > kMinRayDistance)) return scene_.background_bgr;
+    const Eigen::Vector3d p = p_w_c_ + t * d_w;
+    return GroundColor(p.x(), p.y()) * (d_w.z() > 0.0 ? ground_shade_down_ : ground_shade_up_);
+  }
+
+  // The terrain board (§5.3): the ground plane z = ground.height, seen from either side.
+  void HitGround(const Eigen::Vector3d& d_w, Hit* hit) const {
+    if (!scene_.ground.enabled || !(std::abs(d_w.z()) > 1e-15)) return;
+    const double t = (scene_.ground.height - p_w_c_.z()) / d_w.z();
+    if (!(t > kMinRayDistance)) return;
+    hit->t = t;
+    const Eigen::Vector3d p = p_w_c_ + t * d_w;
+    hit->color = GroundColor(p.x(), p.y());
+    hit->normal_w = Eigen::Vector3d::UnitZ();
+  }
+
+  // Chessboard rigs (§5.2.2): the board plane z = 0 of each board frame, within the board's
+  // white border.
+  void HitChessboards(const Eigen::Vector3d& d_w, Hit* hit) const {
     for (size_t i = 0; i < boards_.size(); ++i) {
       const PreparedObject& o = boards_[i];
       const Eigen::Vector3d d = o.R_o_w * d_w;
       if (std::abs(d.z()) < 1e-15) continue;
       const double t = -o.p_o_c.z() / d.z();
-      if (!(t > kMinRayDistance && t < best_t)) continue;
+      if (!(t > kMinRayDistance && t < hit->t)) continue;
       const double x = o.p_o_c.x() + t * d.x(), y = o.p_o_c.y() + t * d.y();
       if (x < board_min_[i].x() || y < board_min_[i].y() || x > board_max_[i].x() || y > board_max_[i].y()) continue;
-      best_t = t;
-      color = BoardColor(scene_.chessboards[i], x, y);
-      normal_w = o.R_w_o.col(2);
+      hit->t = t;
+      hit->color = BoardColor(scene_.chessboards[i], x, y);
+      hit->normal_w = o.R_w_o.col(2);
     }
+  }
+
+  // Box obstacles (§5.4): the entry face of each box (slab method in the box frame), its
+  // texture seeded per face so that every face looks different.
+  void HitBoxes(const Eigen::Vector3d& d_w, Hit* hit) const {
     for (size_t i = 0; i < boxes_.size(); ++i) {
       const PreparedObject& o = boxes_[i];
       const RenderBox& box = scene_.boxes[i];
@@ -370,42 +371,83 @@ class FrameTracer {
         t_exit = std::min(t_exit, t1);
         if (t_enter > t_exit) miss = true;
       }
-      if (miss || axis < 0 || !(t_enter > kMinRayDistance && t_enter < best_t)) continue;
-      best_t = t_enter;
+      if (miss || axis < 0 || !(t_enter > kMinRayDistance && t_enter < hit->t)) continue;
+      hit->t = t_enter;
       const Eigen::Vector3d p = o.p_o_c + t_enter * d;
       const int a = (axis + 1) % 3, b = (axis + 2) % 3;
       const uint64_t face = static_cast<uint64_t>(i) * 6 + static_cast<uint64_t>(axis) * 2 + (d(axis) > 0 ? 1 : 0);
       const double n = box.noise_amplitude == 0.0 ? 0.0 : Texture(p(a), p(b), box.noise_scale, SplitMix64(face));
-      color = box.color_bgr * (1.0 + box.noise_amplitude * n);
-      normal_w = o.R_w_o.col(axis);
+      hit->color = box.color_bgr * (1.0 + box.noise_amplitude * n);
+      hit->normal_w = o.R_w_o.col(axis);
     }
+  }
+
+  // Printed plates (§5.4.1 coloured bands, AprilTags): the plate plane z = 0 within its
+  // rectangle, coloured by the last of its rectangles that contains the hit (later rectangles
+  // are printed on top).
+  void HitPlates(const Eigen::Vector3d& d_w, Hit* hit) const {
     for (size_t i = 0; i < plates_.size(); ++i) {
       const PreparedObject& o = plates_[i];
       const RenderPlate& plate = scene_.plates[i];
       const Eigen::Vector3d d = o.R_o_w * d_w;
       if (std::abs(d.z()) < 1e-15) continue;
       const double t = -o.p_o_c.z() / d.z();
-      if (!(t > kMinRayDistance && t < best_t)) continue;
+      if (!(t > kMinRayDistance && t < hit->t)) continue;
       const double x = o.p_o_c.x() + t * d.x(), y = o.p_o_c.y() + t * d.y();
       if (std::abs(x) > 0.5 * plate.width || std::abs(y) > 0.5 * plate.height) continue;
-      best_t = t;
-      color = plate.color_bgr;
+      hit->t = t;
+      hit->color = plate.color_bgr;
       for (auto it = plate.rects.rbegin(); it != plate.rects.rend(); ++it) {
         if (x >= it->min_xy.x() && x < it->max_xy.x() && y >= it->min_xy.y() && y < it->max_xy.y()) {
-          color = it->color_bgr;
+          hit->color = it->color_bgr;
           break;
         }
       }
-      normal_w = o.R_w_o.col(2);
+      hit->normal_w = o.R_w_o.col(2);
     }
-    if (best_t == kNoHit) return color;
-    // Lambertian shading with the normal turned towards the camera.
-    if (normal_w.dot(d_w) > 0.0) normal_w = -normal_w;
-    const double shade = scene_.ambient + (1.0 - scene_.ambient) * std::max(0.0, normal_w.dot(light_w_));
-    return color * shade;
   }
 
- private:
+  // The segments of the painted lines (§3.3) in a grid over the ground, so that a ground hit
+  // tests only the segments near it; bounding boxes slightly enlarged against rounding, later
+  // lines first so that the first hit in a cell is the one drawn on top.
+  void BuildLineGrid() {
+    constexpr double kSlack = 1e-9;
+    std::vector<GroundGrid::Box> boxes;
+    for (int l = static_cast<int>(scene_.lines.size()) - 1; l >= 0; --l) {
+      const RenderPaintedLine& line = scene_.lines[l];
+      const double r = 0.5 * line.width + kSlack;
+      for (size_t i = 0; i + 1 < line.points_xy.size(); ++i) {
+        Segment seg;
+        seg.a = line.points_xy[i];
+        seg.ab = line.points_xy[i + 1] - line.points_xy[i];
+        seg.len2 = seg.ab.squaredNorm();
+        seg.half_width = 0.5 * line.width;
+        seg.line = l;
+        const Eigen::Vector2d lo = line.points_xy[i].cwiseMin(line.points_xy[i + 1]);
+        const Eigen::Vector2d hi = line.points_xy[i].cwiseMax(line.points_xy[i + 1]);
+        boxes.push_back({(lo.array() - r).matrix(), (hi.array() + r).matrix(), static_cast<int>(segments_.size())});
+        segments_.push_back(seg);
+      }
+    }
+    line_grid_.Build(boxes);
+  }
+
+  // The no-step patches (§5.3.1) in a grid over the ground, later patches first (as lines).
+  void BuildPatchGrid() {
+    constexpr double kSlack = 1e-9;
+    std::vector<GroundGrid::Box> boxes;
+    for (int k = static_cast<int>(scene_.patches.size()) - 1; k >= 0; --k) {
+      const std::vector<Eigen::Vector2d>& polygon = scene_.patches[k].polygon_xy;
+      Eigen::Vector2d lo = polygon[0], hi = polygon[0];
+      for (const Eigen::Vector2d& q : polygon) {
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+      boxes.push_back({(lo.array() - kSlack).matrix(), (hi.array() + kSlack).matrix(), k});
+    }
+    patch_grid_.Build(boxes);
+  }
+
   PreparedObject Prepare(const Rigid3d& T_w_o) const {
     PreparedObject o;
     o.R_w_o = T_w_o.Rotation();
