@@ -61,7 +61,7 @@ struct ImuNoiseOptions {
   bool IsValid(std::string* error) const;
   // Takes those four keys (same names) from calibration.noise when present; defaults
   // otherwise. Other keys are ignored.
-  static ImuNoiseOptions FromCalibration(const Calibration& calibration, const ImuNoiseOptions& defaults = {});
+  static ImuNoiseOptions FromCalibration(const Calibration& calibration, const ImuNoiseOptions& defaults);
 };
 
 

@@ -17,6 +17,7 @@ PACKAGES=(
   libceres-dev             # tests push ceres::Jet through the kinematics; later the estimator
   libapriltag-dev          # AprilTag detection (vision/)
   nlohmann-json3-dev       # results.json and the options record (header-only)
+  libspng-dev libdeflate-dev # only tests/bench/bench_png.cc, timing them against our PNG encoder
 )
 
 missing=()

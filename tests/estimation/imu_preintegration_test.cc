@@ -254,7 +254,7 @@ TEST(ImuNoiseOptionsTest, FromCalibrationReadsKeysAndKeepsDefaults) {
   calibration.noise["gyro_noise_density"] = 1.7e-4;
   calibration.noise["accel_bias_random_walk"] = 3e-3;
   calibration.noise["unrelated_key"] = 7.0;
-  const ImuNoiseOptions options = ImuNoiseOptions::FromCalibration(calibration);
+  const ImuNoiseOptions options = ImuNoiseOptions::FromCalibration(calibration, ImuNoiseOptions());
   const ImuNoiseOptions defaults;
   EXPECT_EQ(options.gyro_noise_density, 1.7e-4);  // copied, not converted
   EXPECT_EQ(options.accel_bias_random_walk, 3e-3);
