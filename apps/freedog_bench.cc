@@ -34,11 +34,12 @@
 
 #include "datasets/dataset.h"
 #include "datasets/options_io.h"
+#include "datasets/robot_order.h"
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
+#include "estimation/estimator_registry.h"
 #include "estimation/evaluation/benchmark_report.h"
 #include "estimation/evaluation/benchmark_run.h"
-#include "estimation/estimator_registry.h"
 #include "kinematics/robot_model.h"
 
 namespace fs = std::filesystem;
@@ -88,7 +89,7 @@ struct NamedDataset {
 // --set (keys `estimator.<name>.*`; any other key is a scenario option, as freedog-sim's).
 struct RunSettings {
   OptionSettings scenario;
-  std::map<std::string, OptionSettings> estimators;  // by estimator name
+  std::map<std::string, OptionSettings> estimators;                 // by estimator name
   nlohmann::ordered_json record = nlohmann::ordered_json::array();  // as given, for results.json
 };
 
@@ -108,7 +109,8 @@ void AddSetting(const OptionSetting& setting, bool from_config, RunSettings* run
   } else if (!from_config) {
     run->scenario.push_back(setting);
   } else {
-    throw OptionsError(setting.source + ": unknown key '" + key + "' (a config file holds scenario: and estimator:)");
+    throw OptionsError(setting.source + ": unknown key '" + key +
+                       "' (a config file holds scenario: and estimator:)");
   }
   YAML::Emitter text;
   text << YAML::Flow << setting.value;
@@ -120,9 +122,82 @@ void PrintOptionKeys(const std::string& only) {
     if (!only.empty() && e.name != only) continue;
     std::printf("%s: %s\n", e.name.c_str(), e.description.c_str());
     for (const OptionKey& k : e.keys()) {
-      std::printf("  estimator.%s.%s=%s  %s\n", e.name.c_str(), k.key.c_str(), k.value.c_str(), k.help.c_str());
+      std::printf("  estimator.%s.%s=%s  %s\n", e.name.c_str(), k.key.c_str(), k.value.c_str(),
+                  k.help.c_str());
     }
   }
+}
+
+// The scenario's datasets, one per seed, with their options described for results.json.
+std::vector<NamedDataset> SimulateDatasets(const std::string& scenario, const OptionSettings& settings,
+                                           const std::string& seeds_text, const RobotModel& robot,
+                                           std::string* description) {
+  SimScenarioOptions options = ScenarioPreset(scenario);
+  ApplyScenarioOptions(settings, &options);
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("scenario options: " + error);
+  *description = DescribeScenarioOptions(options);
+  std::vector<NamedDataset> datasets;
+  for (uint64_t seed : ParseSeeds(seeds_text)) {
+    const std::string name = scenario + "_seed" + std::to_string(seed);
+    std::fprintf(stderr, "simulating %s ...\n", name.c_str());
+    SimResult result = RunSimulation(robot, options, seed);
+    std::fprintf(stderr, "  %s\n", result.summary.BriefReport().c_str());
+    datasets.push_back({name, std::move(result.dataset)});
+  }
+  return datasets;
+}
+
+// Recorded datasets, read whole (a malformed one throws before anything runs) and mapped to
+// the robot's joint and foot order, the order the estimators read.
+std::vector<NamedDataset> ReadDatasets(const std::vector<std::string>& dirs, const RobotModel& robot) {
+  std::vector<NamedDataset> datasets;
+  for (const std::string& dir : dirs) {
+    std::string name = fs::path(dir).lexically_normal().filename().string();
+    if (name.empty() || name == ".")
+      name = fs::absolute(dir).lexically_normal().parent_path().filename().string();
+    std::fprintf(stderr, "reading %s ...\n", dir.c_str());
+    Dataset dataset = ReadDataset(dir);
+    MapToRobotOrder(robot, &dataset);
+    datasets.push_back({name, std::move(dataset)});
+  }
+  return datasets;
+}
+
+// One estimator, made with its settings, over one dataset; its line of progress on stderr.
+BenchmarkRun RunOne(const NamedDataset& d, const std::string& name, const OptionSettings& settings,
+                    const RobotModel& robot) {
+  ConfiguredEstimator configured = ConfigureEstimator(name, settings);
+  BenchmarkRun run = RunBenchmark(d.dataset, d.name, robot, name, *configured.estimator);
+  run.record.options = std::move(configured.options);
+  const BenchmarkRecord& r = run.record;
+  std::fprintf(stderr,
+               "  %-28s %-18s final %6.2f cm (%5.1f %% of %.3f m), ATE %5.2f cm, contacts "
+               "P %.3f R %.3f, %6.0fx real time%s\n",
+               d.name.c_str(), name.c_str(), 100 * r.final_error_m, r.drift_pct_of_displacement,
+               r.displacement_m, 100 * r.ate_rmse_m, r.contact_min_precision, r.contact_min_recall,
+               r.realtime_factor, r.health.rejected || r.health.degraded ? "  (see notes)" : "");
+  return run;
+}
+
+// TUM trajectories and plots per dataset, results.md and results.json; returns the table.
+std::string WriteOutputs(const std::string& out, const std::vector<NamedDataset>& datasets,
+                         std::map<std::string, std::vector<BenchmarkRun>>& runs_by_dataset,
+                         const std::vector<BenchmarkRecord>& records, const nlohmann::ordered_json& config,
+                         bool plots) {
+  fs::create_directories(out);
+  for (const NamedDataset& d : datasets) {
+    const fs::path folder = fs::path(out) / d.name;
+    fs::create_directories(folder);
+    for (const BenchmarkRun& run : runs_by_dataset[d.name]) {
+      WriteTumTrajectory(run.trajectory, (folder / (run.record.estimator + ".tum")).string());
+    }
+    if (plots) WriteErrorPlot(d.dataset, d.name, runs_by_dataset[d.name], (folder / "error.png").string());
+  }
+  const std::string table = ResultsMarkdown(records);
+  WriteTextFileAtomically(table, (fs::path(out) / "results.md").string());
+  WriteResultsJson(records, (fs::path(out) / "results.json").string(), config);
+  return table;
 }
 
 }  // namespace
@@ -150,8 +225,7 @@ int main(int argc, char** argv) {
   app.add_option("--estimators", estimators_text, estimator_help);
   app.add_option("--scenario", scenario,
                  "simulate this scenario (see freedog-sim --list) instead of reading datasets");
-  app.add_option("--seeds", seeds_text, "seeds to simulate with --scenario, e.g. 0-9")
-      ->capture_default_str();
+  app.add_option("--seeds", seeds_text, "seeds to simulate with --scenario, e.g. 0-9")->capture_default_str();
   app.add_option("--set", settings,
                  "key=value (repeatable): estimator.<name>.<key>=value for an estimator option "
                  "(--list-options), any other key a scenario option for --scenario (freedog-sim --list)");
@@ -177,9 +251,11 @@ int main(int argc, char** argv) {
     if (!config_file.empty()) {
       for (const OptionSetting& s : SettingsFromYamlFile(config_file)) AddSetting(s, true, &run_settings);
     }
-    for (const std::string& text : settings) AddSetting(SettingFromText(text, "--set " + text), false, &run_settings);
+    for (const std::string& text : settings)
+      AddSetting(SettingFromText(text, "--set " + text), false, &run_settings);
     if (!run_settings.scenario.empty() && scenario.empty()) {
-      throw std::invalid_argument("scenario options need --scenario (" + run_settings.scenario.front().source + ")");
+      throw std::invalid_argument("scenario options need --scenario (" +
+                                  run_settings.scenario.front().source + ")");
     }
     if (dataset_dirs.empty() == scenario.empty()) {
       throw std::invalid_argument("give either dataset folders or --scenario (not both)");
@@ -190,7 +266,8 @@ int main(int argc, char** argv) {
     for (const std::string& name : estimators) ConfigureEstimator(name, run_settings.estimators[name]);
     for (const auto& [name, given] : run_settings.estimators) {
       if (std::find(estimators.begin(), estimators.end(), name) == estimators.end()) {
-        throw std::invalid_argument(given.front().source + ": estimator '" + name + "' is not run (--estimators)");
+        throw std::invalid_argument(given.front().source + ": estimator '" + name +
+                                    "' is not run (--estimators)");
       }
     }
     if (fs::exists(out) && !fs::is_empty(out) && !force) {
@@ -198,68 +275,27 @@ int main(int argc, char** argv) {
     }
 
     const RobotModel robot = RobotModel::LittleDog();
-    std::vector<NamedDataset> datasets;
     std::string scenario_description;
-    if (!scenario.empty()) {
-      SimScenarioOptions options = ScenarioPreset(scenario);
-      ApplyScenarioOptions(run_settings.scenario, &options);
-      std::string error;
-      if (!options.IsValid(&error)) throw std::invalid_argument("scenario options: " + error);
-      scenario_description = DescribeScenarioOptions(options);
-      for (uint64_t seed : ParseSeeds(seeds_text)) {
-        const std::string name = scenario + "_seed" + std::to_string(seed);
-        std::fprintf(stderr, "simulating %s ...\n", name.c_str());
-        SimResult result = RunSimulation(robot, options, seed);
-        std::fprintf(stderr, "  %s\n", result.summary.BriefReport().c_str());
-        datasets.push_back({name, std::move(result.dataset)});
-      }
-    } else {
-      for (const std::string& dir : dataset_dirs) {
-        std::string name = fs::path(dir).lexically_normal().filename().string();
-        if (name.empty() || name == ".") name = fs::absolute(dir).lexically_normal().parent_path().filename().string();
-        std::fprintf(stderr, "reading %s ...\n", dir.c_str());
-        datasets.push_back({name, ReadDataset(dir)});
-      }
-    }
+    const std::vector<NamedDataset> datasets =
+        scenario.empty()
+            ? ReadDatasets(dataset_dirs, robot)
+            : SimulateDatasets(scenario, run_settings.scenario, seeds_text, robot, &scenario_description);
 
     // Runs every estimator on every dataset before writing anything.
     std::vector<BenchmarkRecord> records;
     std::map<std::string, std::vector<BenchmarkRun>> runs_by_dataset;
     for (const NamedDataset& d : datasets) {
       for (const std::string& name : estimators) {
-        ConfiguredEstimator configured = ConfigureEstimator(name, run_settings.estimators[name]);
-        BenchmarkRun run = RunBenchmark(d.dataset, d.name, robot, name, *configured.estimator);
-        run.record.options = std::move(configured.options);
-        const BenchmarkRecord& r = run.record;
-        std::fprintf(stderr,
-                     "  %-28s %-18s final %6.2f cm (%5.1f %% of %.3f m), ATE %5.2f cm, contacts "
-                     "P %.3f R %.3f, %6.0fx real time%s\n",
-                     d.name.c_str(), name.c_str(), 100 * r.final_error_m,
-                     r.drift_pct_of_displacement, r.displacement_m, 100 * r.ate_rmse_m,
-                     r.contact_min_precision, r.contact_min_recall, r.realtime_factor,
-                     r.health.rejected || r.health.degraded ? "  (see notes)" : "");
-        records.push_back(r);
+        BenchmarkRun run = RunOne(d, name, run_settings.estimators[name], robot);
+        records.push_back(run.record);
         runs_by_dataset[d.name].push_back(std::move(run));
       }
     }
 
-    fs::create_directories(out);
-    for (const NamedDataset& d : datasets) {
-      const fs::path folder = fs::path(out) / d.name;
-      fs::create_directories(folder);
-      for (const BenchmarkRun& run : runs_by_dataset[d.name]) {
-        WriteTumTrajectory(run.trajectory, (folder / (run.record.estimator + ".tum")).string());
-      }
-      if (!no_plots) {
-        WriteErrorPlot(d.dataset, d.name, runs_by_dataset[d.name], (folder / "error.png").string());
-      }
-    }
-    const std::string table = ResultsMarkdown(records);
-    WriteTextFileAtomically(table, (fs::path(out) / "results.md").string());
     nlohmann::ordered_json config;
     if (!scenario_description.empty()) config["scenario"] = scenario_description;
     config["settings"] = run_settings.record;
-    WriteResultsJson(records, (fs::path(out) / "results.json").string(), config);
+    const std::string table = WriteOutputs(out, datasets, runs_by_dataset, records, config, !no_plots);
     std::printf("%s\n", table.c_str());
     std::printf("results: %s/results.json, %s/results.md", out.c_str(), out.c_str());
     if (!no_plots) std::printf(", plots: %s/<dataset>/error.png", out.c_str());

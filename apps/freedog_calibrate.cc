@@ -177,7 +177,8 @@ int RunIntrinsics(const IntrinsicsArgs& args) {
   options.min_good_views = args.min_views;
   std::string error;
   if (!options.IsValid(&error)) throw UserError{error};
-  if (args.images.empty() == args.dataset.empty()) throw UserError{"give exactly one of --images and --dataset"};
+  if (args.images.empty() == args.dataset.empty())
+    throw UserError{"give exactly one of --images and --dataset"};
 
   std::vector<std::string> paths;
   if (!args.dataset.empty()) {
@@ -216,25 +217,28 @@ int NotImplemented(const std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"freedog-calibrate: offline batch calibration of the camera (intrinsics, extrinsics, latency)"};
+  CLI::App app{
+      "freedog-calibrate: offline batch calibration of the camera (intrinsics, extrinsics, latency)"};
   app.require_subcommand(1);
 
   IntrinsicsArgs intrinsics;
-  CLI::App* cmd_intrinsics =
-      app.add_subcommand("intrinsics", "intrinsic calibration (pinhole + k1 k2 p1 p2 [k3]) from chessboard images");
-  CLI::Option* images_option =
-      cmd_intrinsics->add_option("--images", intrinsics.images, "folders of images, glob patterns or image files");
-  CLI::Option* dataset_option =
-      cmd_intrinsics->add_option("--dataset", intrinsics.dataset, "a freedog dataset whose cam0/ images to use");
+  CLI::App* cmd_intrinsics = app.add_subcommand(
+      "intrinsics", "intrinsic calibration (pinhole + k1 k2 p1 p2 [k3]) from chessboard images");
+  CLI::Option* images_option = cmd_intrinsics->add_option("--images", intrinsics.images,
+                                                          "folders of images, glob patterns or image files");
+  CLI::Option* dataset_option = cmd_intrinsics->add_option("--dataset", intrinsics.dataset,
+                                                           "a freedog dataset whose cam0/ images to use");
   images_option->excludes(dataset_option);
   cmd_intrinsics->add_option("--board", intrinsics.board, "inner corners COLSxROWS")->capture_default_str();
   cmd_intrinsics->add_option("--square", intrinsics.square, "square size [m]")->capture_default_str();
   cmd_intrinsics->add_flag("--fix-aspect", intrinsics.fix_aspect, "estimate one focal length (fx = fy)");
   cmd_intrinsics->add_flag("--k3", intrinsics.k3, "also estimate the third radial coefficient k3");
-  cmd_intrinsics->add_option("--min-views", intrinsics.min_views, "views with the board needed")->capture_default_str();
+  cmd_intrinsics->add_option("--min-views", intrinsics.min_views, "views with the board needed")
+      ->capture_default_str();
   cmd_intrinsics->add_option("--out", intrinsics.out, "output YAML (OpenCV FileStorage)")->required();
 
-  CLI::App* cmd_extrinsics = app.add_subcommand("extrinsics", "body-to-camera extrinsic T_b_c (not implemented yet)");
+  CLI::App* cmd_extrinsics =
+      app.add_subcommand("extrinsics", "body-to-camera extrinsic T_b_c (not implemented yet)");
   CLI::App* cmd_latency = app.add_subcommand("latency", "camera latency td (not implemented yet)");
   CLI::App* cmd_all = app.add_subcommand("all", "intrinsics, extrinsics and latency (not implemented yet)");
   for (CLI::App* cmd : {cmd_extrinsics, cmd_latency, cmd_all}) cmd->allow_extras();

@@ -32,18 +32,18 @@ void PrintRobot(const RobotModel& robot) {
   std::printf("robot %s (%s)\n", robot.name().c_str(), robot.source().c_str());
   std::printf("  legs %d, joints %d, total mass %.4f kg\n", robot.num_legs(), robot.num_joints(),
               robot.total_mass());
-  std::printf("\n  %-6s %-8s %-24s %-10s %-10s %-26s\n", "leg", "joint", "origin in parent [m]",
-              "lower", "upper", "axis");
+  std::printf("\n  %-6s %-8s %-24s %-10s %-10s %-26s\n", "leg", "joint", "origin in parent [m]", "lower",
+              "upper", "axis");
   for (const LegModel& leg : robot.legs()) {
     for (const JointModel& joint : leg.joints) {
       const Eigen::Vector3d& t = joint.T_parent_joint.t;
-      std::printf("  %-6s %-8s (%7.4f %7.4f %7.4f) %+9.4f  %+9.4f  (%g %g %g)\n",
-                  leg.name.c_str(), joint.name.c_str(), t.x(), t.y(), t.z(), joint.lower,
-                  joint.upper, joint.axis.x(), joint.axis.y(), joint.axis.z());
+      std::printf("  %-6s %-8s (%7.4f %7.4f %7.4f) %+9.4f  %+9.4f  (%g %g %g)\n", leg.name.c_str(),
+                  joint.name.c_str(), t.x(), t.y(), t.z(), joint.lower, joint.upper, joint.axis.x(),
+                  joint.axis.y(), joint.axis.z());
     }
     const Eigen::Vector3d& f = leg.T_lower_foot.t;
-    std::printf("  %-6s %-8s (%7.4f %7.4f %7.4f)  foot sphere r = %.4f m\n", leg.name.c_str(),
-                "foot", f.x(), f.y(), f.z(), leg.foot_radius);
+    std::printf("  %-6s %-8s (%7.4f %7.4f %7.4f)  foot sphere r = %.4f m\n", leg.name.c_str(), "foot", f.x(),
+                f.y(), f.z(), leg.foot_radius);
   }
 
   const Eigen::VectorXd q = robot.NominalStanceJoints();
@@ -53,15 +53,13 @@ void PrintRobot(const RobotModel& robot) {
   std::printf("  %-6s %-30s %-28s\n", "leg", "q hx hy k [rad]", "p_b_f [m]");
   for (int l = 0; l < robot.num_legs(); ++l) {
     const int j = robot.leg(l).first_joint_index;
-    std::printf("  %-6s (%+7.4f %+7.4f %+7.4f)      (%+7.4f %+7.4f %+7.4f)\n",
-                robot.leg(l).name.c_str(), q[j], q[j + 1], q[j + 2], feet[l].x(), feet[l].y(),
-                feet[l].z());
+    std::printf("  %-6s (%+7.4f %+7.4f %+7.4f)      (%+7.4f %+7.4f %+7.4f)\n", robot.leg(l).name.c_str(),
+                q[j], q[j + 1], q[j + 2], feet[l].x(), feet[l].y(), feet[l].z());
   }
   if (robot.has_camera()) {
     const Rigid3d T_b_c = robot.T_b_c();
     std::printf("\n  camera T_b_c: p_b_c = (%.4f %.4f %.4f) m, q_b_c (w x y z) = (%.4f %.4f %.4f %.4f)\n",
-                T_b_c.t.x(), T_b_c.t.y(), T_b_c.t.z(), T_b_c.q.w(), T_b_c.q.x(), T_b_c.q.y(),
-                T_b_c.q.z());
+                T_b_c.t.x(), T_b_c.t.y(), T_b_c.t.z(), T_b_c.q.w(), T_b_c.q.x(), T_b_c.q.y(), T_b_c.q.z());
   }
 }
 
@@ -82,8 +80,7 @@ void PrintStream(const char* name, const Samples& samples) {
 void PrintDataset(const std::string& dir, const Dataset& d) {
   std::printf("dataset %s\n", dir.c_str());
   std::printf("  format %s version %d, robot %s, scenario %s, seed %llu\n", d.info.format.c_str(),
-              d.info.version, d.info.robot.c_str(),
-              d.info.scenario.empty() ? "-" : d.info.scenario.c_str(),
+              d.info.version, d.info.robot.c_str(), d.info.scenario.empty() ? "-" : d.info.scenario.c_str(),
               static_cast<unsigned long long>(d.info.seed));
   std::printf("  joints (%zu):", d.joint_names.size());
   for (const auto& n : d.joint_names) std::printf(" %s", n.c_str());
@@ -103,8 +100,8 @@ void PrintDataset(const std::string& dir, const Dataset& d) {
   PrintStream("cam0/frames.csv", d.frames);
   if (d.calibration.camera) {
     const CameraIntrinsics& c = *d.calibration.camera;
-    std::printf("  camera %dx%d fx %.2f fy %.2f cx %.2f cy %.2f, td %.4f s\n", c.image_width,
-                c.image_height, c.fx, c.fy, c.cx, c.cy, d.calibration.td_s.value_or(0.0));
+    std::printf("  camera %dx%d fx %.2f fy %.2f cx %.2f cy %.2f, td %.4f s\n", c.image_width, c.image_height,
+                c.fx, c.fy, c.cx, c.cy, d.calibration.td_s.value_or(0.0));
   }
   PrintStream("truth/body.csv", d.truth.body);
   PrintStream("truth/contacts", d.truth.contacts);
@@ -153,10 +150,11 @@ int main(int argc, char** argv) {
   double seconds = 2.0;
   uint64_t seed = 0;
   bool force = false;
-  CLI::App* example_cmd = app.add_subcommand(
-      "example", "write a small synthetic dataset, read it back, check the round trip");
+  CLI::App* example_cmd =
+      app.add_subcommand("example", "write a small synthetic dataset, read it back, check the round trip");
   example_cmd->add_option("--out", out, "output folder (must be absent or empty)")->required();
-  example_cmd->add_option("--seconds", seconds, "duration [s]")->capture_default_str()
+  example_cmd->add_option("--seconds", seconds, "duration [s]")
+      ->capture_default_str()
       ->check(CLI::Range(0.1, 600.0));
   example_cmd->add_option("--seed", seed, "random seed")->capture_default_str();
   example_cmd->add_flag("--force", force, "replace a non-empty output folder");

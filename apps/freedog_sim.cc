@@ -29,8 +29,8 @@
 
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
 #include <glog/logging.h>
+#include <CLI/CLI.hpp>
 
 #include "datasets/dataset.h"
 #include "datasets/sim/simulation.h"
@@ -78,7 +78,9 @@ int main(int argc, char** argv) {
   app.add_option("scenario", scenario, "scenario name (--list shows them)");
   app.add_option("--out,-o", out, "output dataset folder");
   app.add_option("--seed", seed, "random seed of the sensor noise (default 0)");
-  app.add_option("--camera", camera, "camera preset: none, usb (15 fps, td -60 ms) or firewire (30 fps, td +30 ms); default: the scenario's");
+  app.add_option("--camera", camera,
+                 "camera preset: none, usb (15 fps, td -60 ms) or firewire (30 fps, td +30 ms); default: the "
+                 "scenario's");
   app.add_option("--set", sets, "override an option, key=value (repeatable; --list shows keys)")
       ->allow_extra_args(false);  // one value per --set: a scenario after it stays positional
   app.add_option("--config", config_file,
@@ -153,8 +155,8 @@ int main(int argc, char** argv) {
     if (options.camera != "none" || options.motion == "markers") {
       fs::path target = fs::absolute(out).lexically_normal();
       if (target.filename().empty()) target = target.parent_path();  // "DIR/"
-      frames_tmp.dir = target.parent_path() /
-                       ("." + target.filename().string() + ".frames." + std::to_string(::getpid()));
+      frames_tmp.dir =
+          target.parent_path() / ("." + target.filename().string() + ".frames." + std::to_string(::getpid()));
       fs::create_directories(frames_tmp.dir);
       output.frame_dir = frames_tmp.dir.string();
     }

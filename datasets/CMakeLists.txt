@@ -18,6 +18,7 @@ set(_datasets_sources
   png_file.cc
   random_stream.cc
   replay.cc
+  robot_order.cc
   tum_trajectory.cc
   yaml_fields.cc
   dataset_compare.cc
@@ -26,6 +27,7 @@ set(_datasets_sources
 freedog_add_library(datasets
   SOURCES ${_datasets_sources}
   DEPS
+    freedog::kinematics
     freedog::vision
     Eigen3::Eigen
     yaml-cpp

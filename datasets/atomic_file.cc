@@ -8,12 +8,14 @@
 
 namespace freedog {
 
-void WriteFileAtomically(const std::string& path, const std::function<bool(const std::string& temporary)>& write) {
+void WriteFileAtomically(const std::string& path,
+                         const std::function<bool(const std::string& temporary)>& write) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   // Hidden, unique per process, and ending in the target's extension.
-  const fs::path temporary = target.parent_path() / ("." + target.filename().string() + ".tmp-" +
-                                                     std::to_string(::getpid()) + target.extension().string());
+  const fs::path temporary =
+      target.parent_path() /
+      ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + target.extension().string());
   std::error_code ignored;
   try {
     if (!write(temporary.string())) {

@@ -14,7 +14,8 @@ namespace freedog {
 // so that writers that pick the format by extension, cv::imwrite and cv::FileStorage, pick
 // the target's) and returns false on failure; it may also throw. Throws std::runtime_error
 // "cannot write <path>[: reason]" when writing or renaming fails, rethrows what `write` threw.
-void WriteFileAtomically(const std::string& path, const std::function<bool(const std::string& temporary)>& write);
+void WriteFileAtomically(const std::string& path,
+                         const std::function<bool(const std::string& temporary)>& write);
 
 // Writes `text` to `path` atomically (as above).
 void WriteTextFileAtomically(const std::string& text, const std::string& path);

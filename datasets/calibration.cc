@@ -8,37 +8,35 @@
 namespace freedog {
 namespace {
 
-StoredTransform ReadTransform(const YamlFile& file, const YAML::Node& node,
-                              const std::string& field, double norm_tolerance) {
+StoredTransform ReadTransform(const YamlFile& file, const YAML::Node& node, const std::string& field,
+                              double norm_tolerance) {
   file.CheckMap(node, field, {"translation", "rotation"});
   StoredTransform T;
-  T.translation = file.Vector(file.Required(node, "translation", field + ".translation"),
-                              field + ".translation", 3);
-  T.rotation = file.Quaternion(file.Required(node, "rotation", field + ".rotation"),
-                               field + ".rotation", norm_tolerance);
+  T.translation =
+      file.Vector(file.Required(node, "translation", field + ".translation"), field + ".translation", 3);
+  T.rotation = file.Quaternion(file.Required(node, "rotation", field + ".rotation"), field + ".rotation",
+                               norm_tolerance);
   return T;
 }
 
 // OpenCV / ROS matrix block {rows, cols, data}.
-Eigen::VectorXd ReadMatrixData(const YamlFile& file, const YAML::Node& node,
-                               const std::string& field, int rows, int cols) {
+Eigen::VectorXd ReadMatrixData(const YamlFile& file, const YAML::Node& node, const std::string& field,
+                               int rows, int cols) {
   file.CheckMap(node, field, {"rows", "cols", "data"});
   const int64_t r = file.Int64(file.Required(node, "rows", field + ".rows"), field + ".rows");
   const int64_t c = file.Int64(file.Required(node, "cols", field + ".cols"), field + ".cols");
   if (r != rows || (cols > 0 && c != cols) || c <= 0) {
-    file.Fail(node, field, "unexpected matrix size " + std::to_string(r) + "x" +
-                               std::to_string(c));
+    file.Fail(node, field, "unexpected matrix size " + std::to_string(r) + "x" + std::to_string(c));
   }
-  return file.Vector(file.Required(node, "data", field + ".data"), field + ".data",
-                     static_cast<int>(r * c));
+  return file.Vector(file.Required(node, "data", field + ".data"), field + ".data", static_cast<int>(r * c));
 }
 
 CameraIntrinsics ReadIntrinsics(const YamlFile& file, const YAML::Node& camera) {
   CameraIntrinsics K;
   const int64_t width =
       file.Int64(file.Required(camera, "image_width", "camera.image_width"), "camera.image_width");
-  const int64_t height = file.Int64(file.Required(camera, "image_height", "camera.image_height"),
-                                    "camera.image_height");
+  const int64_t height =
+      file.Int64(file.Required(camera, "image_height", "camera.image_height"), "camera.image_height");
   if (width <= 0 || height <= 0 || width > 1 << 20 || height > 1 << 20) {
     file.Fail(camera, "camera.image_width", "image size must be positive");
   }
@@ -68,8 +66,7 @@ CameraIntrinsics ReadIntrinsics(const YamlFile& file, const YAML::Node& camera) 
   }
   const YAML::Node dist_node =
       file.Required(camera, "distortion_coefficients", "camera.distortion_coefficients");
-  const Eigen::VectorXd d =
-      ReadMatrixData(file, dist_node, "camera.distortion_coefficients", 1, -1);
+  const Eigen::VectorXd d = ReadMatrixData(file, dist_node, "camera.distortion_coefficients", 1, -1);
   if (d.size() != 4 && d.size() != 5) {
     file.Fail(dist_node, "camera.distortion_coefficients", "expected 4 or 5 coefficients");
   }
@@ -134,15 +131,14 @@ Calibration ReadCalibrationYaml(const std::string& path, const std::string& disp
                   {"image_width", "image_height", "camera_matrix", "distortion_model",
                    "distortion_coefficients", "T_b_c", "td_s"});
     calibration.camera = ReadIntrinsics(file, camera);
-    calibration.T_b_c = ReadTransform(file, file.Required(camera, "T_b_c", "camera.T_b_c"),
-                                      "camera.T_b_c", quaternion_norm_tolerance);
-    calibration.td_s =
-        file.FiniteDouble(file.Required(camera, "td_s", "camera.td_s"), "camera.td_s");
+    calibration.T_b_c = ReadTransform(file, file.Required(camera, "T_b_c", "camera.T_b_c"), "camera.T_b_c",
+                                      quaternion_norm_tolerance);
+    calibration.td_s = file.FiniteDouble(file.Required(camera, "td_s", "camera.td_s"), "camera.td_s");
   }
   if (const YAML::Node imu = root["imu"]) {
     file.CheckMap(imu, "imu", {"T_b_i"});
-    calibration.T_b_i = ReadTransform(file, file.Required(imu, "T_b_i", "imu.T_b_i"),
-                                      "imu.T_b_i", quaternion_norm_tolerance);
+    calibration.T_b_i =
+        ReadTransform(file, file.Required(imu, "T_b_i", "imu.T_b_i"), "imu.T_b_i", quaternion_norm_tolerance);
   }
   if (const YAML::Node noise = root["noise"]) {
     if (!noise.IsMap()) file.Fail(noise, "noise", "expected a map name -> value");
@@ -166,8 +162,7 @@ void WriteCalibrationYaml(const Calibration& calibration, const std::string& pat
   if (has_camera) {
     const CameraIntrinsics& K = *calibration.camera;
     if (K.distortion.size() != 4 && K.distortion.size() != 5) {
-      throw DatasetError(display_name, 0, "camera.distortion_coefficients",
-                         "expected 4 or 5 coefficients");
+      throw DatasetError(display_name, 0, "camera.distortion_coefficients", "expected 4 or 5 coefficients");
     }
     out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "image_width" << YAML::Value << K.image_width;

@@ -25,8 +25,7 @@ CsvReader::CsvReader(const std::string& path, const std::string& display_name)
   Split(text, &fields);
   for (size_t i = 0; i < fields.size(); ++i) {
     if (fields[i].empty()) {
-      throw DatasetError(display_name_, 1, "", "empty column name at position " +
-                                                   std::to_string(i + 1));
+      throw DatasetError(display_name_, 1, "", "empty column name at position " + std::to_string(i + 1));
     }
     header_.emplace_back(fields[i]);
   }
@@ -102,8 +101,7 @@ int64_t CsvReader::Int64(size_t column) const {
 }
 
 void CsvReader::Fail(int column, const std::string& what) const {
-  const std::string field =
-      column >= 0 && column < static_cast<int>(header_.size()) ? header_[column] : "";
+  const std::string field = column >= 0 && column < static_cast<int>(header_.size()) ? header_[column] : "";
   throw DatasetError(display_name_, line_, field, what);
 }
 

@@ -53,9 +53,9 @@ inline constexpr int kDatasetFormatVersion = 1;
 struct DatasetInfo {
   std::string format = kDatasetFormatName;
   int version = kDatasetFormatVersion;
-  std::string robot;     // required, e.g. "littledog"
-  std::string scenario;  // e.g. "flat_trot"; empty when not given
-  uint64_t seed = 0;     // random seed the data was generated with (0 when not given)
+  std::string robot;                       // required, e.g. "littledog"
+  std::string scenario;                    // e.g. "flat_trot"; empty when not given
+  uint64_t seed = 0;                       // random seed the data was generated with (0 when not given)
   std::map<std::string, double> rates_hz;  // nominal sensor rates, e.g. imu -> 100
   std::string notes;
 };
@@ -126,8 +126,7 @@ Dataset ReadDataset(const std::string& dir, const ReadOptions& options = {});
 // left behind and an existing `dir` is untouched. Throws DatasetError if `dir` exists and
 // is not empty (unless options.overwrite), if the dataset is inconsistent (vector sizes
 // versus names, timestamp order, frame images missing) or on I/O failure.
-void WriteDataset(const Dataset& dataset, const std::string& dir,
-                  const WriteOptions& options = {});
+void WriteDataset(const Dataset& dataset, const std::string& dir, const WriteOptions& options = {});
 
 }  // namespace freedog
 

@@ -46,8 +46,7 @@ class DifferenceList {
       Value(where + "[" + std::to_string(i) + "]", a.derived().data()[i], b.derived().data()[i]);
     }
   }
-  void Quaternion(const std::string& where, const Eigen::Quaterniond& a,
-                  const Eigen::Quaterniond& b) {
+  void Quaternion(const std::string& where, const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
     Vector(where, a.coeffs(), b.coeffs());
   }
   void Transform(const std::string& where, const StoredTransform& a, const StoredTransform& b) {
@@ -55,8 +54,7 @@ class DifferenceList {
     Quaternion(where + ".rotation", a.rotation, b.rotation);
   }
   template <typename T, typename Fn>
-  void Optional(const std::string& where, const std::optional<T>& a, const std::optional<T>& b,
-                Fn compare) {
+  void Optional(const std::string& where, const std::optional<T>& a, const std::optional<T>& b, Fn compare) {
     if (a.has_value() != b.has_value()) {
       Add(where, a ? "present" : "absent", b ? "present" : "absent");
     } else if (a) {
@@ -64,8 +62,7 @@ class DifferenceList {
     }
   }
   template <typename T, typename Fn>
-  void Samples(const std::string& where, const std::vector<T>& a, const std::vector<T>& b,
-               Fn compare) {
+  void Samples(const std::string& where, const std::vector<T>& a, const std::vector<T>& b, Fn compare) {
     if (a.size() != b.size()) {
       Add(where + ".size", std::to_string(a.size()), std::to_string(b.size()));
       return;
@@ -74,8 +71,7 @@ class DifferenceList {
       compare(where + "[" + std::to_string(i) + "]", a[i], b[i]);
     }
   }
-  void Names(const std::string& where, const std::vector<std::string>& a,
-             const std::vector<std::string>& b) {
+  void Names(const std::string& where, const std::vector<std::string>& a, const std::vector<std::string>& b) {
     auto join = [](const std::vector<std::string>& v) {
       std::string s;
       for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
@@ -103,14 +99,11 @@ void CompareCalibration(DifferenceList& d, const std::string& where, const Calib
                         Eigen::Map<const Eigen::VectorXd>(x.distortion.data(), x.distortion.size()),
                         Eigen::Map<const Eigen::VectorXd>(y.distortion.data(), y.distortion.size()));
              });
-  d.Optional(where + ".T_b_c", a.T_b_c, b.T_b_c, [&](const auto& x, const auto& y) {
-    d.Transform(where + ".T_b_c", x, y);
-  });
-  d.Optional(where + ".td_s", a.td_s, b.td_s,
-             [&](double x, double y) { d.Value(where + ".td_s", x, y); });
-  d.Optional(where + ".T_b_i", a.T_b_i, b.T_b_i, [&](const auto& x, const auto& y) {
-    d.Transform(where + ".T_b_i", x, y);
-  });
+  d.Optional(where + ".T_b_c", a.T_b_c, b.T_b_c,
+             [&](const auto& x, const auto& y) { d.Transform(where + ".T_b_c", x, y); });
+  d.Optional(where + ".td_s", a.td_s, b.td_s, [&](double x, double y) { d.Value(where + ".td_s", x, y); });
+  d.Optional(where + ".T_b_i", a.T_b_i, b.T_b_i,
+             [&](const auto& x, const auto& y) { d.Transform(where + ".T_b_i", x, y); });
   if (a.noise.size() != b.noise.size()) {
     d.Integer(where + ".noise.size", a.noise.size(), b.noise.size());
   }
@@ -126,8 +119,7 @@ void CompareCalibration(DifferenceList& d, const std::string& where, const Calib
 
 }  // namespace
 
-std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b,
-                                         size_t max_differences) {
+std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b, size_t max_differences) {
   DifferenceList d(max_differences);
   d.Text("info.format", a.info.format, b.info.format);
   d.Integer("info.version", a.info.version, b.info.version);
@@ -159,13 +151,12 @@ std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b,
               d.Integer(w + ".t_ns", x.t_ns, y.t_ns);
               d.Vector(w + ".force", x.force, y.force);
             });
-  d.Samples("mocap", a.mocap, b.mocap,
-            [&](const std::string& w, const MocapSample& x, const MocapSample& y) {
-              d.Integer(w + ".t_ns", x.t_ns, y.t_ns);
-              d.Text(w + ".object", x.object, y.object);
-              d.Vector(w + ".p", x.p, y.p);
-              d.Quaternion(w + ".q", x.q, y.q);
-            });
+  d.Samples("mocap", a.mocap, b.mocap, [&](const std::string& w, const MocapSample& x, const MocapSample& y) {
+    d.Integer(w + ".t_ns", x.t_ns, y.t_ns);
+    d.Text(w + ".object", x.object, y.object);
+    d.Vector(w + ".p", x.p, y.p);
+    d.Quaternion(w + ".q", x.q, y.q);
+  });
   d.Samples("frames", a.frames, b.frames,
             [&](const std::string& w, const CameraFrame& x, const CameraFrame& y) {
               d.Integer(w + ".t_ns", x.t_ns, y.t_ns);
@@ -187,10 +178,9 @@ std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b,
               if (x.contact != y.contact) d.Add(w + ".contact", "differ", "");
               d.Vector(w + ".slip_m", x.slip_m, y.slip_m);
             });
-  d.Optional("truth.calibration", a.truth.calibration, b.truth.calibration,
-             [&](const Calibration& x, const Calibration& y) {
-               CompareCalibration(d, "truth.calibration", x, y);
-             });
+  d.Optional(
+      "truth.calibration", a.truth.calibration, b.truth.calibration,
+      [&](const Calibration& x, const Calibration& y) { CompareCalibration(d, "truth.calibration", x, y); });
   return d.Take();
 }
 

@@ -18,8 +18,7 @@ namespace freedog {
 // stream, the frame list and the truth. Not compared: frame_images (where the pixels come
 // from: a read dataset points at files, a made one holds cv::Mats); compare image files
 // with CompareFiles when that matters.
-std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b,
-                                         size_t max_differences = 20);
+std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b, size_t max_differences = 20);
 
 // Byte-for-byte comparison of two files; false (and `why` set) if they differ or either
 // cannot be read.

@@ -13,8 +13,7 @@ namespace freedog {
 // or column name (empty when not applicable).
 class DatasetError : public std::runtime_error {
  public:
-  DatasetError(const std::string& file, int line, const std::string& field,
-               const std::string& what);
+  DatasetError(const std::string& file, int line, const std::string& field, const std::string& what);
 
   const std::string& file() const { return file_; }
   int line() const { return line_; }

@@ -26,8 +26,8 @@ void ExpectHeader(const CsvReader& csv, const std::vector<std::string>& expected
   const auto& header = csv.header();
   for (size_t i = 0; i < header.size() && i < expected.size(); ++i) {
     if (header[i] != expected[i]) {
-      csv.FailHeader(header[i], "unexpected column at position " + std::to_string(i + 1) +
-                                    " (expected '" + expected[i] + "')");
+      csv.FailHeader(header[i], "unexpected column at position " + std::to_string(i + 1) + " (expected '" +
+                                    expected[i] + "')");
     }
   }
   if (header.size() > expected.size()) csv.FailHeader(header[expected.size()], "unknown column");
@@ -36,8 +36,7 @@ void ExpectHeader(const CsvReader& csv, const std::vector<std::string>& expected
 
 void ExpectTimeColumn(const CsvReader& csv) {
   if (csv.header().empty() || csv.header()[0] != "t_ns") {
-    csv.FailHeader(csv.header().empty() ? "t_ns" : csv.header()[0],
-                   "the first column must be t_ns");
+    csv.FailHeader(csv.header().empty() ? "t_ns" : csv.header()[0], "the first column must be t_ns");
   }
 }
 
@@ -88,15 +87,14 @@ Eigen::Quaterniond ReadQuaternion(const CsvReader& csv, size_t first, double tol
   const Eigen::Quaterniond q(csv.Double(first), csv.Double(first + 1), csv.Double(first + 2),
                              csv.Double(first + 3));
   if (std::abs(q.norm() - 1.0) > tolerance) {
-    csv.Fail(static_cast<int>(first), "quaternion (qw, qx, qy, qz) is not unit (norm " +
-                                          std::to_string(q.norm()) + ")");
+    csv.Fail(static_cast<int>(first),
+             "quaternion (qw, qx, qy, qz) is not unit (norm " + std::to_string(q.norm()) + ")");
   }
   return q;
 }
 
 // Columns "<prefix><name>" starting at `first`, as long as the prefix matches.
-std::vector<std::string> ReadNamedColumns(const CsvReader& csv, size_t first,
-                                          const std::string& prefix) {
+std::vector<std::string> ReadNamedColumns(const CsvReader& csv, size_t first, const std::string& prefix) {
   std::vector<std::string> names;
   const auto& header = csv.header();
   for (size_t i = first; i < header.size() && StartsWith(header[i], prefix); ++i) {
@@ -231,8 +229,7 @@ std::vector<FootForceSample> ReadFeet(const fs::path& path, std::vector<std::str
   ExpectTimeColumn(csv);
   *names = ReadNamedColumns(csv, 1, "f_");
   if (names->empty()) {
-    csv.FailHeader(csv.header().size() > 1 ? csv.header()[1] : "f_",
-                   "expected f_<foot> columns");
+    csv.FailHeader(csv.header().size() > 1 ? csv.header()[1] : "f_", "expected f_<foot> columns");
   }
   if (1 + names->size() < csv.header().size()) {
     csv.FailHeader(csv.header()[1 + names->size()], "unknown column");
@@ -270,8 +267,8 @@ void ReadMocap(const fs::path& path, double tolerance, Dataset* dataset) {
     MocapSample s;
     s.t_ns = csv.Int64(0);
     if (has_last && s.t_ns < last_t) {
-      csv.Fail(0, "time stamp " + std::to_string(s.t_ns) + " decreases (previous " +
-                      std::to_string(last_t) + ")");
+      csv.Fail(
+          0, "time stamp " + std::to_string(s.t_ns) + " decreases (previous " + std::to_string(last_t) + ")");
     }
     last_t = s.t_ns;
     has_last = true;
@@ -279,8 +276,8 @@ void ReadMocap(const fs::path& path, double tolerance, Dataset* dataset) {
     if (!IsValidObjectName(s.object)) csv.Fail(1, "invalid object name '" + s.object + "'");
     const auto it = last_per_object.find(s.object);
     if (it != last_per_object.end() && s.t_ns <= it->second) {
-      csv.Fail(0, "time stamp " + std::to_string(s.t_ns) + " does not increase for object '" +
-                      s.object + "'");
+      csv.Fail(0,
+               "time stamp " + std::to_string(s.t_ns) + " does not increase for object '" + s.object + "'");
     }
     last_per_object[s.object] = s.t_ns;
     s.p = ReadVector3(csv, 2);
@@ -352,8 +349,7 @@ void ReadFrames(const fs::path& cam_dir, const ReadOptions& options, Dataset* da
 void ReadTruthBody(const fs::path& path, double tolerance, DatasetTruth* truth) {
   CsvReader csv(path.string(), "truth/body.csv");
   ExpectTimeColumn(csv);
-  ExpectHeader(csv, {"t_ns", "px", "py", "pz", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx",
-                     "wy", "wz"});
+  ExpectHeader(csv, {"t_ns", "px", "py", "pz", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz"});
   StrictTime time;
   while (csv.NextRow()) {
     BodyStateSample s;
@@ -366,14 +362,12 @@ void ReadTruthBody(const fs::path& path, double tolerance, DatasetTruth* truth) 
   }
 }
 
-std::vector<ContactSample> ReadTruthContacts(const fs::path& path,
-                                             std::vector<std::string>* names) {
+std::vector<ContactSample> ReadTruthContacts(const fs::path& path, std::vector<std::string>* names) {
   CsvReader csv(path.string(), "truth/contacts.csv");
   ExpectTimeColumn(csv);
   *names = ReadNamedColumns(csv, 1, "c_");
   if (names->empty()) {
-    csv.FailHeader(csv.header().size() > 1 ? csv.header()[1] : "c_",
-                   "expected c_<foot> columns");
+    csv.FailHeader(csv.header().size() > 1 ? csv.header()[1] : "c_", "expected c_<foot> columns");
   }
   const size_t n = names->size();
   ExpectNamedColumns(csv, 1 + n, "slip_", *names, "one slip_ per c_ column, same order");
@@ -444,8 +438,8 @@ Dataset ReadDataset(const std::string& dir_name, const ReadOptions& options) {
       dataset.truth.contacts = ReadTruthContacts(truth_dir / "contacts.csv", &contact_names);
     }
     if (fs::exists(truth_dir / "calibration.yaml")) {
-      dataset.truth.calibration = ReadCalibrationYaml((truth_dir / "calibration.yaml").string(),
-                                                      "truth/calibration.yaml", tolerance);
+      dataset.truth.calibration =
+          ReadCalibrationYaml((truth_dir / "calibration.yaml").string(), "truth/calibration.yaml", tolerance);
     }
   }
   if (!feet_names.empty() && !contact_names.empty() && feet_names != contact_names) {
@@ -453,9 +447,9 @@ Dataset ReadDataset(const std::string& dir_name, const ReadOptions& options) {
                        "foot names differ from those of feet.csv");
   }
   dataset.foot_names = !feet_names.empty() ? feet_names : contact_names;
-  VLOG(1) << "read dataset " << dir_name << ": " << dataset.joints.size() << " joint, "
-          << dataset.imu.size() << " imu, " << dataset.feet.size() << " feet, "
-          << dataset.mocap.size() << " mocap samples, " << dataset.frames.size() << " frames";
+  VLOG(1) << "read dataset " << dir_name << ": " << dataset.joints.size() << " joint, " << dataset.imu.size()
+          << " imu, " << dataset.feet.size() << " feet, " << dataset.mocap.size() << " mocap samples, "
+          << dataset.frames.size() << " frames";
   return dataset;
 }
 

@@ -39,9 +39,7 @@ class CsvText {
     for (int i = 0; i < values.size(); ++i) Add(values[i]);
     return *this;
   }
-  CsvText& AddQuaternion(const Eigen::Quaterniond& q) {
-    return Add(q.w()).Add(q.x()).Add(q.y()).Add(q.z());
-  }
+  CsvText& AddQuaternion(const Eigen::Quaterniond& q) { return Add(q.w()).Add(q.x()).Add(q.y()).Add(q.z()); }
   void EndLine() {
     text_ += '\n';
     at_line_start_ = true;
@@ -67,15 +65,14 @@ class CsvText {
   int lines_ = 0;
 };
 
-void AddNamedHeader(CsvText* csv, const std::string& prefix,
-                    const std::vector<std::string>& names) {
+void AddNamedHeader(CsvText* csv, const std::string& prefix, const std::vector<std::string>& names) {
   for (const std::string& name : names) csv->Add(prefix + name);
 }
 
 void CheckSize(const CsvText& csv, const std::string& field, Eigen::Index size, size_t expected) {
   if (static_cast<size_t>(size) != expected) {
-    csv.Fail(field, "has " + std::to_string(size) + " values, expected " +
-                        std::to_string(expected) + " (one per name)");
+    csv.Fail(field, "has " + std::to_string(size) + " values, expected " + std::to_string(expected) +
+                        " (one per name)");
   }
 }
 
@@ -176,8 +173,8 @@ bool HasPngSignature(const std::string& path) {
 void WriteFrames(const Dataset& d, const fs::path& cam_dir) {
   CsvText csv("cam0/frames.csv");
   if (d.frame_images.size() != d.frames.size()) {
-    csv.Fail("file", "frame_images has " + std::to_string(d.frame_images.size()) +
-                         " entries for " + std::to_string(d.frames.size()) + " frames");
+    csv.Fail("file", "frame_images has " + std::to_string(d.frame_images.size()) + " entries for " +
+                         std::to_string(d.frames.size()) + " frames");
   }
   // Arrival times: on every frame or on none (the column is all or nothing).
   const bool has_arrival = !d.frames.empty() && d.frames.front().t_arrival_ns.has_value();
@@ -227,8 +224,8 @@ void WriteFrames(const Dataset& d, const fs::path& cam_dir) {
 
 void WriteTruthBody(const std::vector<BodyStateSample>& samples, const fs::path& path) {
   CsvText csv("truth/body.csv");
-  for (const char* name : {"t_ns", "px", "py", "pz", "qw", "qx", "qy", "qz", "vx", "vy", "vz",
-                           "wx", "wy", "wz"}) {
+  for (const char* name :
+       {"t_ns", "px", "py", "pz", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz"}) {
     csv.Add(name);
   }
   csv.EndLine();
@@ -281,9 +278,8 @@ void WriteAll(const Dataset& d, const fs::path& dir, const WriteOptions& options
 fs::path UniqueSibling(const fs::path& dir, const std::string& tag) {
   static std::atomic<uint64_t> counter{0};
   const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-  const std::string name = "." + dir.filename().string() + "." + tag + "-" +
-                           std::to_string(::getpid()) + "-" + std::to_string(now) + "-" +
-                           std::to_string(counter++);
+  const std::string name = "." + dir.filename().string() + "." + tag + "-" + std::to_string(::getpid()) +
+                           "-" + std::to_string(now) + "-" + std::to_string(counter++);
   return dir.parent_path() / name;
 }
 
@@ -291,8 +287,7 @@ fs::path UniqueSibling(const fs::path& dir, const std::string& tag) {
 
 bool WriteOptions::IsValid(std::string* error) const { return true; }
 
-void WriteDataset(const Dataset& dataset, const std::string& dir_name,
-                  const WriteOptions& options) {
+void WriteDataset(const Dataset& dataset, const std::string& dir_name, const WriteOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw DatasetError(dir_name, 0, "WriteOptions", error);
   // Normalise so that "out/run/" has a file name and a parent.

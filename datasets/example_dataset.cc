@@ -13,7 +13,6 @@ namespace {
 constexpr int64_t kStartNs = 1000000000;  // 1 s: non-zero so "t == 0" bugs show
 constexpr double kPi = 3.14159265358979323846;
 
-
 // The body trajectory all sensors observe: forward at 0.1 m/s, swaying and yawing.
 struct BodyMotion {
   double yaw_amplitude = 0.2, yaw_omega = 2.0 * kPi * 0.5;
@@ -48,8 +47,8 @@ cv::Mat MakeFrameImage(int index) {
   cv::Mat image(48, 64, CV_8UC3);
   for (int r = 0; r < image.rows; ++r) {
     for (int c = 0; c < image.cols; ++c) {
-      image.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uchar>(4 * c), static_cast<uchar>(5 * r),
-                                            static_cast<uchar>(37 * index));
+      image.at<cv::Vec3b>(r, c) =
+          cv::Vec3b(static_cast<uchar>(4 * c), static_cast<uchar>(5 * r), static_cast<uchar>(37 * index));
     }
   }
   const int x = (3 * index) % 48;
@@ -70,8 +69,7 @@ std::vector<std::string> LittleDogJointNames() {
 std::vector<std::string> LittleDogFootNames() { return {"fl", "fr", "hl", "hr"}; }
 
 Dataset MakeExampleDataset(const std::vector<std::string>& joint_names,
-                           const std::vector<std::string>& foot_names, double duration_s,
-                           uint64_t seed) {
+                           const std::vector<std::string>& foot_names, double duration_s, uint64_t seed) {
   RandomStream rng(seed, "example_dataset");
   const BodyMotion motion;
   const int n_joints = static_cast<int>(joint_names.size());
@@ -113,8 +111,10 @@ Dataset MakeExampleDataset(const std::vector<std::string>& joint_names,
   d.calibration.T_b_c = T_b_c;
   d.calibration.td_s = -0.015;  // stamps 15 ms late
   d.calibration.T_b_i = T_b_i;
-  d.calibration.noise = {{"gyro_noise_density", 1.7e-4}, {"accel_noise_density", 2.0e-3},
-                         {"joint_angle_sigma", 1e-3},   {"mocap_position_sigma", 5e-4}};
+  d.calibration.noise = {{"gyro_noise_density", 1.7e-4},
+                         {"accel_noise_density", 2.0e-3},
+                         {"joint_angle_sigma", 1e-3},
+                         {"mocap_position_sigma", 5e-4}};
   Calibration truth_calibration = d.calibration;
   truth_calibration.td_s = -0.0153;
   truth_calibration.camera->fx += 0.3;

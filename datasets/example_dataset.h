@@ -21,8 +21,7 @@ namespace freedog {
 // All streams start at t = 1 s and share stamps on the 50 ms grid, which exercises the
 // replay tie order. Deterministic for a given seed on every platform.
 Dataset MakeExampleDataset(const std::vector<std::string>& joint_names,
-                           const std::vector<std::string>& foot_names, double duration_s,
-                           uint64_t seed);
+                           const std::vector<std::string>& foot_names, double duration_s, uint64_t seed);
 
 // LittleDog joint and foot names in the canonical order (FL, FR, HL, HR; hx, hy, k).
 std::vector<std::string> LittleDogJointNames();

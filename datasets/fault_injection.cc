@@ -85,8 +85,8 @@ FaultInjectionReport InjectFaults(const FaultInjectionOptions& options, Dataset*
   if (dataset == nullptr) throw std::invalid_argument("InjectFaults: null dataset");
   if (options.encoder_jump_rad != 0.0 &&
       static_cast<size_t>(options.encoder_jump_joint) >= dataset->joint_names.size()) {
-    throw std::invalid_argument("InjectFaults: encoder_jump_joint " + std::to_string(options.encoder_jump_joint) +
-                                " is outside the dataset's " +
+    throw std::invalid_argument("InjectFaults: encoder_jump_joint " +
+                                std::to_string(options.encoder_jump_joint) + " is outside the dataset's " +
                                 std::to_string(dataset->joint_names.size()) + " joints");
   }
   FaultInjectionReport report;

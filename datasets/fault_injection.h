@@ -43,10 +43,10 @@ struct FaultInjectionOptions {
 
 // What InjectFaults did.
 struct FaultInjectionReport {
-  size_t imu_removed = 0;   // by the dropout
-  size_t duplicated = 0;    // extra samples inserted, imu and joints together
-  size_t swapped = 0;       // pairs swapped, imu and joints together
-  size_t nan_samples = 0;   // imu samples given a NaN gyro
+  size_t imu_removed = 0;     // by the dropout
+  size_t duplicated = 0;      // extra samples inserted, imu and joints together
+  size_t swapped = 0;         // pairs swapped, imu and joints together
+  size_t nan_samples = 0;     // imu samples given a NaN gyro
   bool encoder_jump = false;  // some joint sample was offset
   // One line, e.g. "removed 200 imu samples, 58 duplicates, 41 swapped pairs, ...".
   std::string Describe() const;

@@ -66,7 +66,8 @@ OptionSettings SettingsUnder(const OptionSettings& settings, const std::string& 
   OptionSettings out;
   const std::string head = prefix + ".";
   for (const OptionSetting& s : settings) {
-    if (s.key.compare(0, head.size(), head) == 0) out.push_back({s.key.substr(head.size()), s.value, s.source});
+    if (s.key.compare(0, head.size(), head) == 0)
+      out.push_back({s.key.substr(head.size()), s.value, s.source});
   }
   return out;
 }
@@ -136,7 +137,8 @@ std::vector<YAML::Node> VectorElements(const YAML::Node& node) {
     size_t start = 0;
     while (true) {
       const size_t comma = text.find(',', start);
-      elements.emplace_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      elements.emplace_back(
+          text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
       if (comma == std::string::npos) break;
       start = comma + 1;
     }
@@ -152,7 +154,8 @@ std::string JoinNames(const std::vector<std::string>& names) {
 
 void FailValue(const OptionSetting& setting, const std::string& expected) {
   std::string text = setting.value.IsScalar() ? setting.value.Scalar() : "(not a scalar)";
-  throw OptionsError(setting.source + ": option '" + setting.key + "': cannot read '" + text + "' as " + expected);
+  throw OptionsError(setting.source + ": option '" + setting.key + "': cannot read '" + text + "' as " +
+                     expected);
 }
 
 void FailUnknown(const OptionSetting& setting, const std::vector<std::string>& valid) {
@@ -166,7 +169,8 @@ void FailUnknown(const OptionSetting& setting, const std::vector<std::string>& v
     }
   }
   if (shown.empty()) shown = valid;
-  throw OptionsError(setting.source + ": unknown option '" + setting.key + "' (valid: " + JoinNames(shown) + ")");
+  throw OptionsError(setting.source + ": unknown option '" + setting.key + "' (valid: " + JoinNames(shown) +
+                     ")");
 }
 
 }  // namespace options_detail

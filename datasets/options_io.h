@@ -41,9 +41,9 @@
 #include <utility>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 namespace freedog {
 
@@ -149,11 +149,16 @@ nlohmann::ordered_json JsonValue(const T& value) {
 
 template <typename T>
 const char* TypeName() {
-  if constexpr (IsEigenVector<T>::value) return "a sequence of numbers of the field's length";
-  else if constexpr (std::is_same_v<T, bool>) return "true or false";
-  else if constexpr (std::is_integral_v<T>) return "an integer";
-  else if constexpr (std::is_floating_point_v<T>) return "a finite number";
-  else return "text";
+  if constexpr (IsEigenVector<T>::value)
+    return "a sequence of numbers of the field's length";
+  else if constexpr (std::is_same_v<T, bool>)
+    return "true or false";
+  else if constexpr (std::is_integral_v<T>)
+    return "an integer";
+  else if constexpr (std::is_floating_point_v<T>)
+    return "a finite number";
+  else
+    return "text";
 }
 
 template <typename E>

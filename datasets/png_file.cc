@@ -181,7 +181,8 @@ uint32_t ReverseBits(uint32_t code, int n) {
 }
 
 // Canonical codes (bit-reversed for LSB-first output) of `lengths`.
-void CanonicalCodes(const std::array<uint8_t, kNumLiterals>& lengths, std::array<uint32_t, kNumLiterals>* codes) {
+void CanonicalCodes(const std::array<uint8_t, kNumLiterals>& lengths,
+                    std::array<uint32_t, kNumLiterals>* codes) {
   std::array<uint32_t, kMaxCodeLength + 2> count{}, next{};
   for (uint8_t l : lengths) ++count[l];
   count[0] = 0;
@@ -214,7 +215,8 @@ void DeflateHuffmanBlock(const uint8_t* data, size_t n, bool last, BitWriter* bi
   for (int s = 0; s < 256; ++s) freq[s] = h[0][s] + h[1][s] + h[2][s] + h[3][s];
   freq[256] = 1;
   // A Huffman code needs two symbols; a block of one repeated byte gets a dummy second one.
-  if (std::count_if(freq.begin(), freq.end(), [](uint32_t f) { return f > 0; }) < 2) freq[freq[0] ? 1 : 0] = 1;
+  if (std::count_if(freq.begin(), freq.end(), [](uint32_t f) { return f > 0; }) < 2)
+    freq[freq[0] ? 1 : 0] = 1;
   std::array<uint8_t, kNumLiterals> lengths;
   CodeLengths(freq, &lengths);
   std::array<uint32_t, kNumLiterals> codes;
@@ -332,9 +334,9 @@ bool EncodePng(const cv::Mat& image, std::vector<uint8_t>* png) {
     ihdr[k] = static_cast<uint8_t>(w >> (24 - 8 * k));
     ihdr[4 + k] = static_cast<uint8_t>(h >> (24 - 8 * k));
   }
-  ihdr[8] = 8;                                       // bit depth
-  ihdr[9] = c == 1 ? 0 : (c == 3 ? 2 : 6);           // grey, RGB, RGBA
-  ihdr[10] = ihdr[11] = ihdr[12] = 0;                // deflate, adaptive filters, no interlace
+  ihdr[8] = 8;                              // bit depth
+  ihdr[9] = c == 1 ? 0 : (c == 3 ? 2 : 6);  // grey, RGB, RGBA
+  ihdr[10] = ihdr[11] = ihdr[12] = 0;       // deflate, adaptive filters, no interlace
   PutChunk(png, "IHDR", ihdr, sizeof(ihdr));
   PutChunk(png, "IDAT", idat.data(), idat.size());
   PutChunk(png, "IEND", nullptr, 0);

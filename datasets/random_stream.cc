@@ -3,14 +3,6 @@
 namespace freedog {
 namespace {
 
-// SplitMix64 finaliser: spreads nearby seeds and name hashes over the whole state space.
-uint64_t Mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 // FNV-1a: a fixed, platform-independent string hash (std::hash is not guaranteed stable).
 uint64_t HashName(const std::string& name) {
   uint64_t h = 0xcbf29ce484222325ULL;
@@ -24,7 +16,7 @@ uint64_t HashName(const std::string& name) {
 }  // namespace
 
 RandomStream::RandomStream(uint64_t seed, const std::string& stream_name)
-    : engine_(Mix(seed ^ Mix(HashName(stream_name)))) {}
+    : engine_(SplitMix64(seed ^ SplitMix64(HashName(stream_name)))) {}
 
 double RandomStream::Gaussian(double sigma) {
   if (sigma == 0.0) return 0.0;

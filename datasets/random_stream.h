@@ -13,6 +13,16 @@ namespace freedog {
 // model) leaves the other models' noise untouched and the same seed always gives the same
 // dataset, on any platform (the engine's raw bits, not the standard library's distributions,
 // make the uniform numbers).
+// SplitMix64's finaliser (Steele, Lea and Flood 2014): spreads nearby seeds and hashes over
+// the whole 64-bit range; also the stateless hash of the renderer's procedural textures
+// (inline: it runs per texture lookup).
+inline uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
 class RandomStream {
  public:
   RandomStream(uint64_t seed, const std::string& stream_name);

@@ -11,22 +11,32 @@ void DatasetReplay::Reset() {
 
 size_t DatasetReplay::StreamSize(size_t stream) const {
   switch (stream) {
-    case 0: return dataset_.imu.size();
-    case 1: return dataset_.joints.size();
-    case 2: return dataset_.feet.size();
-    case 3: return dataset_.mocap.size();
-    default: return dataset_.frames.size();
+    case 0:
+      return dataset_.imu.size();
+    case 1:
+      return dataset_.joints.size();
+    case 2:
+      return dataset_.feet.size();
+    case 3:
+      return dataset_.mocap.size();
+    default:
+      return dataset_.frames.size();
   }
 }
 
 int64_t DatasetReplay::StreamTime(size_t stream) const {
   const size_t i = next_[stream];
   switch (stream) {
-    case 0: return dataset_.imu[i].t_ns;
-    case 1: return dataset_.joints[i].t_ns;
-    case 2: return dataset_.feet[i].t_ns;
-    case 3: return dataset_.mocap[i].t_ns;
-    default: return dataset_.frames[i].t_arrival_ns.value_or(dataset_.frames[i].t_ns);
+    case 0:
+      return dataset_.imu[i].t_ns;
+    case 1:
+      return dataset_.joints[i].t_ns;
+    case 2:
+      return dataset_.feet[i].t_ns;
+    case 3:
+      return dataset_.mocap[i].t_ns;
+    default:
+      return dataset_.frames[i].t_arrival_ns.value_or(dataset_.frames[i].t_ns);
   }
 }
 
@@ -53,11 +63,21 @@ bool DatasetReplay::Next(Measurement* out) {
   const size_t i = next_[best]++;
   ++position_;
   switch (best) {
-    case 0: *out = &dataset_.imu[i]; break;
-    case 1: *out = &dataset_.joints[i]; break;
-    case 2: *out = &dataset_.feet[i]; break;
-    case 3: *out = &dataset_.mocap[i]; break;
-    default: *out = &dataset_.frames[i]; break;
+    case 0:
+      *out = &dataset_.imu[i];
+      break;
+    case 1:
+      *out = &dataset_.joints[i];
+      break;
+    case 2:
+      *out = &dataset_.feet[i];
+      break;
+    case 3:
+      *out = &dataset_.mocap[i];
+      break;
+    default:
+      *out = &dataset_.frames[i];
+      break;
   }
   return true;
 }

@@ -17,8 +17,8 @@ constexpr const char* kFieldNames[8] = {"t", "x", "y", "z", "qx", "qy", "qz", "q
 std::string FormatSeconds(int64_t t_ns) {
   const bool negative = t_ns < 0;
   // Work on the unsigned magnitude so INT64_MIN does not overflow.
-  const uint64_t magnitude = negative ? uint64_t(0) - static_cast<uint64_t>(t_ns)
-                                      : static_cast<uint64_t>(t_ns);
+  const uint64_t magnitude =
+      negative ? uint64_t(0) - static_cast<uint64_t>(t_ns) : static_cast<uint64_t>(t_ns);
   char buffer[48];
   std::snprintf(buffer, sizeof(buffer), "%s%llu.%09llu", negative ? "-" : "",
                 static_cast<unsigned long long>(magnitude / 1000000000ull),
@@ -65,8 +65,7 @@ void WriteTumTrajectory(const std::vector<StampedPose>& poses, const std::string
       throw DatasetError(path, static_cast<int>(i + 2), "t", "time does not increase");
     }
     text += FormatSeconds(pose.t_ns);
-    for (double v : {pose.p.x(), pose.p.y(), pose.p.z(), pose.q.x(), pose.q.y(), pose.q.z(),
-                     pose.q.w()}) {
+    for (double v : {pose.p.x(), pose.p.y(), pose.p.z(), pose.q.x(), pose.q.y(), pose.q.z(), pose.q.w()}) {
       text += ' ';
       text += FormatDouble(v);
     }
@@ -78,8 +77,7 @@ void WriteTumTrajectory(const std::vector<StampedPose>& poses, const std::string
   if (!stream) throw DatasetError(path, 0, "", "cannot write file");
 }
 
-std::vector<StampedPose> ReadTumTrajectory(const std::string& path,
-                                           double quaternion_norm_tolerance) {
+std::vector<StampedPose> ReadTumTrajectory(const std::string& path, double quaternion_norm_tolerance) {
   std::ifstream stream(path);
   if (!stream) throw DatasetError(path, 0, "", "cannot open file");
   std::vector<StampedPose> poses;
@@ -96,8 +94,7 @@ std::vector<StampedPose> ReadTumTrajectory(const std::string& path,
     for (std::string word; words >> word;) fields.push_back(word);
     if (fields.size() != 8) {
       throw DatasetError(path, line, "",
-                         "expected 8 fields 't x y z qx qy qz qw', got " +
-                             std::to_string(fields.size()));
+                         "expected 8 fields 't x y z qx qy qz qw', got " + std::to_string(fields.size()));
     }
     StampedPose pose;
     if (!ParseSeconds(fields[0], &pose.t_ns)) {
@@ -109,8 +106,7 @@ std::vector<StampedPose> ReadTumTrajectory(const std::string& path,
         throw DatasetError(path, line, kFieldNames[k], "not a number: '" + fields[k] + "'");
       }
       if (!std::isfinite(v[k])) {
-        throw DatasetError(path, line, kFieldNames[k],
-                           "NaN or infinite value: '" + fields[k] + "'");
+        throw DatasetError(path, line, kFieldNames[k], "NaN or infinite value: '" + fields[k] + "'");
       }
     }
     pose.p = Eigen::Vector3d(v[1], v[2], v[3]);

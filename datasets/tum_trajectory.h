@@ -32,8 +32,7 @@ void WriteTumTrajectory(const std::vector<StampedPose>& poses, const std::string
 // DatasetError naming `path`, the 1-based line and the field (t, x, ..., qw) for a wrong
 // field count, a non-numeric / NaN / Inf value, a non-unit quaternion (tolerance
 // `quaternion_norm_tolerance`) or non-increasing time. Loads nothing partially.
-std::vector<StampedPose> ReadTumTrajectory(const std::string& path,
-                                           double quaternion_norm_tolerance = 1e-3);
+std::vector<StampedPose> ReadTumTrajectory(const std::string& path, double quaternion_norm_tolerance = 1e-3);
 
 }  // namespace freedog
 

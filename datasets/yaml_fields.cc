@@ -15,8 +15,7 @@ int YamlLine(const YAML::Node& node) {
   return mark.is_null() ? 0 : mark.line + 1;
 }
 
-YamlFile::YamlFile(const std::string& path, const std::string& display_name)
-    : display_name_(display_name) {
+YamlFile::YamlFile(const std::string& path, const std::string& display_name) : display_name_(display_name) {
   if (!std::filesystem::is_regular_file(path)) {
     throw DatasetError(display_name_, 0, "", "missing file");
   }
@@ -29,8 +28,7 @@ YamlFile::YamlFile(const std::string& path, const std::string& display_name)
   if (!root_.IsMap()) throw DatasetError(display_name_, 1, "", "expected a YAML map");
 }
 
-void YamlFile::Fail(const YAML::Node& node, const std::string& field,
-                    const std::string& what) const {
+void YamlFile::Fail(const YAML::Node& node, const std::string& field, const std::string& what) const {
   throw DatasetError(display_name_, YamlLine(node), field, what);
 }
 
@@ -79,12 +77,10 @@ uint64_t YamlFile::Uint64(const YAML::Node& node, const std::string& field) cons
   return value;
 }
 
-Eigen::VectorXd YamlFile::Vector(const YAML::Node& node, const std::string& field,
-                                 int size) const {
+Eigen::VectorXd YamlFile::Vector(const YAML::Node& node, const std::string& field, int size) const {
   if (!node.IsSequence()) Fail(node, field, "expected a sequence of numbers");
   if (size >= 0 && static_cast<int>(node.size()) != size) {
-    Fail(node, field,
-         "expected " + std::to_string(size) + " numbers, got " + std::to_string(node.size()));
+    Fail(node, field, "expected " + std::to_string(size) + " numbers, got " + std::to_string(node.size()));
   }
   Eigen::VectorXd values(node.size());
   for (size_t i = 0; i < node.size(); ++i) values[i] = FiniteDouble(node[i], field);
@@ -96,8 +92,7 @@ Eigen::Quaterniond YamlFile::Quaternion(const YAML::Node& node, const std::strin
   const Eigen::VectorXd v = Vector(node, field, 4);
   const Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
   if (std::abs(q.norm() - 1.0) > norm_tolerance) {
-    Fail(node, field, "quaternion [qw, qx, qy, qz] is not unit (norm " +
-                          FormatDouble(q.norm()) + ")");
+    Fail(node, field, "quaternion [qw, qx, qy, qz] is not unit (norm " + FormatDouble(q.norm()) + ")");
   }
   return q;
 }
@@ -120,8 +115,7 @@ void EmitQuaternion(YAML::Emitter& out, const Eigen::Quaterniond& q) {
   EmitVector(out, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
 }
 
-void WriteYamlText(const YAML::Emitter& out, const std::string& path,
-                   const std::string& display_name) {
+void WriteYamlText(const YAML::Emitter& out, const std::string& path, const std::string& display_name) {
   if (!out.good()) throw DatasetError(display_name, 0, "", "YAML emitter: " + out.GetLastError());
   std::ofstream stream(path);
   stream << out.c_str() << "\n";

@@ -5,9 +5,9 @@
 #include <set>
 #include <string>
 
+#include <yaml-cpp/yaml.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <yaml-cpp/yaml.h>
 
 namespace freedog {
 
@@ -23,15 +23,12 @@ class YamlFile {
   const YAML::Node& root() const { return root_; }
   const std::string& display_name() const { return display_name_; }
 
-  [[noreturn]] void Fail(const YAML::Node& node, const std::string& field,
-                         const std::string& what) const;
+  [[noreturn]] void Fail(const YAML::Node& node, const std::string& field, const std::string& what) const;
 
   // The node must be a map whose keys are all in `allowed`.
-  void CheckMap(const YAML::Node& node, const std::string& field,
-                const std::set<std::string>& allowed) const;
+  void CheckMap(const YAML::Node& node, const std::string& field, const std::set<std::string>& allowed) const;
   // `parent[key]`, throwing if absent.
-  YAML::Node Required(const YAML::Node& parent, const std::string& key,
-                      const std::string& field) const;
+  YAML::Node Required(const YAML::Node& parent, const std::string& key, const std::string& field) const;
 
   std::string String(const YAML::Node& node, const std::string& field) const;
   double FiniteDouble(const YAML::Node& node, const std::string& field) const;
@@ -57,8 +54,7 @@ void EmitVector(YAML::Emitter& out, const Eigen::VectorXd& values);
 void EmitQuaternion(YAML::Emitter& out, const Eigen::Quaterniond& q);
 
 // Writes the emitter's text to `path`, throwing DatasetError on I/O failure.
-void WriteYamlText(const YAML::Emitter& out, const std::string& path,
-                   const std::string& display_name);
+void WriteYamlText(const YAML::Emitter& out, const std::string& path, const std::string& display_name);
 
 }  // namespace freedog
 

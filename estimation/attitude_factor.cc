@@ -28,8 +28,8 @@ struct RelativeAttitudeResidual {
 }  // namespace
 
 bool AttitudeNoiseOptions::IsValid(std::string* error) const {
-  if (!(yaw_random_walk >= 0.0) || !(tilt_sigma >= 0.0) || !(tilt_time_constant_s > 0.0) || !(min_sigma > 0.0) ||
-      !std::isfinite(yaw_random_walk + tilt_sigma + tilt_time_constant_s + min_sigma)) {
+  if (!(yaw_random_walk >= 0.0) || !(tilt_sigma >= 0.0) || !(tilt_time_constant_s > 0.0) ||
+      !(min_sigma > 0.0) || !std::isfinite(yaw_random_walk + tilt_sigma + tilt_time_constant_s + min_sigma)) {
     if (error) *error = "attitude noise: random walk and tilt sigma >= 0, time constant and min_sigma > 0";
     return false;
   }

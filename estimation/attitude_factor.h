@@ -45,14 +45,16 @@ struct AttitudeNoiseOptions {
   }
 
   bool IsValid(std::string* error) const;
-  static AttitudeNoiseOptions FromCalibration(const Calibration& calibration, const AttitudeNoiseOptions& defaults);
+  static AttitudeNoiseOptions FromCalibration(const Calibration& calibration,
+                                              const AttitudeNoiseOptions& defaults);
   // L (L^T L = Sigma^-1) of the relative rotation over dt seconds, for the world vertical
   // z_b (unit, in B_i). Each sigma is floored at min_sigma.
   Eigen::Matrix3d RelativeSqrtInformation(double dt, const Eigen::Vector3d& z_b) const;
 };
 
 // Over [pose_i (7), pose_j (7)], 3 residuals. q_ij = Q_i^-1 Q_j (body frame).
-ceres::CostFunction* MakeRelativeAttitudeFactor(const Eigen::Quaterniond& q_ij, const Eigen::Matrix3d& sqrt_information);
+ceres::CostFunction* MakeRelativeAttitudeFactor(const Eigen::Quaterniond& q_ij,
+                                                const Eigen::Matrix3d& sqrt_information);
 
 }  // namespace freedog
 

@@ -22,7 +22,9 @@ struct EstimatorSetup {
   const RobotModel* robot = nullptr;
   // Nominal calibration as the dataset states it (never the simulator's truth).
   Calibration calibration;
-  // Joint and foot column names of the dataset; the estimator maps them to the robot's.
+  // Joint and foot column names of the measurements. They must be the robot's order
+  // (RobotModel::joint_names(), foot_names(); feet may be empty): a dataset is mapped once at
+  // the boundary (datasets/robot_order.h), not by each estimator on every tick.
   std::vector<std::string> joint_names;
   std::vector<std::string> foot_names;
   // The known start (§4.4: every odometry model starts from a known pose): T_w_b at
@@ -32,9 +34,9 @@ struct EstimatorSetup {
 
 // Counts of what an estimator met along the way, for the report.
 struct EstimatorHealth {
-  size_t measurements = 0;  // passed to Add
-  size_t rejected = 0;      // ignored as invalid (NaN, out of order, duplicate, …)
-  size_t degraded = 0;      // ticks where the estimator ran with reduced information
+  size_t measurements = 0;         // passed to Add
+  size_t rejected = 0;             // ignored as invalid (NaN, out of order, duplicate, …)
+  size_t degraded = 0;             // ticks where the estimator ran with reduced information
   std::vector<std::string> notes;  // the first few reasons, human-readable
 
   // Records a note, keeping at most kMaxNotes so that a long faulty run stays readable.

@@ -55,7 +55,9 @@ EstimatorInfo OdometryEntry(std::string name, std::string description, Orientati
                  if (!o.model.IsValid(&error)) throw std::invalid_argument("model options: " + error);
                  const ModelOptions model_options = o.model;
                  return std::make_unique<LegOdometryEstimator>(
-                     [model_options](const RobotModel& robot) { return std::make_unique<Model>(robot, model_options); },
+                     [model_options](const RobotModel& robot) {
+                       return std::make_unique<Model>(robot, model_options);
+                     },
                      o.estimator);
                });
 }

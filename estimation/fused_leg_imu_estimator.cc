@@ -55,7 +55,8 @@ bool FusedLegImuOptions::IsValid(std::string* error) const {
   if (!(node_period_s > 0.0)) return fail("node_period_s must be > 0");
   if (!window.IsValid(error) || !leg_noise.IsValid(error) || !contact.IsValid(error)) return false;
   if (!(initial_position_sigma_m > 0.0) || !(initial_rotation_sigma_rad > 0.0) ||
-      !(initial_velocity_sigma_mps > 0.0) || !(initial_gyro_bias_sigma > 0.0) || !(initial_accel_bias_sigma > 0.0))
+      !(initial_velocity_sigma_mps > 0.0) || !(initial_gyro_bias_sigma > 0.0) ||
+      !(initial_accel_bias_sigma > 0.0))
     return fail("initial sigmas must be > 0");
   if (!(max_imu_gap_s > 0.0) || !(max_joint_step_rad > 0.0) || !(slip_release_sigma > 0.0) ||
       !(max_force_age_s >= 0.0))
@@ -75,7 +76,8 @@ FusedLegImuEstimator::FusedLegImuEstimator(const FusedLegImuOptions& options)
 
 void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   if (!setup.robot) throw std::invalid_argument("FusedLegImuEstimator: no robot model");
-  if (setup.robot->num_legs() != kOdometryLegs) throw std::invalid_argument("FusedLegImuEstimator: needs 4 legs");
+  if (setup.robot->num_legs() != kOdometryLegs)
+    throw std::invalid_argument("FusedLegImuEstimator: needs 4 legs");
   health_ = EstimatorHealth();
   fused_health_ = FusedLegImuHealth();
   legs_.Initialize(setup, &health_);
@@ -170,7 +172,8 @@ void FusedLegImuEstimator::ProcessTick(const JointSample& joints) {
   const NodeState propagated = imu_.Propagate(smoother_->newest());
   const LegFrontEnd::Tick tick = legs_.Update(joints.t_ns, q, propagated.T_w_b.q, smoother_.get());
 
-  const bool node_due = 1e-9 * static_cast<double>(joints.t_ns - last_node_t_ns_) >= options_.node_period_s - 1e-4;
+  const bool node_due =
+      1e-9 * static_cast<double>(joints.t_ns - last_node_t_ns_) >= options_.node_period_s - 1e-4;
   const bool any_usable = std::any_of(tick.usable.begin(), tick.usable.end(), [](bool b) { return b; });
   if (node_due && any_usable) {
     MakeNode(tick);

@@ -33,9 +33,9 @@
 #include "estimation/leg_front_end.h"
 #include "estimation/leg_kinematics_factor.h"
 #include "estimation/leg_velocity_factor.h"
-#include "estimation/sliding_window_smoother.h"
 #include "estimation/odometry/contact_detection.h"
 #include "estimation/odometry/leg_odometry.h"
+#include "estimation/sliding_window_smoother.h"
 
 namespace freedog {
 
@@ -64,8 +64,8 @@ struct FusedLegImuOptions {
   double initial_position_sigma_m = 1e-3;
   double initial_rotation_sigma_rad = 1e-3;
   double initial_velocity_sigma_mps = 0.02;
-  double initial_gyro_bias_sigma = 0.01;   // rad/s
-  double initial_accel_bias_sigma = 0.1;   // m/s^2
+  double initial_gyro_bias_sigma = 0.01;  // rad/s
+  double initial_accel_bias_sigma = 0.1;  // m/s^2
   // How a sample relates to its stamp. true: it is the mean rate and specific force over
   // the interval since the previous sample (an averaging or delta-angle/delta-velocity
   // unit, as freedog-sim writes), held over that interval. false: a point sample at its
@@ -106,7 +106,8 @@ struct FusedLegImuOptions {
   void VisitFields(Visitor& v) {
     v.Field("node_period_s", node_period_s, "time between graph nodes [s]");
     v.Group("window", window);
-    v.Field("use_imu_orientation", use_imu_orientation, "relative-attitude factors from the onboard orientation");
+    v.Field("use_imu_orientation", use_imu_orientation,
+            "relative-attitude factors from the onboard orientation");
     v.Group("attitude", attitude);
     v.Field("use_imu", use_imu, "false: the legs alone (ablation)");
     v.Field("batch", batch, "smooth the whole run instead of the window");
@@ -120,16 +121,19 @@ struct FusedLegImuOptions {
     v.Field("initial_velocity_sigma_mps", initial_velocity_sigma_mps, "prior on the start velocity [m/s]");
     v.Field("initial_gyro_bias_sigma", initial_gyro_bias_sigma, "[rad/s]");
     v.Field("initial_accel_bias_sigma", initial_accel_bias_sigma, "[m/s^2]");
-    v.Field("imu_interval_mean", imu_interval_mean, "samples are means over the interval since the previous one");
+    v.Field("imu_interval_mean", imu_interval_mean,
+            "samples are means over the interval since the previous one");
     v.Field("max_imu_gap_s", max_imu_gap_s, "longest IMU interval integrated [s]");
     v.Field("max_joint_step_rad", max_joint_step_rad, "one-tick step that is an encoder jump [rad]");
     v.Field("correct_encoder_jumps", correct_encoder_jumps, "subtract a jump from later readings");
     v.Field("use_leg_velocity", use_leg_velocity, "leg-velocity factors");
     v.Group("leg_velocity", leg_velocity);
-    v.Field("leg_velocity_max_step_rad", leg_velocity_max_step_rad, "joint step that leaves a leg out of the velocity factor [rad]");
+    v.Field("leg_velocity_max_step_rad", leg_velocity_max_step_rad,
+            "joint step that leaves a leg out of the velocity factor [rad]");
     v.Field("slip_release_sigma", slip_release_sigma, "whitened leg residual that releases a foothold");
     v.Field("record_history", record_history, "keep the per-tick output history");
-    v.Field("covariance_every_nodes", covariance_every_nodes, "pose covariance every this many nodes (0: never)");
+    v.Field("covariance_every_nodes", covariance_every_nodes,
+            "pose covariance every this many nodes (0: never)");
   }
 
   bool IsValid(std::string* error) const;

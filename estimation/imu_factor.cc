@@ -78,9 +78,9 @@ Eigen::Matrix<double, 15, 15> ImuSqrtInformation(const ImuPreintegration& preint
   return d.cwiseInverse().cwiseSqrt().asDiagonal() * solver.eigenvectors().transpose();
 }
 
-Eigen::Matrix<double, 15, 1> ImuResidual(const ImuPreintegration& preintegration,
-                                         const double* pose_i, const double* speed_bias_i,
-                                         const double* pose_j, const double* speed_bias_j) {
+Eigen::Matrix<double, 15, 1> ImuResidual(const ImuPreintegration& preintegration, const double* pose_i,
+                                         const double* speed_bias_i, const double* pose_j,
+                                         const double* speed_bias_j) {
   // A non-owning shared_ptr: the functor only lives for this call.
   const ImuResidualFunctor functor(
       std::shared_ptr<const ImuPreintegration>(std::shared_ptr<void>(), &preintegration),
@@ -92,8 +92,8 @@ Eigen::Matrix<double, 15, 1> ImuResidual(const ImuPreintegration& preintegration
 
 ceres::CostFunction* MakeImuFactor(std::shared_ptr<const ImuPreintegration> preintegration) {
   const Eigen::Matrix<double, 15, 15> sqrt_information = ImuSqrtInformation(*preintegration);
-  return new ceres::AutoDiffCostFunction<ImuResidualFunctor, 15, kPoseSize, kSpeedBiasSize,
-                                         kPoseSize, kSpeedBiasSize>(
+  return new ceres::AutoDiffCostFunction<ImuResidualFunctor, 15, kPoseSize, kSpeedBiasSize, kPoseSize,
+                                         kSpeedBiasSize>(
       new ImuResidualFunctor(std::move(preintegration), sqrt_information));
 }
 

@@ -38,9 +38,9 @@ Eigen::Matrix<double, 15, 15> ImuSqrtInformation(const ImuPreintegration& preint
 
 // The unwhitened residual above at the given blocks (the functor of the factor with
 // T = double), e.g. to inspect a solution in physical units.
-Eigen::Matrix<double, 15, 1> ImuResidual(const ImuPreintegration& preintegration,
-                                         const double* pose_i, const double* speed_bias_i,
-                                         const double* pose_j, const double* speed_bias_j);
+Eigen::Matrix<double, 15, 1> ImuResidual(const ImuPreintegration& preintegration, const double* pose_i,
+                                         const double* speed_bias_i, const double* pose_j,
+                                         const double* speed_bias_j);
 
 // A new ceres::CostFunction (Ceres's Problem may own it) over the blocks above, with
 // automatic derivatives. The preintegration is shared (kept alive by the cost function);

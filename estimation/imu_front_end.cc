@@ -52,11 +52,12 @@ void ImuFrontEnd::Add(const ImuSample& raw) {
   if (options_.use_imu_orientation && raw.orientation && raw.orientation->coeffs().allFinite() &&
       raw.orientation->coeffs().norm() > 0.5) {
     // The unit reports R_w_i; R_w_b = R_w_i R_i_b.
-    latest_orientation_ = TimedOrientation{raw.t_ns, (raw.orientation->normalized() * q_b_i_.conjugate()).normalized()};
+    latest_orientation_ =
+        TimedOrientation{raw.t_ns, (raw.orientation->normalized() * q_b_i_.conjugate()).normalized()};
   }
   ImuSample s;
   s.t_ns = raw.t_ns;
-  s.gyro = q_b_i_ * raw.gyro;   // T_b_i is at the body origin on LittleDog: no lever arm
+  s.gyro = q_b_i_ * raw.gyro;  // T_b_i is at the body origin on LittleDog: no lever arm
   s.accel = q_b_i_ * raw.accel;
   if (last_imu_ && preint_) {
     const double dt = 1e-9 * static_cast<double>(s.t_ns - last_imu_->t_ns);
@@ -98,8 +99,8 @@ void ImuFrontEnd::ExtendTo(int64_t t_ns) {
     // The IMU fell silent: the dropout shows at the node, before any later sample comes.
     if (!imu_silent_) {
       ++health_.gaps;
-      estimator_health_->Note("no IMU sample for over " + std::to_string(options_.max_imu_gap_s) + " s before " +
-                              Seconds(t_ns) + ": bridged by a random-walk factor");
+      estimator_health_->Note("no IMU sample for over " + std::to_string(options_.max_imu_gap_s) +
+                              " s before " + Seconds(t_ns) + ": bridged by a random-walk factor");
     }
     imu_silent_ = true;
     gap_in_interval_ = true;
@@ -139,16 +140,16 @@ void ImuFrontEnd::AddRelativeAttitude(int64_t t_ns, int64_t previous_t_ns, Slidi
   const std::optional<Eigen::Quaterniond> orientation = OrientationAt(t_ns);
   if (orientation && node_orientation_) {
     const double dt = 1e-9 * static_cast<double>(t_ns - previous_t_ns);
-    smoother->AddFactorBetweenNewestPoses(
-        MakeRelativeAttitudeFactor(node_orientation_->conjugate() * *orientation,
-                                   attitude_.RelativeSqrtInformation(dt, node_orientation_->conjugate() *
-                                                                             Eigen::Vector3d::UnitZ())));
+    smoother->AddFactorBetweenNewestPoses(MakeRelativeAttitudeFactor(
+        node_orientation_->conjugate() * *orientation,
+        attitude_.RelativeSqrtInformation(dt, node_orientation_->conjugate() * Eigen::Vector3d::UnitZ())));
   }
   node_orientation_ = orientation;
 }
 
 std::optional<Eigen::Quaterniond> ImuFrontEnd::OrientationAt(int64_t t_ns) const {
-  if (!latest_orientation_ || 1e-9 * static_cast<double>(t_ns - latest_orientation_->t_ns) > options_.max_imu_gap_s)
+  if (!latest_orientation_ ||
+      1e-9 * static_cast<double>(t_ns - latest_orientation_->t_ns) > options_.max_imu_gap_s)
     return std::nullopt;
   return latest_orientation_->q_w_b;
 }

@@ -39,8 +39,8 @@ struct ImuFrontEndOptions {
   bool use_imu = true;              // false: every sample is ignored, every interval a gap
   bool use_imu_orientation = true;  // relative-attitude factors from the onboard orientation
   AttitudeNoiseOptions attitude;
-  bool imu_interval_mean = true;    // a sample is the mean over the interval before its stamp
-  double max_imu_gap_s = 0.05;      // longest interval integrated [s]
+  bool imu_interval_mean = true;  // a sample is the mean over the interval before its stamp
+  double max_imu_gap_s = 0.05;    // longest interval integrated [s]
 };
 
 class ImuFrontEnd {
@@ -107,7 +107,7 @@ class ImuFrontEnd {
   std::shared_ptr<ImuPreintegration> preint_;  // since the newest node
   int64_t preint_end_ns_ = 0;                  // integrated up to here
   bool gap_in_interval_ = false;
-  bool imu_silent_ = false;                    // in a dropout already counted
+  bool imu_silent_ = false;  // in a dropout already counted
 
   struct TimedOrientation {
     int64_t t_ns = 0;

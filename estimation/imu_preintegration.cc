@@ -23,7 +23,8 @@ bool ImuNoiseOptions::IsValid(std::string* error) const {
          CheckPositive(accel_bias_random_walk, "accel_bias_random_walk", error);
 }
 
-ImuNoiseOptions ImuNoiseOptions::FromCalibration(const Calibration& calibration, const ImuNoiseOptions& defaults) {
+ImuNoiseOptions ImuNoiseOptions::FromCalibration(const Calibration& calibration,
+                                                 const ImuNoiseOptions& defaults) {
   ImuNoiseOptions options = defaults;
   ReadNoise(calibration, "gyro_noise_density", &options.gyro_noise_density);
   ReadNoise(calibration, "accel_noise_density", &options.accel_noise_density);
@@ -32,8 +33,7 @@ ImuNoiseOptions ImuNoiseOptions::FromCalibration(const Calibration& calibration,
   return options;
 }
 
-ImuPreintegration::ImuPreintegration(const Eigen::Vector3d& gyro_bias,
-                                     const Eigen::Vector3d& accel_bias,
+ImuPreintegration::ImuPreintegration(const Eigen::Vector3d& gyro_bias, const Eigen::Vector3d& accel_bias,
                                      const ImuNoiseOptions& noise)
     : noise_(noise) {
   std::string error;
@@ -58,8 +58,7 @@ void ImuPreintegration::Reset(const Eigen::Vector3d& gyro_bias, const Eigen::Vec
   covariance_.setZero();
 }
 
-void ImuPreintegration::Integrate(double dt, const Eigen::Vector3d& gyro,
-                                  const Eigen::Vector3d& accel) {
+void ImuPreintegration::Integrate(double dt, const Eigen::Vector3d& gyro, const Eigen::Vector3d& accel) {
   if (!(dt > 0.0) || !std::isfinite(dt)) {
     throw std::invalid_argument("ImuPreintegration::Integrate: dt must be finite and > 0");
   }
@@ -70,8 +69,7 @@ void ImuPreintegration::Integrate(double dt, const Eigen::Vector3d& gyro,
   Propagate(samples_.back());
 }
 
-void ImuPreintegration::Repropagate(const Eigen::Vector3d& gyro_bias,
-                                    const Eigen::Vector3d& accel_bias) {
+void ImuPreintegration::Repropagate(const Eigen::Vector3d& gyro_bias, const Eigen::Vector3d& accel_bias) {
   Reset(gyro_bias, accel_bias);
   for (const Sample& sample : samples_) Propagate(sample);
 }
@@ -161,8 +159,7 @@ void ImuPreintegration::Propagate(const Sample& sample) {
 
 Eigen::Quaterniond ImuPreintegration::CorrectedDeltaQ(const Eigen::Vector3d& gyro_bias) const {
   // Forster eq. 44: dR(b) ~= dR(b_lin) Exp(dR_dbg (b - b_lin)).
-  return (delta_q_ * QuaternionExp<double>(Eigen::Vector3d(dR_dbg_ * (gyro_bias - gyro_bias_))))
-      .normalized();
+  return (delta_q_ * QuaternionExp<double>(Eigen::Vector3d(dR_dbg_ * (gyro_bias - gyro_bias_)))).normalized();
 }
 
 Eigen::Vector3d ImuPreintegration::CorrectedDeltaV(const Eigen::Vector3d& gyro_bias,

@@ -17,8 +17,8 @@
 // interval, dR_ik Exp(w dt/2), instead of dR_ik. With the rate held constant over the
 // interval this removes the velocity error of order |w| |a| dt / 2 per second that the Euler
 // step accumulates (2.5 mm/s per second for |w| = 0.5 rad/s, gravity in the specific force and
-// 1 kHz samples; ten times more at the 100 Hz of LittleDog's IMU). The bias Jacobians and the covariance below are
-// derived for this step (comments in imu_preintegration.cc), so they stay exact for it.
+// 1 kHz samples; ten times more at the 100 Hz of LittleDog's IMU). The bias Jacobians and the covariance
+// below are derived for this step (comments in imu_preintegration.cc), so they stay exact for it.
 //
 // Frames: rate and specific force are in the body frame B (the IMU frame of LittleDog),
 // specific force f = R_w_b^T (a - g) with g_w = GravityW() (kinematics/gravity.h) (datasets/sim/imu_model.h).
@@ -34,18 +34,18 @@
 #include <Eigen/Geometry>
 
 #include "datasets/calibration.h"
-#include "kinematics/rigid_transform.h"
 #include "kinematics/gravity.h"
+#include "kinematics/rigid_transform.h"
 
 namespace freedog {
 
 // Continuous-time IMU noise figures, the names (and units) of calibration.yaml's `noise`
 // map and of ImuOptions in datasets/sim/imu_model.h.
 struct ImuNoiseOptions {
-  double gyro_noise_density = 1.7e-3;      // rad/s/sqrt(Hz)
-  double accel_noise_density = 2e-3;       // m/s^2/sqrt(Hz)
-  double gyro_bias_random_walk = 2e-5;     // rad/s^2/sqrt(Hz)
-  double accel_bias_random_walk = 1e-4;    // m/s^3/sqrt(Hz)
+  double gyro_noise_density = 1.7e-3;    // rad/s/sqrt(Hz)
+  double accel_noise_density = 2e-3;     // m/s^2/sqrt(Hz)
+  double gyro_bias_random_walk = 2e-5;   // rad/s^2/sqrt(Hz)
+  double accel_bias_random_walk = 1e-4;  // m/s^3/sqrt(Hz)
 
   // All four finite and > 0 (a zero density would make the covariance singular).
 
@@ -63,7 +63,6 @@ struct ImuNoiseOptions {
   // otherwise. Other keys are ignored.
   static ImuNoiseOptions FromCalibration(const Calibration& calibration, const ImuNoiseOptions& defaults);
 };
-
 
 // Index of each error-state block in covariance() and in the IMU factor's residual.
 inline constexpr int kImuDp = 0;
@@ -118,10 +117,8 @@ class ImuPreintegration {
 
   // The deltas corrected to first order for the biases (b_g, b_a) (Forster eq. 44).
   Eigen::Quaterniond CorrectedDeltaQ(const Eigen::Vector3d& gyro_bias) const;
-  Eigen::Vector3d CorrectedDeltaV(const Eigen::Vector3d& gyro_bias,
-                                  const Eigen::Vector3d& accel_bias) const;
-  Eigen::Vector3d CorrectedDeltaP(const Eigen::Vector3d& gyro_bias,
-                                  const Eigen::Vector3d& accel_bias) const;
+  Eigen::Vector3d CorrectedDeltaV(const Eigen::Vector3d& gyro_bias, const Eigen::Vector3d& accel_bias) const;
+  Eigen::Vector3d CorrectedDeltaP(const Eigen::Vector3d& gyro_bias, const Eigen::Vector3d& accel_bias) const;
 
   // Predicts the state at the end of the interval from the state at its start with the given
   // biases (first-order bias correction), for output at the IMU rate between solves.

@@ -27,8 +27,7 @@ void LegFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* healt
   robot_ = setup.robot;
   estimator_health_ = health;
   health_ = Health();
-  joint_column_ = JointColumns(*robot_, setup.joint_names);
-  foot_column_ = FootColumns(*robot_, setup.foot_names);
+  RequireRobotOrder(*robot_, setup.joint_names, setup.foot_names);
   leg_noise_ = LegNoiseOptions::FromCalibration(setup.calibration, options_.leg_noise);
   leg_velocity_noise_ = options_.leg_velocity;
   ReadNoise(setup.calibration, "gyro_noise_density", &leg_velocity_noise_.gyro_noise_density);
@@ -66,10 +65,11 @@ void LegFrontEnd::AddJoints(const JointSample& joints, const TickHandler& proces
   if (verdict != JointForcePairing::Verdict::kAccepted) {
     ++estimator_health_->rejected;
     ++health_.joint_rejected;
-    estimator_health_->Note(
-        std::string("joint sample at ") + Seconds(joints.t_ns) +
-        (verdict == JointForcePairing::Verdict::kRepeatedStamp ? " repeats the previous stamp" : " is out of order") +
-        ": ignored");
+    estimator_health_->Note(std::string("joint sample at ") + Seconds(joints.t_ns) +
+                            (verdict == JointForcePairing::Verdict::kRepeatedStamp
+                                 ? " repeats the previous stamp"
+                                 : " is out of order") +
+                            ": ignored");
   }
 }
 
@@ -78,9 +78,9 @@ void LegFrontEnd::Flush(const TickHandler& process) {
 }
 
 Eigen::VectorXd LegFrontEnd::ReadJoints(const JointSample& joints) {
-  Eigen::VectorXd q = RobotJoints(joints, joint_column_);
+  Eigen::VectorXd q = RobotJoints(*robot_, joints);
   if (joint_offset_.size() == q.size()) q -= joint_offset_;
-  tau_ = joints.tau.size() == joints.q.size() ? RobotTorques(joints, joint_column_) : Eigen::VectorXd();
+  tau_ = joints.tau.size() == q.size() ? joints.tau : Eigen::VectorXd();
   return q;
 }
 
@@ -117,7 +117,8 @@ LegFrontEnd::Tick LegFrontEnd::Update(int64_t t_ns, Eigen::VectorXd q, const Eig
   DetectEncoderJumps(t_ns, &q, &usable, smoother);
   if (!q.allFinite()) {
     ++estimator_health_->degraded;
-    estimator_health_->Note("joint sample at " + Seconds(t_ns) + " has non-finite angles: those legs are skipped");
+    estimator_health_->Note("joint sample at " + Seconds(t_ns) +
+                            " has non-finite angles: those legs are skipped");
   }
 
   // Contact detection, with the fused orientation for the kinematic cues.
@@ -131,9 +132,9 @@ LegFrontEnd::Tick LegFrontEnd::Update(int64_t t_ns, Eigen::VectorXd q, const Eig
   cues.q_w_b = q_w_b;
   cues.force = options_.use_foot_force ? pairing_.latest_force() : nullptr;
   cues.max_force_age_s = options_.max_force_age_s;
-  cues.foot_column = &foot_column_;
   q_prev_cue_ = q_w_b;
-  const ContactEstimate& contact = contact_detector_.Update(TickContactEvidence(*robot_, contact_detector_.estimate(), cues));
+  const ContactEstimate& contact =
+      contact_detector_.Update(TickContactEvidence(*robot_, contact_detector_.estimate(), cues));
   const FootFlags stance = contact.contact;
 
   // Merge a repaired leg back: an unusable leg keeps its previous angles for the next check.
@@ -184,7 +185,8 @@ void LegFrontEnd::DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags
           joint_offset_[i] += jump;
           (*q)[i] -= jump;
           estimator_health_->Note("encoder jump of " + std::to_string(jump) + " rad on " +
-                                  robot_->joint_names()[i] + " at " + Seconds(t_ns) + ": subtracted from then on");
+                                  robot_->joint_names()[i] + " at " + Seconds(t_ns) +
+                                  ": subtracted from then on");
         } else {
           estimator_health_->Note("encoder jump on " + robot_->joint_names()[i] + " at " + Seconds(t_ns) +
                                   ": foothold released");
@@ -200,8 +202,8 @@ void LegFrontEnd::DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags
   }
 }
 
-void LegFrontEnd::ObserveNode(const Tick& tick, const Rigid3d& T_w_b, const std::optional<Eigen::Vector3d>& gyro,
-                              SlidingWindowSmoother* smoother) {
+void LegFrontEnd::ObserveNode(const Tick& tick, const Rigid3d& T_w_b,
+                              const std::optional<Eigen::Vector3d>& gyro, SlidingWindowSmoother* smoother) {
   observation_.fill(-1);
   int stance_feet = 0;
   for (int k = 0; k < kOdometryLegs; ++k) stance_feet += tick.stance[k] ? 1 : 0;
@@ -225,7 +227,8 @@ void LegFrontEnd::ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3
   const LegModel& leg = robot_->leg(k);
   const Eigen::Vector3d q_leg = LegAngles(q, k);
   const Eigen::Matrix3d R_w_f = (T_w_b.q * FootPose<double>(leg, q_leg).q).toRotationMatrix();
-  const Eigen::Vector3d tau_leg = tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
+  const Eigen::Vector3d tau_leg =
+      tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
   const LegKinematicsMeasurement m =
       MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
   if (foothold_[k] < 0 || !smoother->IsLandmarkOpen(foothold_[k])) {
@@ -243,15 +246,16 @@ void LegFrontEnd::ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3
                                         {smoother->newest_pose_block()}, {foothold_[k]});
 }
 
-void LegFrontEnd::ObserveStanceLegVelocity(int k, const Eigen::VectorXd& q, const std::optional<Eigen::Vector3d>& gyro,
+void LegFrontEnd::ObserveStanceLegVelocity(int k, const Eigen::VectorXd& q,
+                                           const std::optional<Eigen::Vector3d>& gyro,
                                            SlidingWindowSmoother* smoother) {
   // The gyro sample must be recent (an IMU gap leaves the rate unknown) and the leg's joints
   // must have moved smoothly over the tick.
   if (!gyro || !(joint_step_dt_s_ > 0.0) || joint_step_.size() != q.size()) return;
   const Eigen::Vector3d step = LegAngles(joint_step_, k);
   if (!step.allFinite() || step.cwiseAbs().maxCoeff() > options_.leg_velocity_max_step_rad) return;
-  const LegVelocityMeasurement m = MakeLegVelocityMeasurement(robot_->leg(k), LegAngles(q, k), step / joint_step_dt_s_,
-                                                              joint_step_dt_s_, *gyro, leg_velocity_noise_);
+  const LegVelocityMeasurement m = MakeLegVelocityMeasurement(
+      robot_->leg(k), LegAngles(q, k), step / joint_step_dt_s_, joint_step_dt_s_, *gyro, leg_velocity_noise_);
   smoother->AddFactor(MakeLegVelocityFactor(m), loss_.get(),
                       {smoother->newest_pose_block(), smoother->newest_speed_bias_block()});
 }

@@ -32,12 +32,12 @@
 
 #include "datasets/measurements.h"
 #include "estimation/estimator.h"
-#include "estimation/odometry/joint_force_pairing.h"
 #include "estimation/leg_kinematics_factor.h"
 #include "estimation/leg_velocity_factor.h"
-#include "estimation/sliding_window_smoother.h"
 #include "estimation/odometry/contact_detection.h"
+#include "estimation/odometry/joint_force_pairing.h"
 #include "estimation/odometry/leg_odometry.h"
+#include "estimation/sliding_window_smoother.h"
 #include "kinematics/rigid_transform.h"
 
 namespace freedog {
@@ -96,7 +96,8 @@ class LegFrontEnd {
   void Start(int64_t t_ns, const Eigen::VectorXd& q, const Rigid3d& T_w_b, SlidingWindowSmoother* smoother);
   // A later tick: usability, encoder jumps, and the contact detector with the fused
   // orientation q_w_b for the kinematic cues.
-  Tick Update(int64_t t_ns, Eigen::VectorXd q, const Eigen::Quaterniond& q_w_b, SlidingWindowSmoother* smoother);
+  Tick Update(int64_t t_ns, Eigen::VectorXd q, const Eigen::Quaterniond& q_w_b,
+              SlidingWindowSmoother* smoother);
   // The last tick seen (for a closing node), usable where its angles are finite; nullopt
   // before Start.
   std::optional<Tick> LastTick() const;
@@ -114,7 +115,8 @@ class LegFrontEnd {
 
  private:
   Eigen::Vector3d LegAngles(const Eigen::VectorXd& q, int leg) const;
-  void DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags* usable, SlidingWindowSmoother* smoother);
+  void DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags* usable,
+                          SlidingWindowSmoother* smoother);
   // Leg k in stance at the newest node: opens a foothold at touchdown, then observes it.
   void ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3d& T_w_b, const Eigen::Vector3d& load,
                         SlidingWindowSmoother* smoother);
@@ -130,21 +132,19 @@ class LegFrontEnd {
   EstimatorHealth* estimator_health_ = nullptr;
   Health health_;
   ContactDetector contact_detector_;
-  JointForcePairing pairing_;  // joint ticks wait for their foot-force sample
-  std::vector<int> joint_column_;
-  std::vector<int> foot_column_;
+  JointForcePairing pairing_;   // joint ticks wait for their foot-force sample
   std::vector<int> joint_leg_;  // robot joint -> its leg
   LegNoiseOptions leg_noise_;
   LegVelocityNoiseOptions leg_velocity_noise_;
 
-  Eigen::VectorXd tau_;             // this tick's actuator torques in robot order (empty: none)
-  Eigen::VectorXd q_prev_;          // last finite joint vector
+  Eigen::VectorXd tau_;     // this tick's actuator torques in robot order (empty: none)
+  Eigen::VectorXd q_prev_;  // last finite joint vector
   int64_t t_prev_ns_ = 0;
-  Eigen::VectorXd q_last_;          // last tick's joints and contact (for the closing node)
+  Eigen::VectorXd q_last_;  // last tick's joints and contact (for the closing node)
   FootFlags stance_last_{};
   int64_t t_last_ns_ = 0;
-  Eigen::VectorXd joint_step_;      // this tick's joints minus the previous tick's (robot order)
-  double joint_step_dt_s_ = 0.0;    // and the time between them
+  Eigen::VectorXd joint_step_;    // this tick's joints minus the previous tick's (robot order)
+  double joint_step_dt_s_ = 0.0;  // and the time between them
   std::optional<Eigen::Quaterniond> q_prev_cue_;
   Eigen::VectorXd joint_offset_;    // encoder-jump corrections, robot order
   Eigen::VectorXd jump_candidate_;  // step of a suspected jump (0: none)

@@ -6,8 +6,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
-#include "estimation/state_blocks.h"
 #include "estimation/odometry/backlash_compensation.h"
+#include "estimation/state_blocks.h"
 #include "kinematics/leg_kinematics.h"
 
 namespace freedog {
@@ -38,11 +38,13 @@ struct LegKinematicsResidual {
 
 bool LegNoiseOptions::IsValid(std::string* error) const {
   if (!(encoder_resolution_rad >= 0.0) || !(backlash_rad >= 0.0) || !(foot_sigma_m > 0.0) ||
-      !(backlash_torque_nm >= 0.0) || !(measured_torque_nm >= 0.0) || !(backlash_spread >= 0.0 && backlash_spread <= 1.0) ||
+      !(backlash_torque_nm >= 0.0) || !(measured_torque_nm >= 0.0) ||
+      !(backlash_spread >= 0.0 && backlash_spread <= 1.0) ||
       !std::isfinite(encoder_resolution_rad + backlash_rad + foot_sigma_m + backlash_torque_nm)) {
     if (error)
-      *error = "encoder_resolution_rad, backlash_rad, backlash_torque_nm must be >= 0, foot_sigma_m > 0, "
-               "backlash_spread in [0, 1], all finite";
+      *error =
+          "encoder_resolution_rad, backlash_rad, backlash_torque_nm must be >= 0, foot_sigma_m > 0, "
+          "backlash_spread in [0, 1], all finite";
     return false;
   }
   return true;
@@ -71,7 +73,8 @@ LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const
   const bool measured = tau_leg != nullptr && tau_leg->allFinite();
   if (noise.backlash_compensation && (measured || ground_force_b)) {
     const Eigen::Vector3d tau =
-        measured ? *tau_leg : Eigen::Vector3d(-FootJacobian<double>(leg, q_leg).transpose() * *ground_force_b);
+        measured ? *tau_leg
+                 : Eigen::Vector3d(-FootJacobian<double>(leg, q_leg).transpose() * *ground_force_b);
     const CompensatedJoints c =
         CompensateBacklash(q_leg, tau, model, measured ? noise.measured_torque_nm : noise.backlash_torque_nm);
     q = c.q;

@@ -65,13 +65,18 @@ struct LegNoiseOptions {
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
   void VisitFields(Visitor& v) {
-    v.Field("encoder_resolution_rad", encoder_resolution_rad, "encoder step at the joint [rad] (calibration.yaml wins)");
+    v.Field("encoder_resolution_rad", encoder_resolution_rad,
+            "encoder step at the joint [rad] (calibration.yaml wins)");
     v.Field("backlash_rad", backlash_rad, "gear backlash deadband [rad] (calibration.yaml wins)");
     v.Field("foot_sigma_m", foot_sigma_m, "unmodelled foot-centre motion per axis [m]");
-    v.Field("backlash_compensation", backlash_compensation, "take the backlash out where the torques say which flank carries");
-    v.Field("backlash_torque_nm", backlash_torque_nm, "static-load torque above which the flank is trusted [N m]");
-    v.Field("measured_torque_nm", measured_torque_nm, "reported torque above which the flank is trusted [N m]");
-    v.Field("torque_sigma_nm", torque_sigma_nm, "> 0: weigh the flank by its probability under this torque noise [N m]");
+    v.Field("backlash_compensation", backlash_compensation,
+            "take the backlash out where the torques say which flank carries");
+    v.Field("backlash_torque_nm", backlash_torque_nm,
+            "static-load torque above which the flank is trusted [N m]");
+    v.Field("measured_torque_nm", measured_torque_nm,
+            "reported torque above which the flank is trusted [N m]");
+    v.Field("torque_sigma_nm", torque_sigma_nm,
+            "> 0: weigh the flank by its probability under this torque noise [N m]");
     v.Field("backlash_spread", backlash_spread, "joint-to-joint spread of the backlash (fraction)");
   }
 
@@ -82,9 +87,9 @@ struct LegNoiseOptions {
 };
 
 struct LegKinematicsMeasurement {
-  Eigen::Vector3d p_b_f = Eigen::Vector3d::Zero();                   // FK(q), foot centre in B
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();          // Sigma above
-  Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Identity();    // L^T, L L^T = Sigma^-1
+  Eigen::Vector3d p_b_f = Eigen::Vector3d::Zero();                 // FK(q), foot centre in B
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();        // Sigma above
+  Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Identity();  // L^T, L L^T = Sigma^-1
 };
 
 // FK and covariance of leg `leg` at its three measured joint angles q_leg. With

@@ -47,7 +47,8 @@ struct LegVelocityNoiseOptions {
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
   void VisitFields(Visitor& v) {
-    v.Field("foot_speed_sigma_mps", foot_speed_sigma_mps, "speed of a stance foot the model does not explain [m/s]");
+    v.Field("foot_speed_sigma_mps", foot_speed_sigma_mps,
+            "speed of a stance foot the model does not explain [m/s]");
     v.Field("gyro_noise_density", gyro_noise_density, "[rad/s/sqrt(Hz)] (calibration.yaml wins)");
     v.Field("gyro_rate_hz", gyro_rate_hz, "IMU rate [Hz]");
     v.Field("encoder_resolution_rad", encoder_resolution_rad, "[rad] (calibration.yaml wins)");
@@ -57,9 +58,9 @@ struct LegVelocityNoiseOptions {
 };
 
 struct LegVelocityMeasurement {
-  Eigen::Vector3d p_b_f = Eigen::Vector3d::Zero();          // FK(q), foot centre in B
-  Eigen::Vector3d v_f_b = Eigen::Vector3d::Zero();          // J(q) dq, foot velocity in B from the joints
-  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();           // measured rate in B (bias not removed)
+  Eigen::Vector3d p_b_f = Eigen::Vector3d::Zero();  // FK(q), foot centre in B
+  Eigen::Vector3d v_f_b = Eigen::Vector3d::Zero();  // J(q) dq, foot velocity in B from the joints
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   // measured rate in B (bias not removed)
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Identity();  // L^T
 };

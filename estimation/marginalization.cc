@@ -27,8 +27,8 @@ struct MarginalizationPriorData {
   Eigen::VectorXd x_lin;            // ambient, concatenated
   Eigen::MatrixXd J;                // rows x tangent_size (rows = max(rank, 1))
   Eigen::VectorXd r0;
-  Eigen::MatrixXd information;      // J^T J
-  Eigen::VectorXd gradient;         // J^T r0
+  Eigen::MatrixXd information;  // J^T J
+  Eigen::VectorXd gradient;     // J^T r0
 };
 
 }  // namespace internal
@@ -60,8 +60,7 @@ class PriorCostFunction : public ceres::CostFunction {
     for (int a : d_->ambient_sizes) mutable_parameter_block_sizes()->push_back(a);
   }
 
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const internal::MarginalizationPriorData& d = *d_;
     const int n = d.tangent_size;
     const int rows = static_cast<int>(d.J.rows());
@@ -98,8 +97,7 @@ class PriorCostFunction : public ceres::CostFunction {
         // tangent Jacobian seen through PlusJacobian(x) exactly the fixed J_k.
         double* mj = minus_jacobian_buffer.data();
         if (!d.manifolds[k]->MinusJacobian(parameters[k], mj)) return false;
-        jac.noalias() = d.J.middleCols(d.tangent_offsets[k], t) *
-                        Eigen::Map<const RowMajorMatrix>(mj, t, a);
+        jac.noalias() = d.J.middleCols(d.tangent_offsets[k], t) * Eigen::Map<const RowMajorMatrix>(mj, t, a);
       }
     }
     return true;
@@ -125,8 +123,7 @@ bool AllFinite(const double* v, int n) {
 // ---------------------------------------------------------------------------------------
 // MarginalizationPrior
 
-MarginalizationPrior::MarginalizationPrior(
-    std::shared_ptr<const internal::MarginalizationPriorData> data)
+MarginalizationPrior::MarginalizationPrior(std::shared_ptr<const internal::MarginalizationPriorData> data)
     : data_(std::move(data)) {}
 
 const std::vector<double*>& MarginalizationPrior::blocks() const { return data_->blocks; }
@@ -141,17 +138,14 @@ int MarginalizationPrior::TangentOffset(const double* block) const {
   return it == data_->tangent_offset_of.end() ? -1 : it->second;
 }
 
-ceres::CostFunction* MarginalizationPrior::MakeCostFunction() const {
-  return new PriorCostFunction(data_);
-}
+ceres::CostFunction* MarginalizationPrior::MakeCostFunction() const { return new PriorCostFunction(data_); }
 
 // ---------------------------------------------------------------------------------------
 // Marginalizer
 
 Marginalizer::Marginalizer(const MarginalizationOptions& options) : options_(options) {}
 
-void Marginalizer::AddParameterBlock(double* block, int ambient_size,
-                                     const ceres::Manifold* manifold) {
+void Marginalizer::AddParameterBlock(double* block, int ambient_size, const ceres::Manifold* manifold) {
   if (block == nullptr) throw std::invalid_argument("Marginalizer: null parameter block");
   if (ambient_size <= 0) throw std::invalid_argument("Marginalizer: non-positive block size");
   if (manifold != nullptr && manifold->AmbientSize() != ambient_size) {
@@ -159,8 +153,7 @@ void Marginalizer::AddParameterBlock(double* block, int ambient_size,
                                 std::to_string(manifold->AmbientSize()) + " != block size " +
                                 std::to_string(ambient_size));
   }
-  const Block b{block, ambient_size, manifold != nullptr ? manifold->TangentSize() : ambient_size,
-                manifold};
+  const Block b{block, ambient_size, manifold != nullptr ? manifold->TangentSize() : ambient_size, manifold};
   const auto it = block_index_.find(block);
   if (it != block_index_.end()) {
     blocks_[static_cast<size_t>(it->second)] = b;
@@ -307,13 +300,12 @@ std::shared_ptr<const MarginalizationPrior> Marginalizer::Marginalize(
     int cols = 0;
     for (int j = 0; j < nb; ++j) {
       const Block& blk = blocks_[static_cast<size_t>(idx[j])];
-      const Eigen::Map<const RowMajorMatrix> A(jacobian_ptrs[static_cast<size_t>(j)], rows,
-                                               blk.ambient_size);
+      const Eigen::Map<const RowMajorMatrix> A(jacobian_ptrs[static_cast<size_t>(j)], rows, blk.ambient_size);
       col_of[static_cast<size_t>(j)] = cols;
       if (blk.manifold != nullptr) {
         const Eigen::Map<const RowMajorMatrix> P(
-            plus_jacobians.data() + plus_jacobian_offset[static_cast<size_t>(idx[j])],
-            blk.ambient_size, blk.tangent_size);
+            plus_jacobians.data() + plus_jacobian_offset[static_cast<size_t>(idx[j])], blk.ambient_size,
+            blk.tangent_size);
         Jt_buffer.block(0, cols, rows, blk.tangent_size).noalias() = A * P;
       } else {
         Jt_buffer.block(0, cols, rows, blk.tangent_size) = A;

@@ -58,8 +58,10 @@ struct MarginalizationOptions {
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
   void VisitFields(Visitor& v) {
-    v.Field("eigenvalue_threshold", eigenvalue_threshold, "absolute eigenvalue floor of the prior's information");
-    v.Field("relative_eigenvalue_threshold", relative_eigenvalue_threshold, "eigenvalue floor relative to the largest");
+    v.Field("eigenvalue_threshold", eigenvalue_threshold,
+            "absolute eigenvalue floor of the prior's information");
+    v.Field("relative_eigenvalue_threshold", relative_eigenvalue_threshold,
+            "eigenvalue floor relative to the largest");
   }
 };
 
@@ -147,7 +149,7 @@ class Marginalizer {
   };
 
   MarginalizationOptions options_;
-  std::vector<Block> blocks_;                          // declaration order
+  std::vector<Block> blocks_;                           // declaration order
   std::unordered_map<const double*, int> block_index_;  // data -> index into blocks_
   std::vector<Residual> residuals_;
 };

@@ -62,8 +62,8 @@ ceres::CostFunction* MakeSpeedBiasPriorFactor(const Vector9d& speed_bias, const 
   return new ceres::AutoDiffCostFunction<SpeedBiasPriorResidual, 9, kSpeedBiasSize>(r);
 }
 
-ceres::CostFunction* MakeImuGapFactor(double dt, double velocity_random_walk,
-                                      double gyro_bias_random_walk, double accel_bias_random_walk) {
+ceres::CostFunction* MakeImuGapFactor(double dt, double velocity_random_walk, double gyro_bias_random_walk,
+                                      double accel_bias_random_walk) {
   // A random walk of density s over dt has standard deviation s sqrt(dt); dt is floored at
   // 1 ms so that a degenerate interval cannot make the factor infinitely stiff.
   const double sqrt_dt = std::sqrt(std::max(dt, 1e-3));

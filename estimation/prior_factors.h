@@ -27,8 +27,8 @@ ceres::CostFunction* MakeSpeedBiasPriorFactor(const Vector9d& speed_bias, const 
 
 // Over [speed_bias_i (9), speed_bias_j (9)], 9 residuals: v, b_g and b_a random walks over
 // dt seconds with the given densities (velocity [m/s/sqrt(s)], biases as the IMU's).
-ceres::CostFunction* MakeImuGapFactor(double dt, double velocity_random_walk,
-                                      double gyro_bias_random_walk, double accel_bias_random_walk);
+ceres::CostFunction* MakeImuGapFactor(double dt, double velocity_random_walk, double gyro_bias_random_walk,
+                                      double accel_bias_random_walk);
 
 // L with L^T L = covariance^-1 (upper Cholesky factor of the information).
 Eigen::MatrixXd SqrtInformation(const Eigen::MatrixXd& covariance);

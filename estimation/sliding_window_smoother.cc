@@ -97,7 +97,8 @@ void SlidingWindowSmoother::Initialize(const NodeState& start, const Matrix6d& p
 int64_t SlidingWindowSmoother::AddNode(const NodeState& guess, std::shared_ptr<const ImuPreintegration> imu) {
   if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::AddNode before Initialize");
   Node& prev = *nodes_.back();
-  if (guess.t_ns <= prev.t_ns) throw std::invalid_argument("SlidingWindowSmoother::AddNode: time must increase");
+  if (guess.t_ns <= prev.t_ns)
+    throw std::invalid_argument("SlidingWindowSmoother::AddNode: time must increase");
   auto node = std::make_unique<Node>();
   node->id = next_node_id_++;
   node->t_ns = guess.t_ns;
@@ -151,8 +152,8 @@ const double* SlidingWindowSmoother::landmark(int64_t landmark_id) const {
 }
 
 size_t SlidingWindowSmoother::num_open_landmarks() const {
-  return static_cast<size_t>(std::count_if(landmarks_.begin(), landmarks_.end(),
-                                           [](const auto& l) { return l->open; }));
+  return static_cast<size_t>(
+      std::count_if(landmarks_.begin(), landmarks_.end(), [](const auto& l) { return l->open; }));
 }
 
 void SlidingWindowSmoother::AddFactorBetweenNewestPoses(ceres::CostFunction* cost) {
@@ -166,12 +167,14 @@ void SlidingWindowSmoother::AddFactorBetweenNewestPoses(ceres::CostFunction* cos
 }
 
 void SlidingWindowSmoother::AddStaticBlock(double* block, int ambient_size, const ceres::Manifold* manifold) {
-  if (!block || ambient_size < 1) throw std::invalid_argument("SlidingWindowSmoother::AddStaticBlock: bad block");
+  if (!block || ambient_size < 1)
+    throw std::invalid_argument("SlidingWindowSmoother::AddStaticBlock: bad block");
   static_blocks_.push_back({block, ambient_size, manifold});
 }
 
 int64_t SlidingWindowSmoother::AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss,
-                                         const std::vector<double*>& blocks, const std::vector<int64_t>& landmark_ids) {
+                                         const std::vector<double*>& blocks,
+                                         const std::vector<int64_t>& landmark_ids) {
   std::shared_ptr<ceres::CostFunction> owned(cost);
   if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::AddFactor before Initialize");
   Factor f;
@@ -233,7 +236,8 @@ void SlidingWindowSmoother::RelinearizeImuFactors() {
   }
 }
 
-WindowSolveSummary SlidingWindowSmoother::RunSolver(ceres::Problem* problem, const ceres::Solver::Options& options) {
+WindowSolveSummary SlidingWindowSmoother::RunSolver(ceres::Problem* problem,
+                                                    const ceres::Solver::Options& options) {
   ceres::Solver::Summary summary;
   const Clock::time_point start = Clock::now();
   ceres::Solve(options, problem, &summary);
@@ -244,8 +248,8 @@ WindowSolveSummary SlidingWindowSmoother::RunSolver(ceres::Problem* problem, con
   out.initial_cost = summary.initial_cost;
   out.final_cost = summary.final_cost;
   out.message = summary.message;
-  out.hit_time_limit = summary.termination_type == ceres::NO_CONVERGENCE &&
-                       summary.message.find("time") != std::string::npos;
+  out.hit_time_limit =
+      summary.termination_type == ceres::NO_CONVERGENCE && summary.message.find("time") != std::string::npos;
   return out;
 }
 
@@ -312,17 +316,19 @@ void SlidingWindowSmoother::MarginalizeOldest() {
       if (block == b.block) return marginalizer.AddParameterBlock(block, b.size, b.manifold);
     }
     for (const auto& l : landmarks_) {
-      if (block == l->value.data()) return marginalizer.AddParameterBlock(block, static_cast<int>(l->value.size()));
+      if (block == l->value.data())
+        return marginalizer.AddParameterBlock(block, static_cast<int>(l->value.size()));
     }
-    throw std::logic_error("SlidingWindowSmoother: a factor joins a block that is no node, landmark or static block");
+    throw std::logic_error(
+        "SlidingWindowSmoother: a factor joins a block that is no node, landmark or static block");
   };
 
   for (double* b : marginalize) declare(b);
   std::vector<Factor> kept;
   std::vector<Factor> folded;
   for (Factor& f : factors_) {
-    const bool touches = std::any_of(f.blocks.begin(), f.blocks.end(),
-                                     [&](const double* b) { return drop.count(b) > 0; });
+    const bool touches =
+        std::any_of(f.blocks.begin(), f.blocks.end(), [&](const double* b) { return drop.count(b) > 0; });
     (touches ? folded : kept).push_back(std::move(f));
   }
   for (const Factor& f : folded) {
@@ -374,9 +380,7 @@ NodeState SlidingWindowSmoother::newest() const {
   return StateOf(*nodes_.back());
 }
 
-int64_t SlidingWindowSmoother::newest_id() const {
-  return nodes_.empty() ? -1 : nodes_.back()->id;
-}
+int64_t SlidingWindowSmoother::newest_id() const { return nodes_.empty() ? -1 : nodes_.back()->id; }
 
 std::vector<NodeState> SlidingWindowSmoother::AllNodes() const {
   std::vector<NodeState> out;

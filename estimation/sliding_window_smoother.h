@@ -77,16 +77,20 @@ struct SlidingWindowOptions {
     v.Field("max_iterations", max_iterations, "solver iterations per window solve");
     v.Field("max_solver_time_s", max_solver_time_s, "time budget per window solve [s]");
     v.Enum("linear_solver", linear_solver,
-           {{"dense_schur", ceres::DENSE_SCHUR}, {"sparse_schur", ceres::SPARSE_SCHUR},
+           {{"dense_schur", ceres::DENSE_SCHUR},
+            {"sparse_schur", ceres::SPARSE_SCHUR},
             {"sparse_normal_cholesky", ceres::SPARSE_NORMAL_CHOLESKY},
-            {"dense_normal_cholesky", ceres::DENSE_NORMAL_CHOLESKY}, {"dense_qr", ceres::DENSE_QR},
-            {"iterative_schur", ceres::ITERATIVE_SCHUR}, {"cgnr", ceres::CGNR}},
+            {"dense_normal_cholesky", ceres::DENSE_NORMAL_CHOLESKY},
+            {"dense_qr", ceres::DENSE_QR},
+            {"iterative_schur", ceres::ITERATIVE_SCHUR},
+            {"cgnr", ceres::CGNR}},
            "Ceres linear solver of the window");
     v.Field("batch_max_iterations", batch_max_iterations, "solver iterations of SolveBatch");
     v.Enum("leg_loss", leg_loss, {{"none", Loss::kNone}, {"huber", Loss::kHuber}, {"cauchy", Loss::kCauchy}},
            "robust loss on the leg factors");
     v.Field("leg_loss_scale", leg_loss_scale, "robust loss scale [sigma]");
-    v.Field("gap_velocity_random_walk", gap_velocity_random_walk, "velocity random walk across an IMU gap [m/s/sqrt(s)]");
+    v.Field("gap_velocity_random_walk", gap_velocity_random_walk,
+            "velocity random walk across an IMU gap [m/s/sqrt(s)]");
     v.Group("imu", imu);
     v.Group("marginalization", marginalization);
   }
@@ -107,11 +111,11 @@ struct NodeState {
 };
 
 struct WindowSolveSummary {
-  double solve_time_s = 0.0;         // Ceres Solve wall time
+  double solve_time_s = 0.0;  // Ceres Solve wall time
   double marginalization_time_s = 0.0;
   int iterations = 0;
-  bool hit_time_limit = false;       // stopped by max_solver_time_s
-  bool usable = true;                // Ceres returned a usable solution
+  bool hit_time_limit = false;  // stopped by max_solver_time_s
+  bool usable = true;           // Ceres returned a usable solution
   double initial_cost = 0.0;
   double final_cost = 0.0;
   std::string message;
@@ -163,8 +167,8 @@ class SlidingWindowSmoother {
   // as observed by the newest node. The factor is folded into the prior with the oldest node
   // it touches; static blocks stay in the prior. `loss` (nullptr: none) belongs to the
   // caller and must outlive the smoother. Returns the factor's id (ids increase from 0).
-  int64_t AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss, const std::vector<double*>& blocks,
-                    const std::vector<int64_t>& landmark_ids = {});
+  int64_t AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss,
+                    const std::vector<double*>& blocks, const std::vector<int64_t>& landmark_ids = {});
   double* newest_pose_block() { return nodes_.back()->pose; }
   double* newest_speed_bias_block() { return nodes_.back()->speed_bias; }
   // Whitened residual norm of a factor at the current estimate (after a solve: at the
@@ -205,8 +209,8 @@ class SlidingWindowSmoother {
     std::shared_ptr<ceres::CostFunction> cost;
     const ceres::LossFunction* loss = nullptr;  // not owned
     std::vector<double*> blocks;
-    int64_t id = -1;              // AddFactor's id; -1 for the smoother's own factors
-    bool marginal_prior = false;  // the marginalisation prior (left out of SolveBatch)
+    int64_t id = -1;                               // AddFactor's id; -1 for the smoother's own factors
+    bool marginal_prior = false;                   // the marginalisation prior (left out of SolveBatch)
     std::shared_ptr<const ImuPreintegration> imu;  // for IMU factors (re-linearised on bias change)
   };
 

@@ -10,10 +10,7 @@ namespace {
 Eigen::Matrix4d QuatLeft(const Eigen::Quaterniond& a) {
   const double x = a.x(), y = a.y(), z = a.z(), w = a.w();
   Eigen::Matrix4d L;
-  L << w, -z, y, x,
-       z, w, -x, y,
-       -y, x, w, z,
-       -x, -y, -z, w;
+  L << w, -z, y, x, z, w, -x, y, -y, x, w, z, -x, -y, -z, w;
   return L;
 }
 
@@ -23,8 +20,8 @@ bool PoseManifold::Plus(const double* x, const double* delta, double* x_plus_del
   Eigen::Map<Eigen::Vector3d> p_out(x_plus_delta);
   Eigen::Map<Eigen::Quaterniond> q_out(x_plus_delta + 3);
   p_out = PosePosition(x) + Eigen::Map<const Eigen::Vector3d>(delta);
-  q_out = (PoseRotation(x) * QuaternionExp<double>(Eigen::Vector3d(delta[3], delta[4], delta[5])))
-              .normalized();
+  q_out =
+      (PoseRotation(x) * QuaternionExp<double>(Eigen::Vector3d(delta[3], delta[4], delta[5]))).normalized();
   return true;
 }
 
@@ -49,8 +46,7 @@ bool PoseManifold::MinusJacobian(const double* x, double* jacobian) const {
   Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> J(jacobian);
   J.setZero();
   J.topLeftCorner<3, 3>().setIdentity();
-  J.bottomRightCorner<3, 4>() =
-      2.0 * QuatLeft(Eigen::Quaterniond(PoseRotation(x)).conjugate()).topRows<3>();
+  J.bottomRightCorner<3, 4>() = 2.0 * QuatLeft(Eigen::Quaterniond(PoseRotation(x)).conjugate()).topRows<3>();
   return true;
 }
 

@@ -56,7 +56,8 @@ RigidRegistrationResult RegisterThreePoints(const Eigen::Vector3d p_b[3], const 
     result.message = "non-finite point";
     return result;
   }
-  if (SpreadAboutLine(b, w, 3.0) < options.min_spread_m || SpreadAboutLine(a, w, 3.0) < options.min_spread_m) {
+  if (SpreadAboutLine(b, w, 3.0) < options.min_spread_m ||
+      SpreadAboutLine(a, w, 3.0) < options.min_spread_m) {
     result.message = "the three points are (nearly) collinear";
     return result;
   }
@@ -88,8 +89,8 @@ RigidRegistrationResult RegisterPointsLeastSquares(const std::vector<Eigen::Vect
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("RegisterPointsLeastSquares: " + error);
   if (p_a.size() != p_b.size()) {
-    throw std::invalid_argument("RegisterPointsLeastSquares: " + std::to_string(p_b.size()) + " points in b, " +
-                                std::to_string(p_a.size()) + " in a");
+    throw std::invalid_argument("RegisterPointsLeastSquares: " + std::to_string(p_b.size()) +
+                                " points in b, " + std::to_string(p_a.size()) + " in a");
   }
   if (!weights.empty() && weights.size() != p_b.size()) {
     throw std::invalid_argument("RegisterPointsLeastSquares: " + std::to_string(weights.size()) +
@@ -118,7 +119,8 @@ RigidRegistrationResult RegisterPointsLeastSquares(const std::vector<Eigen::Vect
     result.message = "total weight is zero";
     return result;
   }
-  if (SpreadAboutLine(p_b, w, total) < options.min_spread_m || SpreadAboutLine(p_a, w, total) < options.min_spread_m) {
+  if (SpreadAboutLine(p_b, w, total) < options.min_spread_m ||
+      SpreadAboutLine(p_a, w, total) < options.min_spread_m) {
     result.message = "the points are (nearly) collinear";
     return result;
   }

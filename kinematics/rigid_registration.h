@@ -43,9 +43,9 @@ struct RigidRegistrationOptions {
 
 struct RigidRegistrationResult {
   bool ok = false;
-  Rigid3d T_a_b;          // p_a ~= T_a_b * p_b; identity when !ok
+  Rigid3d T_a_b;             // p_a ~= T_a_b * p_b; identity when !ok
   double rms_error_m = 0.0;  // RMS of |p_a_i - T_a_b p_b_i| (weighted), 0 when !ok
-  std::string message;    // why it failed; empty when ok
+  std::string message;       // why it failed; empty when ok
 };
 
 // Closed form for exactly three correspondences (points must not be collinear).

@@ -26,7 +26,7 @@ using Vector6 = Eigen::Matrix<T, 6, 1>;
 template <typename T>
 struct Rigid3 {
   Eigen::Quaternion<T> q = Eigen::Quaternion<T>::Identity();  // rotation R_a_b
-  Eigen::Matrix<T, 3, 1> t = Eigen::Matrix<T, 3, 1>::Zero();   // position of b's origin in a
+  Eigen::Matrix<T, 3, 1> t = Eigen::Matrix<T, 3, 1>::Zero();  // position of b's origin in a
 
   Rigid3() = default;
   Rigid3(const Eigen::Quaternion<T>& rotation, const Eigen::Matrix<T, 3, 1>& translation)

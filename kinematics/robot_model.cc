@@ -133,7 +133,8 @@ class RobotModelBuilder {
     }
     for (const auto& [name, joint] : urdf.joints_) {
       if (joint->type == urdf::Joint::REVOLUTE && leg_joints.count(name) == 0) {
-        Fail("revolute joint '" + name + "' is not on a leg (body -> <leg>_foot); it has no place in the joint vector");
+        Fail("revolute joint '" + name +
+             "' is not on a leg (body -> <leg>_foot); it has no place in the joint vector");
       }
     }
 
@@ -158,8 +159,8 @@ class RobotModelBuilder {
       const urdf::LinkConstSharedPtr link = urdf.getLink(current.name);
       for (const auto& joint : link->child_joints) {
         if (joint->type != urdf::Joint::FIXED) continue;
-        stack.push_back({joint->child_link_name,
-                         current.T_b_link * ToRigid(joint->parent_to_joint_origin_transform)});
+        stack.push_back(
+            {joint->child_link_name, current.T_b_link * ToRigid(joint->parent_to_joint_origin_transform)});
       }
     }
     model.has_camera_ = false;
@@ -270,7 +271,8 @@ RobotModel RobotModel::LittleDog() { return FromUrdfFile(LittleDogUrdfPath()); }
 
 const LegModel& RobotModel::leg(int index) const {
   if (index < 0 || index >= num_legs()) {
-    throw RobotModelError("robot model '" + source_ + "': leg index " + std::to_string(index) + " out of range");
+    throw RobotModelError("robot model '" + source_ + "': leg index " + std::to_string(index) +
+                          " out of range");
   }
   return legs_[index];
 }
@@ -359,8 +361,8 @@ Eigen::VectorXd RobotModel::NominalStanceJoints(double foot_depth) const {
     // the knee bending the way its limits allow).
     const LegIkResult ik = SolveLegIk(legs_[l], feet[l], Eigen::Vector3d::Zero());
     if (ik.status != LegIkStatus::kOk) {
-      throw RobotModelError("robot model '" + source_ + "': nominal stance at depth " + std::to_string(foot_depth) +
-                            " m not reachable: " + ik.message);
+      throw RobotModelError("robot model '" + source_ + "': nominal stance at depth " +
+                            std::to_string(foot_depth) + " m not reachable: " + ik.message);
     }
     q.segment<3>(legs_[l].first_joint_index) = ik.q;
   }

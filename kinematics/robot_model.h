@@ -46,20 +46,20 @@ struct JointModel {
 // One leg. Joint k's parent frame is the child frame of joint k-1 (the body for joint 0), so
 // T_b_f(q) = T_parent_joint[0] R(q0) T_parent_joint[1] R(q1) T_parent_joint[2] R(q2) T_lower_foot.
 struct LegModel {
-  std::string name;       // "fl", "fr", "hl", "hr"
-  std::string foot_link;  // "fl_foot", ...
+  std::string name;                  // "fl", "fr", "hl", "hr"
+  std::string foot_link;             // "fl_foot", ...
   std::array<JointModel, 3> joints;  // hx, hy, k
-  Rigid3d T_lower_foot;   // knee child (lower leg) frame -> foot centre frame, fixed
-  double foot_radius = 0.0;  // m
-  int first_joint_index = 0;  // index of joints[0] in the robot's joint vector
+  Rigid3d T_lower_foot;              // knee child (lower leg) frame -> foot centre frame, fixed
+  double foot_radius = 0.0;          // m
+  int first_joint_index = 0;         // index of joints[0] in the robot's joint vector
 };
 
 // Mass properties of one link, as written in the URDF.
 struct LinkInertia {
   std::string name;
-  double mass = 0.0;                                   // kg
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();        // centre of mass in the link frame
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();    // about the COM, in the URDF inertial frame
+  double mass = 0.0;                                  // kg
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      // centre of mass in the link frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about the COM, in the URDF inertial frame
 };
 
 class RobotModel {

@@ -46,9 +46,7 @@ constexpr double kNearPiCosine = -0.99;
 template <typename T>
 Matrix3<T> Hat(const Vector3<T>& w) {
   Matrix3<T> W;
-  W << T(0), -w(2), w(1),
-       w(2), T(0), -w(0),
-       -w(1), w(0), T(0);
+  W << T(0), -w(2), w(1), w(2), T(0), -w(0), -w(1), w(0), T(0);
   return W;
 }
 
@@ -265,8 +263,8 @@ inline Eigen::Quaterniond AverageRotations(const std::vector<Eigen::Quaterniond>
   if (!options.IsValid(&error)) throw std::invalid_argument("AverageRotations: " + error);
   if (rotations.empty()) throw std::invalid_argument("AverageRotations: no rotations");
   if (!weights.empty() && weights.size() != rotations.size()) {
-    throw std::invalid_argument("AverageRotations: " + std::to_string(weights.size()) +
-                                " weights for " + std::to_string(rotations.size()) + " rotations");
+    throw std::invalid_argument("AverageRotations: " + std::to_string(weights.size()) + " weights for " +
+                                std::to_string(rotations.size()) + " rotations");
   }
   Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
   double total = 0.0;
@@ -279,7 +277,7 @@ inline Eigen::Quaterniond AverageRotations(const std::vector<Eigen::Quaterniond>
   }
   if (!(total > 0.0)) throw std::invalid_argument("AverageRotations: total weight is zero");
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(M);
-  Eigen::Vector4d best = solver.eigenvectors().col(3);  // eigenvalues ascend
+  Eigen::Vector4d best = solver.eigenvectors().col(3);          // eigenvalues ascend
   Eigen::Quaterniond mean(best(3), best(0), best(1), best(2));  // coeffs() order is x y z w
   mean.normalize();
 

@@ -55,7 +55,8 @@ struct AprilTagDetector::Impl {
   std::mutex mutex;
 };
 
-AprilTagDetector::AprilTagDetector(const AprilTagDetectorOptions& options) : options_(options), impl_(new Impl) {
+AprilTagDetector::AprilTagDetector(const AprilTagDetectorOptions& options)
+    : options_(options), impl_(new Impl) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument(error);
   impl_->family = CreateFamily(options_.family);
@@ -118,8 +119,8 @@ cv::Mat AprilTagCells(AprilTagFamily family, int id) {
   if (id < 0 || static_cast<uint32_t>(id) >= f->ncodes) {
     const uint32_t n = f->ncodes;
     DestroyFamily(family, f);
-    throw std::out_of_range("AprilTagCells: id " + std::to_string(id) + " outside " + AprilTagFamilyName(family) +
-                            " (0.." + std::to_string(n - 1) + ")");
+    throw std::out_of_range("AprilTagCells: id " + std::to_string(id) + " outside " +
+                            AprilTagFamilyName(family) + " (0.." + std::to_string(n - 1) + ")");
   }
   image_u8_t* im = apriltag_to_image(f, id);
   cv::Mat cells(im->height, im->width, CV_8UC1);

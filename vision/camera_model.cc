@@ -99,9 +99,9 @@ Eigen::Matrix2d DistortJacobian(const PinholeRadtand& c, const Eigen::Vector2d& 
   return J;
 }
 
-Eigen::Vector2d ProjectWithJacobians(const PinholeRadtand& c, const Eigen::Vector3d& p_c,
-                                     Eigen::Matrix<double, 2, 3>* J_pixel_p_c,
-                                     Eigen::Matrix<double, 2, PinholeRadtand::kNumParams>* J_pixel_intrinsics) {
+Eigen::Vector2d ProjectWithJacobians(
+    const PinholeRadtand& c, const Eigen::Vector3d& p_c, Eigen::Matrix<double, 2, 3>* J_pixel_p_c,
+    Eigen::Matrix<double, 2, PinholeRadtand::kNumParams>* J_pixel_intrinsics) {
   const double inv_z = 1.0 / p_c.z();
   const Eigen::Vector2d xy(p_c.x() * inv_z, p_c.y() * inv_z);
   const Eigen::Vector2d d = Distort(c, xy);
@@ -122,11 +122,11 @@ Eigen::Vector2d ProjectWithJacobians(const PinholeRadtand& c, const Eigen::Vecto
     J(1, 1) = d(1);
     J(0, 2) = 1.0;
     J(1, 3) = 1.0;
-    J(0, 4) = c.fx * x * r2, J(1, 4) = c.fy * y * r2;                    // k1
-    J(0, 5) = c.fx * x * r4, J(1, 5) = c.fy * y * r4;                    // k2
-    J(0, 6) = c.fx * 2.0 * x * y, J(1, 6) = c.fy * (r2 + 2.0 * y * y);   // p1
-    J(0, 7) = c.fx * (r2 + 2.0 * x * x), J(1, 7) = c.fy * 2.0 * x * y;   // p2
-    J(0, 8) = c.fx * x * r4 * r2, J(1, 8) = c.fy * y * r4 * r2;          // k3
+    J(0, 4) = c.fx * x * r2, J(1, 4) = c.fy * y * r2;                   // k1
+    J(0, 5) = c.fx * x * r4, J(1, 5) = c.fy * y * r4;                   // k2
+    J(0, 6) = c.fx * 2.0 * x * y, J(1, 6) = c.fy * (r2 + 2.0 * y * y);  // p1
+    J(0, 7) = c.fx * (r2 + 2.0 * x * x), J(1, 7) = c.fy * 2.0 * x * y;  // p2
+    J(0, 8) = c.fx * x * r4 * r2, J(1, 8) = c.fy * y * r4 * r2;         // k3
   }
   return Eigen::Vector2d(c.fx * d(0) + c.cx, c.fy * d(1) + c.cy);
 }

@@ -127,9 +127,9 @@ bool ProjectChecked(const PinholeRadtand& camera, const Eigen::Vector3d& p_c, Ei
 // Analytic derivatives of the projection: the pixel of p_c, and optionally
 // J_pixel_p_c = d pixel / d p_c (2x3) and J_pixel_intrinsics = d pixel / d (fx fy cx cy k1
 // k2 p1 p2 k3) (2x9). Either pointer may be null. Requires Z > 0 (not checked).
-Eigen::Vector2d ProjectWithJacobians(const PinholeRadtand& camera, const Eigen::Vector3d& p_c,
-                                     Eigen::Matrix<double, 2, 3>* J_pixel_p_c,
-                                     Eigen::Matrix<double, 2, PinholeRadtand::kNumParams>* J_pixel_intrinsics);
+Eigen::Vector2d ProjectWithJacobians(
+    const PinholeRadtand& camera, const Eigen::Vector3d& p_c, Eigen::Matrix<double, 2, 3>* J_pixel_p_c,
+    Eigen::Matrix<double, 2, PinholeRadtand::kNumParams>* J_pixel_intrinsics);
 
 // d Distort(xy) / d xy (2x2).
 Eigen::Matrix2d DistortJacobian(const PinholeRadtand& camera, const Eigen::Vector2d& xy);

@@ -13,8 +13,9 @@ namespace freedog {
 bool ChessboardGeometry::IsValid(std::string* error) const {
   // OpenCV needs at least 3 corners per side to order the grid unambiguously.
   if (cols < 3 || rows < 3) {
-    if (error) *error = "chessboard needs at least 3x3 inner corners (got " + std::to_string(cols) + "x" +
-                        std::to_string(rows) + ")";
+    if (error)
+      *error = "chessboard needs at least 3x3 inner corners (got " + std::to_string(cols) + "x" +
+               std::to_string(rows) + ")";
     return false;
   }
   if (!(square_size > 0.0) || !std::isfinite(square_size)) {
@@ -41,7 +42,8 @@ bool ChessboardDetectorOptions::IsValid(std::string* error) const {
     return false;
   }
   if (subpix_max_iterations < 1 || !(subpix_epsilon > 0.0)) {
-    if (error) *error = "ChessboardDetectorOptions: subpix_max_iterations and subpix_epsilon must be positive";
+    if (error)
+      *error = "ChessboardDetectorOptions: subpix_max_iterations and subpix_epsilon must be positive";
     return false;
   }
   return true;

@@ -16,9 +16,9 @@ namespace freedog {
 // The board frame has its origin at the first inner corner, x along a row (`cols`
 // corners), y along a column (`rows` corners), z = 0 on the board (OpenCV's object points).
 struct ChessboardGeometry {
-  int cols = 9;               // inner corners per row (OpenCV patternSize.width)
-  int rows = 6;               // inner corners per column (patternSize.height)
-  double square_size = 0.025; // edge of one square [m]
+  int cols = 9;                // inner corners per row (OpenCV patternSize.width)
+  int rows = 6;                // inner corners per column (patternSize.height)
+  double square_size = 0.025;  // edge of one square [m]
 
   bool IsValid(std::string* error) const;
   cv::Size PatternSize() const { return cv::Size(cols, rows); }

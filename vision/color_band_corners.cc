@@ -15,7 +15,8 @@ namespace {
 // Bilinear sample of B + G + R.
 inline float Intensity(const cv::Mat& image, float x, float y) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= image.cols || y0 + 1 >= image.rows) return std::numeric_limits<float>::quiet_NaN();
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= image.cols || y0 + 1 >= image.rows)
+    return std::numeric_limits<float>::quiet_NaN();
   const float ax = x - x0, ay = y - y0;
   const uint8_t* r0 = image.ptr<uint8_t>(y0) + 3 * x0;
   const uint8_t* r1 = image.ptr<uint8_t>(y0 + 1) + 3 * x0;
@@ -95,8 +96,9 @@ Eigen::Vector2d CornerFitter::FromPlane(const Eigen::Vector2d& xy) const {
   return Project(*camera_, Eigen::Vector3d(xy.x(), xy.y(), 1.0));
 }
 
-bool CornerFitter::SampleSide(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& centre,
-                              double search, std::vector<Eigen::Vector2d>* points, std::vector<float>* outer_levels,
+bool CornerFitter::SampleSide(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                              const Eigen::Vector2d& centre, double search,
+                              std::vector<Eigen::Vector2d>* points, std::vector<float>* outer_levels,
                               double samples_per_px) const {
   points->clear();
   if (outer_levels) outer_levels->clear();
@@ -135,7 +137,8 @@ bool CornerFitter::SampleSide(const Eigen::Vector2d& a, const Eigen::Vector2d& b
     if (best < 2 || best > steps - 2) continue;
     // Contrast of this rise alone: on thin bands the profile's far end may already be past
     // the opposite side of the band.
-    const float low = *std::min_element(profile, profile + best), high = *std::max_element(profile + best, profile + steps + 1);
+    const float low = *std::min_element(profile, profile + best),
+                high = *std::max_element(profile + best, profile + steps + 1);
     if (high - low < o_.edge_min_contrast) continue;
     if (outer_levels) outer_levels->push_back(high);
     const float dm = profile[best] - profile[best - 2], dp = profile[best + 2] - profile[best];
@@ -244,8 +247,8 @@ bool RefineMarkerHomography(const std::vector<Eigen::Vector3d>& corners_marker, 
   return true;
 }
 
-bool InitialQuad(const std::vector<int>& pixels, const std::vector<int>& blob_of_pixel, int blob_index, int w, int h,
-                 std::array<Eigen::Vector2d, 4>* quad) {
+bool InitialQuad(const std::vector<int>& pixels, const std::vector<int>& blob_of_pixel, int blob_index, int w,
+                 int h, std::array<Eigen::Vector2d, 4>* quad) {
   std::vector<cv::Point> edge;
   for (int p : pixels) {
     const int u = p % w, v = p / w;
@@ -324,7 +327,8 @@ bool InitialQuad(const std::vector<int>& pixels, const std::vector<int>& blob_of
   }
   std::array<Eigen::Vector2d, 4> fitted;
   for (int c = 0; c < 4; ++c) {
-    if (!Intersect(lines[(c + 3) % 4], lines[c], &fitted[c]) || (fitted[c] - (*quad)[c]).norm() > 6.0) return true;
+    if (!Intersect(lines[(c + 3) % 4], lines[c], &fitted[c]) || (fitted[c] - (*quad)[c]).norm() > 6.0)
+      return true;
   }
   *quad = fitted;
   return true;

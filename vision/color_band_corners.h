@@ -21,15 +21,16 @@ namespace color_band {
 // Initial quadrilateral from the convex hull of the edge pixels of a blob
 // (`pixels`, indices into the image; blob_of_pixel[p] == blob_index on them); false if the hull
 // does not reduce to 4 convex corners.
-bool InitialQuad(const std::vector<int>& pixels, const std::vector<int>& blob_of_pixel, int blob_index, int w, int h,
-                 std::array<Eigen::Vector2d, 4>* quad);
+bool InitialQuad(const std::vector<int>& pixels, const std::vector<int>& blob_of_pixel, int blob_index, int w,
+                 int h, std::array<Eigen::Vector2d, 4>* quad);
 
 // Edge measurements on one image (step 6), in the fitting plane: normalised coordinates with
 // a camera (so that the lens' curvature of straight edges does not bias line fits), pixels
 // otherwise. Keeps references to its arguments.
 class CornerFitter {
  public:
-  CornerFitter(const cv::Mat& image, const ColorBandDetectorOptions& o, const std::optional<PinholeRadtand>& camera)
+  CornerFitter(const cv::Mat& image, const ColorBandDetectorOptions& o,
+               const std::optional<PinholeRadtand>& camera)
       : image_(image), o_(o), camera_(camera) {}
 
   // Image point -> fitting plane.
@@ -39,9 +40,9 @@ class CornerFitter {
   // Sub-pixel edge samples along the side a -> b of a band whose interior contains
   // `centre`, in fitting-plane coordinates; false if the side is too short.
   // `outer_levels` (optional) receives the intensity just outside the edge at each sample.
-  bool SampleSide(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& centre, double search,
-                  std::vector<Eigen::Vector2d>* points, std::vector<float>* outer_levels = nullptr,
-                  double samples_per_px = 1.0) const;
+  bool SampleSide(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& centre,
+                  double search, std::vector<Eigen::Vector2d>* points,
+                  std::vector<float>* outer_levels = nullptr, double samples_per_px = 1.0) const;
 
   // Refines a convex quadrilateral (4 corners, cyclic) in place; false when a side has too
   // few edge samples or the lines do not intersect sensibly.

@@ -20,7 +20,8 @@ bool ColorBandDetectorOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!(seed_min_ratio > 1.0)) return fail("seed_min_ratio must be > 1");
-  if (!(seed_min_saturation >= 0.0 && seed_min_saturation < 1.0)) return fail("seed_min_saturation must be in [0, 1)");
+  if (!(seed_min_saturation >= 0.0 && seed_min_saturation < 1.0))
+    return fail("seed_min_saturation must be in [0, 1)");
   if (seed_min_value < 0 || seed_min_value > 255) return fail("seed_min_value must be in [0, 255]");
   if (min_seed_neighbors < 0 || min_seed_neighbors > 8) return fail("min_seed_neighbors must be in [0, 8]");
   if (!(grow_max_chromaticity_distance >= 0.0) || !(grow_min_ratio >= 1.0)) {
@@ -41,7 +42,8 @@ bool ColorBandDetectorOptions::IsValid(std::string* error) const {
   if (refinement_passes < 1 || refinement_passes > 10) return fail("refinement_passes must be in [1, 10]");
   if (min_eigen_window_px < 1) return fail("min_eigen_window_px must be positive");
   if (!(max_homography_rms_px > 0.0)) return fail("max_homography_rms_px must be positive");
-  if (!(min_backing_ratio >= 0.0 && min_backing_ratio <= 1.0)) return fail("min_backing_ratio must be in [0, 1]");
+  if (!(min_backing_ratio >= 0.0 && min_backing_ratio <= 1.0))
+    return fail("min_backing_ratio must be in [0, 1]");
   return true;
 }
 
@@ -51,7 +53,8 @@ ColorBandDetector::ColorBandDetector(ColorBandMarkerLibrary library, const Color
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument(error);
   if (!library_.IsValid(&error)) throw std::invalid_argument(error);
-  if (camera_ && !freedog::IsValid(*camera_, &error)) throw std::invalid_argument("ColorBandDetector: " + error);
+  if (camera_ && !freedog::IsValid(*camera_, &error))
+    throw std::invalid_argument("ColorBandDetector: " + error);
 }
 
 namespace {
@@ -115,8 +118,8 @@ void SeedPixels(const cv::Mat& image, const ColorBandDetectorOptions& o, std::ve
 
 // Step 2 (§5.4.1): the seeds with at least `min_seed_neighbors` of their 8 neighbours seeded
 // with the same colour (counted on the unmodified seed image). Clears every seed from *cls.
-std::vector<int> KeepSupportedSeeds(const std::vector<int>& seeds, int w, int h, const ColorBandDetectorOptions& o,
-                                    std::vector<uint8_t>* cls_image) {
+std::vector<int> KeepSupportedSeeds(const std::vector<int>& seeds, int w, int h,
+                                    const ColorBandDetectorOptions& o, std::vector<uint8_t>* cls_image) {
   const std::vector<uint8_t>& cls = *cls_image;
   std::vector<int> kept;
   kept.reserve(seeds.size());
@@ -176,7 +179,8 @@ void GrowRegions(const cv::Mat& image, const ColorBandDetectorOptions& o, const 
     const uint8_t c = cls[p];
     const Eigen::Vector3f& sc = seed_chroma[set];
     const int u = p % w, v = p / w;
-    const int neighbours[4] = {u > 0 ? p - 1 : -1, u < w - 1 ? p + 1 : -1, v > 0 ? p - w : -1, v < h - 1 ? p + w : -1};
+    const int neighbours[4] = {u > 0 ? p - 1 : -1, u < w - 1 ? p + 1 : -1, v > 0 ? p - w : -1,
+                               v < h - 1 ? p + w : -1};
     for (int q : neighbours) {
       if (q < 0) continue;
       if (label[q] < 0) {
@@ -241,8 +245,8 @@ std::vector<BlobData> CollectBlobs(const std::vector<int>& kept, int w, const Co
 
 // Steps 1-4 of the header. `blob_of_pixel` (optional) receives, per pixel, the blob index
 // or -1.
-std::vector<BlobData> SegmentBlobs(const cv::Mat& image, const ColorBandDetectorOptions& o, int max_blob_pixels,
-                                   std::vector<int>* blob_of_pixel) {
+std::vector<BlobData> SegmentBlobs(const cv::Mat& image, const ColorBandDetectorOptions& o,
+                                   int max_blob_pixels, std::vector<int>* blob_of_pixel) {
   Regions regions;
   std::vector<int> seeds;
   SeedPixels(image, o, &regions.cls, &seeds);
@@ -255,7 +259,8 @@ std::vector<BlobData> SegmentBlobs(const cv::Mat& image, const ColorBandDetector
 
 // Step 5 (§5.4.1), links: pairs of blobs similar in area and whose centroids are close relative to
 // their size.
-std::vector<std::vector<int>> LinkBlobs(const std::vector<BlobData>& blobs, const ColorBandDetectorOptions& o) {
+std::vector<std::vector<int>> LinkBlobs(const std::vector<BlobData>& blobs,
+                                        const ColorBandDetectorOptions& o) {
   const int nb = static_cast<int>(blobs.size());
   std::vector<std::vector<int>> links(nb);
   for (int i = 0; i < nb; ++i) {
@@ -279,7 +284,8 @@ struct Candidate {
 
 // Step 5 (§5.4.1), chains: paths of k linked blobs (k = every band count in the library) with
 // consistent direction and spacing, whose colour order, read either way, is in the library.
-std::vector<Candidate> FindChains(const std::vector<BlobData>& blobs, const std::vector<std::vector<int>>& links,
+std::vector<Candidate> FindChains(const std::vector<BlobData>& blobs,
+                                  const std::vector<std::vector<int>>& links,
                                   const ColorBandMarkerLibrary& library, const ColorBandDetectorOptions& o) {
   const int nb = static_cast<int>(blobs.size());
   std::vector<Candidate> candidates;
@@ -330,8 +336,14 @@ class BandQuads {
  public:
   BandQuads(const std::vector<BlobData>& blobs, const std::vector<int>& blob_of_pixel, int w, int h,
             const color_band::CornerFitter& fitter, const ColorBandDetectorOptions& o)
-      : blobs_(blobs), blob_of_pixel_(blob_of_pixel), w_(w), h_(h), fitter_(fitter), o_(o),
-        state_(blobs.size(), 0), quads_(blobs.size()) {}
+      : blobs_(blobs),
+        blob_of_pixel_(blob_of_pixel),
+        w_(w),
+        h_(h),
+        fitter_(fitter),
+        o_(o),
+        state_(blobs.size(), 0),
+        quads_(blobs.size()) {}
 
   // Whether blob b has a rectangle (then quad(b) holds it).
   bool Fit(int b) {
@@ -367,8 +379,10 @@ class BandQuads {
 // (starting top-left, seen from the front with the chain running along marker +x), band
 // after band, into d->corners; their fitting-plane coordinates into *plane_points.
 void OrderCorners(const Candidate& c, const std::vector<BlobData>& blobs, const BandQuads& quads,
-                  const color_band::CornerFitter& fitter, MarkerDetection* d, std::vector<cv::Point2f>* plane_points) {
-  const Eigen::Vector2d u = (blobs[c.chain.back()].blob.centroid - blobs[c.chain.front()].blob.centroid).normalized();
+                  const color_band::CornerFitter& fitter, MarkerDetection* d,
+                  std::vector<cv::Point2f>* plane_points) {
+  const Eigen::Vector2d u =
+      (blobs[c.chain.back()].blob.centroid - blobs[c.chain.front()].blob.centroid).normalized();
   // Marker +y in the image when seen from the front (image y points down).
   const Eigen::Vector2d y_img(u.y(), -u.x());
   for (int b : c.chain) {
@@ -396,12 +410,14 @@ void OrderCorners(const Candidate& c, const std::vector<BlobData>& blobs, const 
 // is much darker than the others' is an occluder's edge cutting the bands (the cut bands still
 // fit a homography, with a wrong shape): false then, or when no side has samples.
 bool SampleSidesOnBacking(const MarkerDetection& d, size_t num_bands, const color_band::CornerFitter& fitter,
-                          const ColorBandDetectorOptions& o, std::vector<std::vector<Eigen::Vector2d>>* samples) {
+                          const ColorBandDetectorOptions& o,
+                          std::vector<std::vector<Eigen::Vector2d>>* samples) {
   samples->assign(d.corners.size(), {});
   std::vector<float> side_backing;
   for (size_t band = 0; band < num_bands; ++band) {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    for (int j = 0; j < 4; ++j) centre += Eigen::Vector2d(d.corners[4 * band + j].x, d.corners[4 * band + j].y);
+    for (int j = 0; j < 4; ++j)
+      centre += Eigen::Vector2d(d.corners[4 * band + j].x, d.corners[4 * band + j].y);
     centre *= 0.25;
     for (int j = 0; j < 4; ++j) {
       const cv::Point2f& a = d.corners[4 * band + j];
@@ -443,7 +459,8 @@ void RefineCornersJointly(const ColorBandMarker& marker, const std::vector<cv::P
     const Eigen::Vector3d m(d->corners_marker[i].x() / scale, d->corners_marker[i].y() / scale, 1.0);
     const Eigen::Vector3d x = H * m;
     const Eigen::Vector2d px = fitter.FromPlane(x.head<2>() / x.z());
-    if (!px.allFinite() || (px - Eigen::Vector2d(d->corners[i].x, d->corners[i].y)).norm() > 2.0) ok_all = false;
+    if (!px.allFinite() || (px - Eigen::Vector2d(d->corners[i].x, d->corners[i].y)).norm() > 2.0)
+      ok_all = false;
     refined.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
   }
   if (ok_all) d->corners = refined;
@@ -469,7 +486,8 @@ std::vector<MarkerDetection> AcceptBestFirst(std::vector<Scored> scored, int num
     for (int b : s.chain) used[b] = true;
     out.push_back(s.detection);
   }
-  std::sort(out.begin(), out.end(), [](const MarkerDetection& a, const MarkerDetection& b) { return a.id < b.id; });
+  std::sort(out.begin(), out.end(),
+            [](const MarkerDetection& a, const MarkerDetection& b) { return a.id < b.id; });
   return out;
 }
 
@@ -489,7 +507,8 @@ std::vector<MarkerDetection> ColorBandDetector::Detect(const cv::Mat& image) con
   const ColorBandDetectorOptions& o = options_;
   const int w = image.cols, h = image.rows;
   std::vector<int> blob_of_pixel;
-  const std::vector<BlobData> blobs = SegmentBlobs(image, o, w * h / library_.BandCounts().front(), &blob_of_pixel);
+  const std::vector<BlobData> blobs =
+      SegmentBlobs(image, o, w * h / library_.BandCounts().front(), &blob_of_pixel);
   const std::vector<Candidate> candidates = FindChains(blobs, LinkBlobs(blobs, o), library_, o);
   const color_band::CornerFitter fitter(image, o, camera_);
   BandQuads quads(blobs, blob_of_pixel, w, h, fitter, o);

@@ -13,9 +13,12 @@ namespace freedog {
 
 char BandColorLetter(BandColor color) {
   switch (color) {
-    case BandColor::kRed: return 'R';
-    case BandColor::kGreen: return 'G';
-    case BandColor::kBlue: return 'B';
+    case BandColor::kRed:
+      return 'R';
+    case BandColor::kGreen:
+      return 'G';
+    case BandColor::kBlue:
+      return 'B';
   }
   return '?';
 }
@@ -61,7 +64,8 @@ bool ColorBandMarker::IsValid(std::string* error) const {
       return fail("band sizes must be positive");
     }
   }
-  if (!(gap > 0.0) || !std::isfinite(gap)) return fail("gap must be positive (bands of one colour must not merge)");
+  if (!(gap > 0.0) || !std::isfinite(gap))
+    return fail("gap must be positive (bands of one colour must not merge)");
   if (!T_marker_object.t.allFinite() || std::abs(T_marker_object.q.norm() - 1.0) > 1e-6) {
     return fail("T_marker_object must be finite with a unit quaternion");
   }
@@ -75,7 +79,8 @@ const ColorBandMarker* ColorBandMarkerLibrary::FindById(int id) const {
   return nullptr;
 }
 
-const ColorBandMarker* ColorBandMarkerLibrary::FindByColorOrder(const std::string& order, bool* reversed) const {
+const ColorBandMarker* ColorBandMarkerLibrary::FindByColorOrder(const std::string& order,
+                                                                bool* reversed) const {
   const std::string backwards(order.rbegin(), order.rend());
   for (const ColorBandMarker& m : markers) {
     const std::string o = m.ColorOrder();
@@ -144,7 +149,8 @@ double Number(const std::string& source, const YAML::Node& node, const std::stri
   std::istringstream in(node.Scalar());
   double v = 0.0;
   in >> v;
-  if (in.fail() || !in.eof() || !std::isfinite(v)) Fail(source, node, key, "'" + node.Scalar() + "' is not a finite number");
+  if (in.fail() || !in.eof() || !std::isfinite(v))
+    Fail(source, node, key, "'" + node.Scalar() + "' is not a finite number");
   return v;
 }
 
@@ -166,12 +172,14 @@ YAML::Node Required(const std::string& source, const YAML::Node& parent, const s
 
 }  // namespace
 
-ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text, const std::string& source_name) {
+ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text,
+                                                   const std::string& source_name) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw std::runtime_error(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    throw std::runtime_error(source_name + ":" + std::to_string(e.mark.line + 1) +
+                             ": YAML syntax error: " + e.msg);
   }
   CheckKeys(source_name, root, "", {"markers"});
   const YAML::Node list = Required(source_name, root, "markers", "markers");
@@ -197,10 +205,17 @@ ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text,
     for (size_t b = 0; b < letters.size(); ++b) {
       ColorBand band;
       switch (letters[b]) {
-        case 'R': band.color = BandColor::kRed; break;
-        case 'G': band.color = BandColor::kGreen; break;
-        case 'B': band.color = BandColor::kBlue; break;
-        default: Fail(source_name, colors, key + ".colors", "letters must be R, G or B, got '" + letters + "'");
+        case 'R':
+          band.color = BandColor::kRed;
+          break;
+        case 'G':
+          band.color = BandColor::kGreen;
+          break;
+        case 'B':
+          band.color = BandColor::kBlue;
+          break;
+        default:
+          Fail(source_name, colors, key + ".colors", "letters must be R, G or B, got '" + letters + "'");
       }
       const YAML::Node wh = sizes[b];
       const std::string k = key + ".band_sizes[" + std::to_string(b) + "]";
@@ -217,13 +232,17 @@ ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text,
       const YAML::Node tr = Required(source_name, t, "translation", k);
       const YAML::Node rot = Required(source_name, t, "rotation", k);
       if (!tr.IsSequence() || tr.size() != 3) Fail(source_name, tr, k + ".translation", "expected [x, y, z]");
-      if (!rot.IsSequence() || rot.size() != 4) Fail(source_name, rot, k + ".rotation", "expected [qw, qx, qy, qz]");
-      Eigen::Quaterniond q(Number(source_name, rot[0], k + ".rotation"), Number(source_name, rot[1], k + ".rotation"),
-                           Number(source_name, rot[2], k + ".rotation"), Number(source_name, rot[3], k + ".rotation"));
-      if (std::abs(q.norm() - 1.0) > 1e-3) Fail(source_name, rot, k + ".rotation", "quaternion norm must be 1");
+      if (!rot.IsSequence() || rot.size() != 4)
+        Fail(source_name, rot, k + ".rotation", "expected [qw, qx, qy, qz]");
+      Eigen::Quaterniond q(
+          Number(source_name, rot[0], k + ".rotation"), Number(source_name, rot[1], k + ".rotation"),
+          Number(source_name, rot[2], k + ".rotation"), Number(source_name, rot[3], k + ".rotation"));
+      if (std::abs(q.norm() - 1.0) > 1e-3)
+        Fail(source_name, rot, k + ".rotation", "quaternion norm must be 1");
       q.normalize();
-      marker.T_marker_object = Rigid3d(q, Eigen::Vector3d(Number(source_name, tr[0], k), Number(source_name, tr[1], k),
-                                                          Number(source_name, tr[2], k)));
+      marker.T_marker_object =
+          Rigid3d(q, Eigen::Vector3d(Number(source_name, tr[0], k), Number(source_name, tr[1], k),
+                                     Number(source_name, tr[2], k)));
     }
     std::string error;
     if (!marker.IsValid(&error)) Fail(source_name, m, key, error);
@@ -250,15 +269,16 @@ std::string ColorBandMarkerLibraryToYaml(const ColorBandMarkerLibrary& library) 
     out << YAML::BeginMap << YAML::Key << "id" << YAML::Value << m.id;
     out << YAML::Key << "colors" << YAML::Value << m.ColorOrder();
     out << YAML::Key << "band_sizes" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (const ColorBand& b : m.bands) out << YAML::Flow << YAML::BeginSeq << b.width << b.height << YAML::EndSeq;
+    for (const ColorBand& b : m.bands)
+      out << YAML::Flow << YAML::BeginSeq << b.width << b.height << YAML::EndSeq;
     out << YAML::EndSeq;
     out << YAML::Key << "gap" << YAML::Value << m.gap;
     out << YAML::Key << "T_marker_object" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "translation" << YAML::Value << YAML::Flow << YAML::BeginSeq << m.T_marker_object.t.x()
-        << m.T_marker_object.t.y() << m.T_marker_object.t.z() << YAML::EndSeq;
+    out << YAML::Key << "translation" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << m.T_marker_object.t.x() << m.T_marker_object.t.y() << m.T_marker_object.t.z() << YAML::EndSeq;
     const Eigen::Quaterniond& q = m.T_marker_object.q;
-    out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq << q.w() << q.x() << q.y() << q.z()
-        << YAML::EndSeq;
+    out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq << q.w() << q.x() << q.y()
+        << q.z() << YAML::EndSeq;
     out << YAML::EndMap << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;

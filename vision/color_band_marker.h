@@ -85,7 +85,8 @@ std::vector<std::string> CanonicalColorOrders(int num_bands);
 //       T_marker_object: {translation: [x, y, z], rotation: [qw, qx, qy, qz]}   # optional
 // Parse/Load throw std::runtime_error "<source>:<line>: <key>: <reason>" for malformed input,
 // unknown keys and an invalid library.
-ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text, const std::string& source_name);
+ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text,
+                                                   const std::string& source_name);
 ColorBandMarkerLibrary LoadColorBandMarkerLibrary(const std::string& path);
 std::string ColorBandMarkerLibraryToYaml(const ColorBandMarkerLibrary& library);
 void SaveColorBandMarkerLibrary(const ColorBandMarkerLibrary& library, const std::string& path);

@@ -25,7 +25,8 @@ GroundMosaic::GroundMosaic(const GroundMosaicOptions& options) : options_(option
 }
 
 void GroundMosaic::Add(const OverheadImage& view, double t_s) {
-  if (view.bgr.size() != image_.size() || view.valid.size() != image_.size() || view.range.size() != image_.size()) {
+  if (view.bgr.size() != image_.size() || view.valid.size() != image_.size() ||
+      view.range.size() != image_.size()) {
     throw std::invalid_argument("GroundMosaic::Add: overhead view does not match the mosaic grid");
   }
   const double decay = std::log(2.0) / options_.age_half_life_s;
@@ -39,12 +40,14 @@ void GroundMosaic::Add(const OverheadImage& view, double t_s) {
       const double w_old = conf > 0.0f ? conf * std::exp(-decay * std::max(0.0, t_s - seen)) : 0.0;
       const cv::Vec3b& obs = view.bgr.at<cv::Vec3b>(r, c);
       cv::Vec3f& value = image_f_.at<cv::Vec3f>(r, c);
-      for (int k = 0; k < 3; ++k) value[k] = static_cast<float>((w_old * value[k] + w_new * obs[k]) / (w_old + w_new));
+      for (int k = 0; k < 3; ++k)
+        value[k] = static_cast<float>((w_old * value[k] + w_new * obs[k]) / (w_old + w_new));
       // Confidence saturates at 1 so that a cell seen often still follows change.
       conf = static_cast<float>(std::min(1.0, w_old + w_new));
       seen = t_s;
-      image_.at<cv::Vec3b>(r, c) = cv::Vec3b(cv::saturate_cast<uint8_t>(value[0]), cv::saturate_cast<uint8_t>(value[1]),
-                                             cv::saturate_cast<uint8_t>(value[2]));
+      image_.at<cv::Vec3b>(r, c) =
+          cv::Vec3b(cv::saturate_cast<uint8_t>(value[0]), cv::saturate_cast<uint8_t>(value[1]),
+                    cv::saturate_cast<uint8_t>(value[2]));
     }
   }
 }

@@ -37,7 +37,7 @@ class GroundMosaic {
   // std::invalid_argument when its size differs from the grid.
   void Add(const OverheadImage& view, double t_s);
 
-  const cv::Mat& image() const { return image_; }          // CV_8UC3
+  const cv::Mat& image() const { return image_; }            // CV_8UC3
   const cv::Mat& confidence() const { return confidence_; }  // CV_32FC1, 0 = never seen
   const cv::Mat& last_seen_s() const { return last_seen_; }  // CV_64FC1
   const GroundMosaicOptions& options() const { return options_; }

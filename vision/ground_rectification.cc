@@ -14,7 +14,8 @@ bool GroundRectificationOptions::IsValid(std::string* error) const {
   };
   if (!std::isfinite(ground_height)) return fail("ground_height must be finite");
   if (!(resolution > 0.0) || !std::isfinite(resolution)) return fail("resolution must be positive");
-  if (!min_xy.allFinite() || !max_xy.allFinite() || !(max_xy.x() > min_xy.x()) || !(max_xy.y() > min_xy.y())) {
+  if (!min_xy.allFinite() || !max_xy.allFinite() || !(max_xy.x() > min_xy.x()) ||
+      !(max_xy.y() > min_xy.y())) {
     return fail("need min_xy < max_xy");
   }
   if (static_cast<double>(cols()) * rows() > 64e6) return fail("overhead grid above 64 million cells");
@@ -33,7 +34,8 @@ Eigen::Vector2d GroundRectificationOptions::CellCenter(int row, int col) const {
 }
 
 std::vector<Eigen::Vector2d> VisibleGroundPolygon(const PinholeRadtand& camera, cv::Size image_size,
-                                                  const Rigid3d& T_w_c, const GroundRectificationOptions& options,
+                                                  const Rigid3d& T_w_c,
+                                                  const GroundRectificationOptions& options,
                                                   int samples_per_side) {
   std::vector<Eigen::Vector2d> polygon;
   const double height = T_w_c.t.z() - options.ground_height;
@@ -43,7 +45,8 @@ std::vector<Eigen::Vector2d> VisibleGroundPolygon(const PinholeRadtand& camera, 
   const Eigen::Matrix3d R_w_c = T_w_c.Rotation();
   for (int side = 0; side < 4; ++side) {
     for (int k = 0; k < samples_per_side; ++k) {
-      const Eigen::Vector2d px = corners[side] + (corners[(side + 1) % 4] - corners[side]) * k / samples_per_side;
+      const Eigen::Vector2d px =
+          corners[side] + (corners[(side + 1) % 4] - corners[side]) * k / samples_per_side;
       Eigen::Vector3d ray_c;
       if (!Unproject(camera, px, &ray_c)) continue;
       const Eigen::Vector3d d_w = R_w_c * ray_c;
@@ -72,7 +75,8 @@ OverheadImage RectifyGround(const cv::Mat& image, const PinholeRadtand& camera, 
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   if (image.empty()) throw std::invalid_argument("RectifyGround: empty image (unreadable file?)");
-  if (image.type() != CV_8UC3) throw std::invalid_argument("RectifyGround: expected an 8-bit BGR image (CV_8UC3)");
+  if (image.type() != CV_8UC3)
+    throw std::invalid_argument("RectifyGround: expected an 8-bit BGR image (CV_8UC3)");
   const int rows = options.rows(), cols = options.cols();
   // Per cell, the image position of its centre (cv::remap then samples bilinearly).
   cv::Mat map_x(rows, cols, CV_32FC1, cv::Scalar(-1)), map_y(rows, cols, CV_32FC1, cv::Scalar(-1));

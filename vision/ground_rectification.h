@@ -24,8 +24,8 @@
 namespace freedog {
 
 struct GroundRectificationOptions {
-  double ground_height = 0.0;  // z of the ground plane in W [m]
-  double resolution = 0.01;    // cell size [m] (the thesis' maps: about 1 cm)
+  double ground_height = 0.0;                            // z of the ground plane in W [m]
+  double resolution = 0.01;                              // cell size [m] (the thesis' maps: about 1 cm)
   Eigen::Vector2d min_xy = Eigen::Vector2d(-1.0, -1.0);  // overhead window in W [m]
   Eigen::Vector2d max_xy = Eigen::Vector2d(1.0, 1.0);
   // Ground farther than this from the camera is left out: near the horizon a cell spans
@@ -51,7 +51,8 @@ struct OverheadImage {
 // horizon) are clipped at max_range along their horizontal direction. Empty when the camera
 // is below the ground.
 std::vector<Eigen::Vector2d> VisibleGroundPolygon(const PinholeRadtand& camera, cv::Size image_size,
-                                                  const Rigid3d& T_w_c, const GroundRectificationOptions& options,
+                                                  const Rigid3d& T_w_c,
+                                                  const GroundRectificationOptions& options,
                                                   int samples_per_side = 8);
 
 // The virtual overhead view of `image` (CV_8UC3) taken at T_w_c. Throws std::invalid_argument

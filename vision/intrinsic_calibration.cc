@@ -107,7 +107,8 @@ IntrinsicCalibrationResult CalibrateIntrinsicsFromCorners(const std::vector<Cali
     image_points.push_back(v.corners);
     used.push_back(i);
   }
-  const std::string board_text = std::to_string(options.board.cols) + "x" + std::to_string(options.board.rows);
+  const std::string board_text =
+      std::to_string(options.board.cols) + "x" + std::to_string(options.board.rows);
   if (used.empty()) {
     throw CalibrationError("the " + board_text + " chessboard (inner corners) was found in none of the " +
                            std::to_string(views.size()) + " views; check the board size");
@@ -128,11 +129,11 @@ IntrinsicCalibrationResult CalibrateIntrinsicsFromCorners(const std::vector<Cali
   std::vector<cv::Mat> rvecs, tvecs;
   cv::Mat std_intrinsics, std_extrinsics, per_view_errors;
   try {
-    result.rms_reprojection_error_px = cv::calibrateCamera(
-        object_points, image_points, image_size, K, D, rvecs, tvecs, std_intrinsics, std_extrinsics,
-        per_view_errors, flags,
-        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, options.max_iterations,
-                         options.epsilon));
+    result.rms_reprojection_error_px =
+        cv::calibrateCamera(object_points, image_points, image_size, K, D, rvecs, tvecs, std_intrinsics,
+                            std_extrinsics, per_view_errors, flags,
+                            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
+                                             options.max_iterations, options.epsilon));
   } catch (const cv::Exception& e) {
     throw CalibrationError(std::string("cv::calibrateCamera failed: ") + e.what());
   }
@@ -154,7 +155,8 @@ IntrinsicCalibrationResult CalibrateIntrinsicsFromCorners(const std::vector<Cali
     rvecs[k].convertTo(r, CV_64F);
     tvecs[k].convertTo(t, CV_64F);
     const Eigen::Vector3d w(r.at<double>(0), r.at<double>(1), r.at<double>(2));
-    v.T_c_board = Rigid3d(ExpSO3<double>(w), Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+    v.T_c_board =
+        Rigid3d(ExpSO3<double>(w), Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
   }
   return result;
 }
@@ -171,8 +173,8 @@ IntrinsicCalibrationResult CalibrateIntrinsics(const std::vector<CalibrationImag
     if (image.image.empty()) throw CalibrationError(image.name + ": empty image");
     if (image.image.size() != size) {
       throw CalibrationError(image.name + ": image is " + std::to_string(image.image.cols) + "x" +
-                             std::to_string(image.image.rows) + ", the first one " + std::to_string(size.width) +
-                             "x" + std::to_string(size.height));
+                             std::to_string(image.image.rows) + ", the first one " +
+                             std::to_string(size.width) + "x" + std::to_string(size.height));
     }
     CalibrationViewResult view;
     view.name = image.name;

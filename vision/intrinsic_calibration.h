@@ -27,7 +27,7 @@ class CalibrationError : public std::runtime_error {
 };
 
 struct IntrinsicCalibrationOptions {
-  ChessboardGeometry board;             // default 9x6 inner corners, 25 mm squares
+  ChessboardGeometry board;  // default 9x6 inner corners, 25 mm squares
   ChessboardDetectorOptions detector;
   // Estimate a single focal length (fx = fy; CALIB_FIX_ASPECT_RATIO with ratio 1). For
   // sensors with square pixels this removes a weakly observed parameter.
@@ -65,8 +65,8 @@ struct CalibrationViewResult {
 struct IntrinsicCalibrationResult {
   int image_width = 0;
   int image_height = 0;
-  PinholeRadtand camera;       // k3 = 0 unless estimate_k3
-  PinholeRadtand camera_sigma; // 1σ of every parameter (0 for fixed ones)
+  PinholeRadtand camera;        // k3 = 0 unless estimate_k3
+  PinholeRadtand camera_sigma;  // 1σ of every parameter (0 for fixed ones)
   // RMS reprojection error over all corners of all good views [px] (cv::calibrateCamera's
   // return value).
   double rms_reprojection_error_px = 0.0;

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <stdexcept>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -40,8 +40,11 @@ LineObservation LineFollower::Process(const cv::Mat& image) {
   } else {
     throw std::invalid_argument("LineFollower: expected an 8-bit grey or BGR image");
   }
-  const int top = static_cast<int>(std::lround((options_.band_center - 0.5 * options_.band_height) * grey.rows));
-  const int bottom = std::max(top + 1, static_cast<int>(std::lround((options_.band_center + 0.5 * options_.band_height) * grey.rows)));
+  const int top =
+      static_cast<int>(std::lround((options_.band_center - 0.5 * options_.band_height) * grey.rows));
+  const int bottom = std::max(
+      top + 1,
+      static_cast<int>(std::lround((options_.band_center + 0.5 * options_.band_height) * grey.rows)));
   const cv::Mat band = grey.rowRange(top, std::min(bottom, grey.rows));
   // Band statistics without the line itself: a bright line covering a few per cent of the
   // band inflates sigma enough to hide itself under mean + k sigma, so the moments are

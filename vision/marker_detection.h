@@ -45,8 +45,8 @@ cv::Mat ReadImageForDetection(const std::string& path);
 // RMS [px] of `image_points` from the least-squares homography mapping the x-y coordinates
 // of `marker_points` onto them (needs >= 4 points; returns infinity otherwise). `scale`
 // multiplies the residuals (e.g. fx when the image points are normalised coordinates).
-double HomographyRms(const std::vector<Eigen::Vector3d>& marker_points, const std::vector<cv::Point2f>& image_points,
-                     double scale = 1.0);
+double HomographyRms(const std::vector<Eigen::Vector3d>& marker_points,
+                     const std::vector<cv::Point2f>& image_points, double scale = 1.0);
 
 }  // namespace freedog
 

@@ -19,8 +19,8 @@ bool MarkerPoseOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Eigen::MatrixXd MarkerPoseJacobian(const std::vector<Eigen::Vector3d>& corners_marker, const Rigid3d& T_c_marker,
-                                   const PinholeRadtand& camera) {
+Eigen::MatrixXd MarkerPoseJacobian(const std::vector<Eigen::Vector3d>& corners_marker,
+                                   const Rigid3d& T_c_marker, const PinholeRadtand& camera) {
   Eigen::MatrixXd J(2 * corners_marker.size(), 6);
   for (size_t i = 0; i < corners_marker.size(); ++i) {
     const Eigen::Vector3d p_c = T_c_marker * corners_marker[i];
@@ -43,8 +43,9 @@ MarkerPose EstimateMarkerPose(const MarkerDetection& detection, const PinholeRad
   MarkerPose out;
   const size_t n = detection.corners.size();
   if (n < 4 || detection.corners_marker.size() != n) {
-    out.message = "marker " + std::to_string(detection.id) + ": need >= 4 corners paired with marker points, got " +
-                  std::to_string(n) + " and " + std::to_string(detection.corners_marker.size());
+    out.message = "marker " + std::to_string(detection.id) +
+                  ": need >= 4 corners paired with marker points, got " + std::to_string(n) + " and " +
+                  std::to_string(detection.corners_marker.size());
     return out;
   }
   std::vector<cv::Point3d> object;
@@ -95,8 +96,8 @@ MarkerPose EstimateMarkerPose(const MarkerDetection& detection, const PinholeRad
     out.message = "marker " + std::to_string(detection.id) + ": pose not observable from these corners";
     return out;
   }
-  out.covariance = options.corner_sigma_px * options.corner_sigma_px *
-                   ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+  out.covariance =
+      options.corner_sigma_px * options.corner_sigma_px * ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
   out.ok = true;
   return out;
 }

@@ -50,8 +50,8 @@ MarkerPose EstimateMarkerPose(const MarkerDetection& detection, const PinholeRad
                               const MarkerPoseOptions& options = {});
 
 // d(pixel residuals, 2N) / d xi (2N x 6) for the left perturbation of T_c_marker above.
-Eigen::MatrixXd MarkerPoseJacobian(const std::vector<Eigen::Vector3d>& corners_marker, const Rigid3d& T_c_marker,
-                                   const PinholeRadtand& camera);
+Eigen::MatrixXd MarkerPoseJacobian(const std::vector<Eigen::Vector3d>& corners_marker,
+                                   const Rigid3d& T_c_marker, const PinholeRadtand& camera);
 
 // §5.4.2: T_c_object = T_c_marker * T_marker_object, then T_w_object = T_w_c * T_c_object.
 inline Rigid3d ObjectInCamera(const Rigid3d& T_c_marker, const Rigid3d& T_marker_object) {

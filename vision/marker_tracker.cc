@@ -17,7 +17,8 @@ bool MarkerTrackerOptions::IsValid(std::string* error) const {
   if (window_px < 3 || window_px % 2 == 0) return fail("window_px must be odd and >= 3");
   if (max_pyramid_level < 0 || max_pyramid_level > 8) return fail("max_pyramid_level must be in [0, 8]");
   if (max_iterations < 1 || !(epsilon > 0.0)) return fail("max_iterations and epsilon must be positive");
-  if (!(max_forward_backward_px > 0.0) || !(max_homography_rms_px > 0.0)) return fail("thresholds must be positive");
+  if (!(max_forward_backward_px > 0.0) || !(max_homography_rms_px > 0.0))
+    return fail("thresholds must be positive");
   if (redetect_interval < 0) return fail("redetect_interval must be >= 0");
   return true;
 }
@@ -70,7 +71,8 @@ int MarkerTracker::Track(const std::vector<cv::Mat>& pyramid, std::vector<Marker
     MarkerDetection m = previous;
     bool ok = true;
     for (cv::Point2f& c : m.corners) {
-      ok = ok && status_f[k] && status_b[k] && cv::norm(backward[k] - points[k]) <= options_.max_forward_backward_px &&
+      ok = ok && status_f[k] && status_b[k] &&
+           cv::norm(backward[k] - points[k]) <= options_.max_forward_backward_px &&
            frame.contains(cv::Point(static_cast<int>(forward[k].x), static_cast<int>(forward[k].y)));
       c = forward[k++];
     }
@@ -105,7 +107,8 @@ std::vector<MarkerDetection> MarkerTracker::Process(const cv::Mat& image) {
                               options_.max_pyramid_level, false);
   ++stats_.frames;
   std::vector<MarkerDetection> tracked;
-  const bool due = options_.redetect_interval > 0 && frames_since_detection_ + 1 >= options_.redetect_interval;
+  const bool due =
+      options_.redetect_interval > 0 && frames_since_detection_ + 1 >= options_.redetect_interval;
   if (!tracks_.empty() && !due) {
     stats_.lost += Track(pyramid, &tracked);
   }

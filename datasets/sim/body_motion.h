@@ -13,9 +13,9 @@ namespace freedog {
 // The planned state of the robot at one instant, in W: what a host program wants the body
 // and the feet to do. Joint targets follow from it by leg IK (JointTargetsForPlan).
 struct MotionPlan {
-  Eigen::Vector3d p_w_b = Eigen::Vector3d::Zero();                  // planned body position
-  Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();        // planned body orientation
-  std::vector<Eigen::Vector3d> p_w_f;                               // foot centres, legs() order
+  Eigen::Vector3d p_w_b = Eigen::Vector3d::Zero();            // planned body position
+  Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();  // planned body orientation
+  std::vector<Eigen::Vector3d> p_w_f;                         // foot centres, legs() order
   int swing_leg = -1;  // leg in the air (the trot: the first of the swinging pair), -1 if none
   int step = -1;       // index of the current step, -1 before the first (or for no steps)
 };

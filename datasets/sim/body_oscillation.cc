@@ -20,8 +20,8 @@ bool BodyOscillationOptions::IsValid(std::string* error) const {
     return fail("translation amplitudes must be within 0.04 m");
   if (!amplitude_rad.allFinite() || (amplitude_rad.array().abs() > 0.3).any())
     return fail("rotation amplitudes must be within 0.3 rad");
-  if (!period_s.allFinite() || (period_s.array() < 0.2).any() ||
-      !angular_period_s.allFinite() || (angular_period_s.array() < 0.2).any())
+  if (!period_s.allFinite() || (period_s.array() < 0.2).any() || !angular_period_s.allFinite() ||
+      (angular_period_s.array() < 0.2).any())
     return fail("periods must be >= 0.2 s (the servos cannot follow faster motion)");
   if (!std::isfinite(foot_depth_m) || foot_depth_m < 0.08 || foot_depth_m > 0.17)
     return fail("foot_depth_m must be in [0.08, 0.17]");
@@ -38,9 +38,7 @@ BodyOscillation::BodyOscillation(const RobotModel& robot, const BodyOscillationO
   }
 }
 
-double BodyOscillation::duration_s() const {
-  return 2.0 * options_.settle_s + options_.duration_s;
-}
+double BodyOscillation::duration_s() const { return 2.0 * options_.settle_s + options_.duration_s; }
 
 Eigen::Vector3d BodyOscillation::initial_body_position() const {
   return Eigen::Vector3d(0.0, 0.0, body_height_);
@@ -62,8 +60,8 @@ MotionPlan BodyOscillation::PlanAt(double t_s) const {
   Eigen::Vector3d offset, angles;
   for (int k = 0; k < 3; ++k) {
     offset[k] = envelope * options_.amplitude_m[k] * std::sin(2.0 * M_PI * t / options_.period_s[k]);
-    angles[k] = envelope * options_.amplitude_rad[k] *
-                std::sin(2.0 * M_PI * t / options_.angular_period_s[k]);
+    angles[k] =
+        envelope * options_.amplitude_rad[k] * std::sin(2.0 * M_PI * t / options_.angular_period_s[k]);
   }
   plan.p_w_b += offset;
   plan.q_w_b = Eigen::AngleAxisd(angles[2], Eigen::Vector3d::UnitZ()) *

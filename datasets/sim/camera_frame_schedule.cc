@@ -7,8 +7,8 @@
 
 namespace freedog {
 
-std::vector<CameraFrameTiming> ScheduleCameraFrames(const SimCameraOptions& options,
-                                                    double duration_s, uint64_t seed) {
+std::vector<CameraFrameTiming> ScheduleCameraFrames(const SimCameraOptions& options, double duration_s,
+                                                    uint64_t seed) {
   RandomStream jitter(seed, "camera_jitter");
   RandomStream fault(seed, "camera_stale");
   std::vector<CameraFrameTiming> frames;
@@ -16,8 +16,9 @@ std::vector<CameraFrameTiming> ScheduleCameraFrames(const SimCameraOptions& opti
   const double period_s = 1.0 / options.rate_hz;
   // The first exposure is the first one whose stamp cannot be negative (a camera running
   // ahead of the state stream, td > 0, stamps its frames before their exposure).
-  const int first = std::max(0, static_cast<int>(std::ceil(
-                                    (options.td_s + 5.0 * options.stamp_jitter_sigma_s) * options.rate_hz - 1e-9)));
+  const int first = std::max(
+      0, static_cast<int>(
+             std::ceil((options.td_s + 5.0 * options.stamp_jitter_sigma_s) * options.rate_hz - 1e-9)));
   const int count =
       std::max(0, static_cast<int>(std::floor(duration_s * options.rate_hz + 1e-9)) + 1 - first);
   const double stale_probability = options.stale_rate_hz / options.rate_hz;
@@ -35,10 +36,11 @@ std::vector<CameraFrameTiming> ScheduleCameraFrames(const SimCameraOptions& opti
     f.source = k;
     f.t_exposure_ns = std::llround((k + first) * 1e9 / options.rate_hz);
     // t_true = t_stamp + td  =>  t_stamp = t_exposure - td.
-    f.t_stamp_ns = std::max<int64_t>(0, f.t_exposure_ns - std::llround(options.td_s * 1e9) +
-                                            std::llround(jitter.Gaussian(options.stamp_jitter_sigma_s) * 1e9));
-    f.t_arrival_ns = arrive(std::max(f.t_stamp_ns, f.t_exposure_ns) +
-                            std::llround(options.delivery_delay_s * 1e9));
+    f.t_stamp_ns =
+        std::max<int64_t>(0, f.t_exposure_ns - std::llround(options.td_s * 1e9) +
+                                 std::llround(jitter.Gaussian(options.stamp_jitter_sigma_s) * 1e9));
+    f.t_arrival_ns =
+        arrive(std::max(f.t_stamp_ns, f.t_exposure_ns) + std::llround(options.delivery_delay_s * 1e9));
     frames.push_back(f);
     fresh.push_back(f);
     if (stale_probability <= 0.0 || !fault.Bernoulli(stale_probability)) continue;
@@ -47,7 +49,8 @@ std::vector<CameraFrameTiming> ScheduleCameraFrames(const SimCameraOptions& opti
     std::vector<int> candidates;
     for (const CameraFrameTiming& old : fresh) {
       const double age_s = (f.t_exposure_ns - old.t_exposure_ns) * 1e-9;
-      if (age_s >= options.stale_min_age_s && age_s <= options.stale_max_age_s) candidates.push_back(old.source);
+      if (age_s >= options.stale_min_age_s && age_s <= options.stale_max_age_s)
+        candidates.push_back(old.source);
     }
     if (candidates.empty()) continue;
     const int pick = candidates[std::min<size_t>(

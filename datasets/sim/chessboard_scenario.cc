@@ -44,14 +44,15 @@ bool ChessboardScenarioOptions::IsValid(std::string* error) const {
   if (board_cols < 3 || board_rows < 3 || !(square_size > 0.0) || !(board_border >= 0.0)) {
     return fail("board needs >= 3x3 inner corners, a positive square size and a non-negative border");
   }
-  if (!(min_distance > 0.0) || !(max_distance >= min_distance)) return fail("need 0 < min_distance <= max_distance");
+  if (!(min_distance > 0.0) || !(max_distance >= min_distance))
+    return fail("need 0 < min_distance <= max_distance");
   if (!(max_tilt >= 0.0 && max_tilt < 1.4) || !(max_roll >= 0.0 && max_roll <= M_PI)) {
     return fail("max_tilt must be in [0, 1.4) rad and max_roll in [0, pi]");
   }
   if (!(image_margin_px >= 0.0)) return fail("image_margin_px must be non-negative");
   if (!(gain_jitter >= 0.0 && gain_jitter < 1.0)) return fail("gain_jitter must be in [0, 1)");
-  if (!(nominal_focal_error >= 0.0 && nominal_focal_error < 0.5) || !(nominal_principal_point_error_px >= 0.0) ||
-      !(nominal_distortion_error >= 0.0)) {
+  if (!(nominal_focal_error >= 0.0 && nominal_focal_error < 0.5) ||
+      !(nominal_principal_point_error_px >= 0.0) || !(nominal_distortion_error >= 0.0)) {
     return fail("nominal perturbations must be non-negative (focal error below 0.5)");
   }
   return true;
@@ -139,14 +140,15 @@ std::vector<Rigid3d> SampleChessboardPoses(const ChessboardScenarioOptions& o) {
       found = true;
     }
     if (!found) {
-      throw std::runtime_error("chessboard scenario: no board pose fits the image for view " + std::to_string(k) +
-                               " (board too large for the distances?)");
+      throw std::runtime_error("chessboard scenario: no board pose fits the image for view " +
+                               std::to_string(k) + " (board too large for the distances?)");
     }
   }
   return poses;
 }
 
-Dataset MakeChessboardIntrinsicsDataset(const ChessboardScenarioOptions& o, std::vector<ChessboardView>* views) {
+Dataset MakeChessboardIntrinsicsDataset(const ChessboardScenarioOptions& o,
+                                        std::vector<ChessboardView>* views) {
   std::string error;
   if (!o.IsValid(&error)) throw std::invalid_argument(error);
   const RobotModel robot = RobotModel::LittleDog();
@@ -161,8 +163,9 @@ Dataset MakeChessboardIntrinsicsDataset(const ChessboardScenarioOptions& o, std:
   d.info.scenario = "chessboard_intrinsics";
   d.info.seed = o.seed;
   d.info.rates_hz["cam0"] = 1.0 / o.frame_period_s;
-  d.info.notes = "Robot on a stand, chessboard " + std::to_string(o.board_cols) + "x" + std::to_string(o.board_rows) +
-                 " inner corners of " + std::to_string(o.square_size) + " m in front of cam0 (intrinsic calibration, "
+  d.info.notes = "Robot on a stand, chessboard " + std::to_string(o.board_cols) + "x" +
+                 std::to_string(o.board_rows) + " inner corners of " + std::to_string(o.square_size) +
+                 " m in front of cam0 (intrinsic calibration, "
                  "thesis 5.2.2).";
   d.joint_names = robot.joint_names();
   if (views) views->clear();

@@ -42,14 +42,14 @@ struct ChessboardScenarioOptions {
   // moved into the image corners, where the distortion is observable.
   int board_cols = 9;
   int board_rows = 6;
-  double square_size = 0.025;  // [m]
-  double board_border = 0.015; // white margin [m]
+  double square_size = 0.025;   // [m]
+  double board_border = 0.015;  // white margin [m]
 
   // Board pose distribution, in the camera frame.
   double min_distance = 0.30;  // distance of the board centre from the camera [m]
   double max_distance = 0.60;
-  double max_tilt = 0.785;     // angle of the board normal from the optical axis [rad] (45°)
-  double max_roll = 0.35;      // rotation about the board normal [rad] (±20°)
+  double max_tilt = 0.785;  // angle of the board normal from the optical axis [rad] (45°)
+  double max_roll = 0.35;   // rotation about the board normal [rad] (±20°)
   // The board (with its border) must stay this far inside the image [px].
   double image_margin_px = 8.0;
 

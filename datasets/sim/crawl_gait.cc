@@ -8,9 +8,7 @@
 namespace freedog {
 namespace {
 
-double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
+double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 // Smooth 0 -> 1 with zero velocity at both ends (cubic smoothstep).
 double Smooth(double s) {
@@ -20,8 +18,8 @@ double Smooth(double s) {
 
 }  // namespace
 
-double SupportMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
-                     const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+double SupportMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                     const Eigen::Vector2d& c) {
   // Orient the triangle counter-clockwise, then each edge's inward normal is to its left.
   const bool ccw = Cross2(b - a, c - a) > 0.0;
   const Eigen::Vector2d v[3] = {a, ccw ? b : c, ccw ? c : b};
@@ -34,8 +32,7 @@ double SupportMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
 }
 
 Eigen::Vector2d StableComTarget(const Eigen::Vector2d& preferred, const Eigen::Vector2d& a,
-                                const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-                                double margin) {
+                                const Eigen::Vector2d& b, const Eigen::Vector2d& c, double margin) {
   const double la = (b - c).norm(), lb = (c - a).norm(), lc = (a - b).norm();
   const Eigen::Vector2d incentre = (la * a + lb * b + lc * c) / (la + lb + lc);
   if (SupportMargin(preferred, a, b, c) >= margin) return preferred;
@@ -119,7 +116,8 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
   const double heading0 = heading(feet);
   double yaw = 0.0;
   auto rotate = [](double a, const Eigen::Vector2d& v) {
-    return Eigen::Vector2d(std::cos(a) * v.x() - std::sin(a) * v.y(), std::sin(a) * v.x() + std::cos(a) * v.y());
+    return Eigen::Vector2d(std::cos(a) * v.x() - std::sin(a) * v.y(),
+                           std::sin(a) * v.x() + std::cos(a) * v.y());
   };
   for (int i = 0; i < options_.steps; ++i) {
     Step step;
@@ -162,17 +160,15 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const Eigen::Vector3d& f : feet) centroid += f.head<2>() / 4.0;
   final_yaw_ = yaw;
-  centred_body_ = options_.steps > 0 ? Eigen::Vector2d(centroid - (given ? rotate(yaw, com_offset) : com_offset))
-                                     : body;
+  centred_body_ =
+      options_.steps > 0 ? Eigen::Vector2d(centroid - (given ? rotate(yaw, com_offset) : com_offset)) : body;
 }
 
 double CrawlGait::duration_s() const {
   return 2.0 * options_.settle_s + options_.steps * options_.step_duration_s;
 }
 
-Eigen::Vector3d CrawlGait::initial_body_position() const {
-  return Eigen::Vector3d(0.0, 0.0, body_height_);
-}
+Eigen::Vector3d CrawlGait::initial_body_position() const { return Eigen::Vector3d(0.0, 0.0, body_height_); }
 
 int CrawlGait::StepsCompletedAt(double t_s) const {
   const double t = t_s - options_.settle_s;
@@ -190,9 +186,8 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
     return plan;
   }
   if (index >= options_.steps) {
-    const double u = options_.settle_s > 0.0
-                         ? (t - options_.steps * options_.step_duration_s) / options_.settle_s
-                         : 1.0;
+    const double u =
+        options_.settle_s > 0.0 ? (t - options_.steps * options_.step_duration_s) / options_.settle_s : 1.0;
     const Eigen::Vector2d body = final_body_ + Smooth(u) * (centred_body_ - final_body_);
     plan.p_w_b = Eigen::Vector3d(body.x(), body.y(), body_height_);
     plan.q_w_b = Eigen::Quaterniond(Eigen::AngleAxisd(final_yaw_, Eigen::Vector3d::UnitZ()));
@@ -206,8 +201,7 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
   plan.p_w_f = step.feet_before;
   const double shift_end = options_.shift_fraction;
   const double swing_end = options_.shift_fraction + options_.swing_fraction;
-  const Eigen::Vector2d body =
-      step.body_from + Smooth(s / shift_end) * (step.body_to - step.body_from);
+  const Eigen::Vector2d body = step.body_from + Smooth(s / shift_end) * (step.body_to - step.body_from);
   plan.p_w_b = Eigen::Vector3d(body.x(), body.y(), body_height_);
   if (step.yaw_to != step.yaw_from) {
     const double yaw = step.yaw_from + Smooth(s / shift_end) * (step.yaw_to - step.yaw_from);
@@ -225,8 +219,7 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
   return plan;
 }
 
-Eigen::VectorXd CrawlGait::JointTargetsAt(double t_s, const Eigen::VectorXd& q_seed,
-                                          int* ik_failures) const {
+Eigen::VectorXd CrawlGait::JointTargetsAt(double t_s, const Eigen::VectorXd& q_seed, int* ik_failures) const {
   return JointTargetsForPlan(robot_, PlanAt(t_s), q_seed, ik_failures);
 }
 

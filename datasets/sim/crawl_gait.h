@@ -15,7 +15,7 @@ namespace freedog {
 // (x-y; the ground is flat, so the height is the foot radius). A footstep planner produces
 // these (§5.3.2: the A* planner's footstep trajectory).
 struct Footstep {
-  std::string leg;            // foot name, e.g. "fl"
+  std::string leg;  // foot name, e.g. "fl"
   Eigen::Vector2d p_w = Eigen::Vector2d::Zero();
 };
 
@@ -66,8 +66,7 @@ class CrawlGait : public BodyMotion {
   // com_offset_b: centre of mass relative to the body origin, in B, at the nominal stance
   // (the camera boom and camera move it back; the gait compensates by shifting the body).
   // Throws std::invalid_argument for invalid options or an unknown leg in leg_order.
-  CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
-            const Eigen::Vector3d& com_offset_b);
+  CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options, const Eigen::Vector3d& com_offset_b);
 
   // Total duration: settle + steps * step_duration + settle [s].
   double duration_s() const override;
@@ -79,8 +78,7 @@ class CrawlGait : public BodyMotion {
   int StepsCompletedAt(double t_s) const override;
   int steps_planned() const override { return options_.steps; }
   // JointTargetsForPlan(PlanAt(t)).
-  Eigen::VectorXd JointTargetsAt(double t_s, const Eigen::VectorXd& q_seed,
-                                 int* ik_failures = nullptr) const;
+  Eigen::VectorXd JointTargetsAt(double t_s, const Eigen::VectorXd& q_seed, int* ik_failures = nullptr) const;
 
  private:
   struct Step {
@@ -110,12 +108,11 @@ class CrawlGait : public BodyMotion {
 // `preferred` as a move toward the incentre allows (the incentre itself if the triangle's
 // inradius is smaller than the margin). Exposed for testing.
 Eigen::Vector2d StableComTarget(const Eigen::Vector2d& preferred, const Eigen::Vector2d& a,
-                                const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-                                double margin);
+                                const Eigen::Vector2d& b, const Eigen::Vector2d& c, double margin);
 
 // Signed distance of p from the nearest edge of triangle (a, b, c): positive inside.
-double SupportMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
-                     const Eigen::Vector2d& b, const Eigen::Vector2d& c);
+double SupportMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                     const Eigen::Vector2d& c);
 
 }  // namespace freedog
 

@@ -25,15 +25,13 @@ FootForceModel::FootForceModel(const FootForceOptions& options, int num_feet, ui
 }
 
 Eigen::VectorXd FootForceModel::Measure(const std::vector<Eigen::Vector3d>& force_w,
-                                        const std::vector<Eigen::Vector3d>& axis_w,
-                                        double dt_s) {
+                                        const std::vector<Eigen::Vector3d>& axis_w, double dt_s) {
   const int n = static_cast<int>(gain_.size());
   Eigen::VectorXd reading(n);
   const double drift = options_.drift_random_walk * std::sqrt(std::max(dt_s, 0.0));
   for (int k = 0; k < n; ++k) {
     offset_[k] += rng_.Gaussian(drift);
-    reading[k] = gain_[k] * force_w[k].dot(axis_w[k]) + offset_[k] +
-                 rng_.Gaussian(options_.noise_sigma_n);
+    reading[k] = gain_[k] * force_w[k].dot(axis_w[k]) + offset_[k] + rng_.Gaussian(options_.noise_sigma_n);
   }
   return reading;
 }

@@ -25,8 +25,7 @@ bool ImuOptions::IsValid(std::string* error) const {
   return true;
 }
 
-ImuModel::ImuModel(const ImuOptions& options, uint64_t seed)
-    : options_(options), rng_(seed, "imu") {
+ImuModel::ImuModel(const ImuOptions& options, uint64_t seed) : options_(options), rng_(seed, "imu") {
   for (int k = 0; k < 3; ++k) gyro_bias_[k] = rng_.Gaussian(options_.gyro_bias_sigma);
   for (int k = 0; k < 3; ++k) accel_bias_[k] = rng_.Gaussian(options_.accel_bias_sigma);
   // The tilt error starts in its stationary distribution, so its statistics do not depend
@@ -38,8 +37,8 @@ Eigen::Vector3d ImuModel::orientation_error() const {
   return Eigen::Vector3d(tilt_error_[0], tilt_error_[1], yaw_error_);
 }
 
-ImuSample ImuModel::Measure(int64_t t_ns, const Eigen::Vector3d& w_i,
-                            const Eigen::Vector3d& f_i, const Eigen::Quaterniond& q_w_i) {
+ImuSample ImuModel::Measure(int64_t t_ns, const Eigen::Vector3d& w_i, const Eigen::Vector3d& f_i,
+                            const Eigen::Quaterniond& q_w_i) {
   const double dt = 1.0 / options_.rate_hz;
   if (!first_) {
     // Biases and orientation error advance by one period before this sample.

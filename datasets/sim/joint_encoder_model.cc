@@ -15,8 +15,7 @@ bool JointEncoderOptions::IsValid(std::string* error) const {
   if (!std::isfinite(backlash_switch_torque_nm) || backlash_switch_torque_nm < 0.0)
     return fail("backlash_switch_torque_nm must be >= 0");
   if (!std::isfinite(torque_sigma_nm) || torque_sigma_nm < 0.0) return fail("torque_sigma_nm must be >= 0");
-  if (!std::isfinite(resolution_rad) || resolution_rad < 0.0)
-    return fail("resolution_rad must be >= 0");
+  if (!std::isfinite(resolution_rad) || resolution_rad < 0.0) return fail("resolution_rad must be >= 0");
   if (!std::isfinite(missed_count_rate_hz) || missed_count_rate_hz < 0.0)
     return fail("missed_count_rate_hz must be >= 0");
   if (missed_count_max < 1) return fail("missed_count_max must be >= 1");
@@ -25,8 +24,7 @@ bool JointEncoderOptions::IsValid(std::string* error) const {
   return true;
 }
 
-JointEncoderModel::JointEncoderModel(const JointEncoderOptions& options, int num_joints,
-                                     uint64_t seed)
+JointEncoderModel::JointEncoderModel(const JointEncoderOptions& options, int num_joints, uint64_t seed)
     : options_(options),
       rng_(seed, "joint_encoders"),
       torque_rng_(seed, "joint_torques"),
@@ -41,7 +39,8 @@ JointEncoderModel::JointEncoderModel(const JointEncoderOptions& options, int num
 
 Eigen::VectorXd JointEncoderModel::MeasureTorque(const Eigen::VectorXd& tau) {
   Eigen::VectorXd out(tau.size());
-  for (Eigen::Index j = 0; j < tau.size(); ++j) out[j] = tau[j] + torque_rng_.Gaussian(options_.torque_sigma_nm);
+  for (Eigen::Index j = 0; j < tau.size(); ++j)
+    out[j] = tau[j] + torque_rng_.Gaussian(options_.torque_sigma_nm);
   return out;
 }
 
@@ -49,8 +48,8 @@ Eigen::VectorXd JointEncoderModel::backlash_offset_rad() const {
   return 0.5 * side_.cwiseProduct(backlash_rad_);
 }
 
-Eigen::VectorXd JointEncoderModel::Measure(const Eigen::VectorXd& q_link,
-                                           const Eigen::VectorXd& tau, double dt_s) {
+Eigen::VectorXd JointEncoderModel::Measure(const Eigen::VectorXd& q_link, const Eigen::VectorXd& tau,
+                                           double dt_s) {
   const int n = static_cast<int>(backlash_rad_.size());
   const double p_event = options_.missed_count_rate_hz * dt_s;
   Eigen::VectorXd reading(n);

@@ -58,8 +58,7 @@ class JointEncoderModel {
 
   // One reading. q_link: true link-side joint angles [rad]; tau: actuator torques [N m];
   // dt_s: time since the previous call (drives the missed-count process).
-  Eigen::VectorXd Measure(const Eigen::VectorXd& q_link, const Eigen::VectorXd& tau,
-                          double dt_s);
+  Eigen::VectorXd Measure(const Eigen::VectorXd& q_link, const Eigen::VectorXd& tau, double dt_s);
 
   // The reported actuator torques for the true ones (report_torque), from a noise stream of
   // their own so that the angle readings do not change with this option.

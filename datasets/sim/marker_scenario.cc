@@ -9,8 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets/png_file.h"
-#include "datasets/sim/chessboard_scenario.h"
 #include "datasets/random_stream.h"
+#include "datasets/sim/chessboard_scenario.h"
 #include "kinematics/robot_model.h"
 #include "kinematics/rotation.h"
 
@@ -18,9 +18,12 @@ namespace freedog {
 
 Eigen::Vector3d BandColorBgr(BandColor color) {
   switch (color) {
-    case BandColor::kRed: return Eigen::Vector3d(40, 40, 200);
-    case BandColor::kGreen: return Eigen::Vector3d(60, 170, 50);
-    case BandColor::kBlue: return Eigen::Vector3d(200, 70, 30);
+    case BandColor::kRed:
+      return Eigen::Vector3d(40, 40, 200);
+    case BandColor::kGreen:
+      return Eigen::Vector3d(60, 170, 50);
+    case BandColor::kBlue:
+      return Eigen::Vector3d(200, 70, 30);
   }
   return Eigen::Vector3d::Zero();
 }
@@ -63,9 +66,11 @@ RenderPlate MakeColorBandPlate(const ColorBandMarker& marker, const Rigid3d& T_w
   return plate;
 }
 
-RenderPlate MakeCellPatternPlate(const cv::Mat& cells, double cell_size, const Rigid3d& T_w_plate, double margin) {
+RenderPlate MakeCellPatternPlate(const cv::Mat& cells, double cell_size, const Rigid3d& T_w_plate,
+                                 double margin) {
   if (cells.empty() || cells.type() != CV_8UC1 || !(cell_size > 0.0) || !(margin >= 0.0)) {
-    throw std::invalid_argument("MakeCellPatternPlate: need a CV_8UC1 cell image, a positive cell size, margin >= 0");
+    throw std::invalid_argument(
+        "MakeCellPatternPlate: need a CV_8UC1 cell image, a positive cell size, margin >= 0");
   }
   RenderPlate plate;
   plate.T_w_plate = T_w_plate;
@@ -93,22 +98,28 @@ bool MarkerBoxesOptions::IsValid(std::string* error) const {
     if (error) *error = "MarkerBoxesOptions: " + what;
     return false;
   };
-  if (num_frames < 1 || !(frame_period_s > 0.0)) return fail("num_frames and frame_period_s must be positive");
+  if (num_frames < 1 || !(frame_period_s > 0.0))
+    return fail("num_frames and frame_period_s must be positive");
   std::string sub;
   if (!freedog::IsValid(camera, &sub) || !renderer.IsValid(&sub)) return fail(sub);
   if (num_boxes < 1 || num_boxes > 3) return fail("num_boxes must be in [1, 3]");
-  if (!(box_size.minCoeff() > 0.0) || !(ring_radius > 0.0)) return fail("box size and ring radius must be positive");
-  if (!(min_distance > 0.0) || !(max_distance >= min_distance)) return fail("need 0 < min_distance <= max_distance");
+  if (!(box_size.minCoeff() > 0.0) || !(ring_radius > 0.0))
+    return fail("box size and ring radius must be positive");
+  if (!(min_distance > 0.0) || !(max_distance >= min_distance))
+    return fail("need 0 < min_distance <= max_distance");
   if (!(max_view_angle >= 0.0 && max_view_angle < 1.5) || !(min_elevation >= 0.0) ||
-      !(max_elevation >= min_elevation && max_elevation < 1.5) || !(max_aim_offset >= 0.0) || !(max_roll >= 0.0)) {
+      !(max_elevation >= min_elevation && max_elevation < 1.5) || !(max_aim_offset >= 0.0) ||
+      !(max_roll >= 0.0)) {
     return fail("invalid camera pose ranges");
   }
-  if (!(min_gain > 0.0) || !(max_gain >= min_gain) || !(white_balance_jitter >= 0.0 && white_balance_jitter < 1.0) ||
-      !(min_ambient >= 0.0) || !(max_ambient >= min_ambient && max_ambient <= 1.0) || !(noise_sigma >= 0.0)) {
+  if (!(min_gain > 0.0) || !(max_gain >= min_gain) ||
+      !(white_balance_jitter >= 0.0 && white_balance_jitter < 1.0) || !(min_ambient >= 0.0) ||
+      !(max_ambient >= min_ambient && max_ambient <= 1.0) || !(noise_sigma >= 0.0)) {
     return fail("invalid lighting ranges");
   }
   if (num_distractors < 0) return fail("num_distractors must be >= 0");
-  if (!(visibility_margin_px >= 0.0) || !(max_counted_view_angle > 0.0)) return fail("invalid visibility limits");
+  if (!(visibility_margin_px >= 0.0) || !(max_counted_view_angle > 0.0))
+    return fail("invalid visibility limits");
   return true;
 }
 
@@ -159,12 +170,14 @@ MarkerBoxesScenario::MarkerBoxesScenario(const MarkerBoxesOptions& options)
     RenderBox box;
     box.size = options_.box_size;
     box.color_bgr = options_.box_color_bgr;
-    box.T_w_box = Rigid3d(ExpSO3<double>(Eigen::Vector3d(0.0, 0.0, yaw)),
-                          Eigen::Vector3d(options_.ring_radius * std::cos(angle), options_.ring_radius * std::sin(angle),
-                                          0.5 * options_.box_size.z()));
+    box.T_w_box =
+        Rigid3d(ExpSO3<double>(Eigen::Vector3d(0.0, 0.0, yaw)),
+                Eigen::Vector3d(options_.ring_radius * std::cos(angle),
+                                options_.ring_radius * std::sin(angle), 0.5 * options_.box_size.z()));
     scene_.boxes.push_back(box);
     // Faces +x (outward), +y and -y: the marker frame has z along the face normal and y up.
-    const Eigen::Vector3d normals[3] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY()};
+    const Eigen::Vector3d normals[3] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                        -Eigen::Vector3d::UnitY()};
     for (const Eigen::Vector3d& n : normals) {
       ColorBandMarker m = all.markers[next_marker++];
       const Eigen::Vector3d y = Eigen::Vector3d::UnitZ(), z = n, x = y.cross(z);
@@ -188,7 +201,8 @@ MarkerBoxesScenario::MarkerBoxesScenario(const MarkerBoxesOptions& options)
     const double size = random.Uniform(0.03, 0.12);
     for (int v = 0; v < vertices; ++v) {
       const double va = 2.0 * M_PI * v / vertices + random.Uniform(-0.3, 0.3);
-      patch.polygon_xy.push_back(centre + size * random.Uniform(0.5, 1.0) * Eigen::Vector2d(std::cos(va), std::sin(va)));
+      patch.polygon_xy.push_back(centre + size * random.Uniform(0.5, 1.0) *
+                                              Eigen::Vector2d(std::cos(va), std::sin(va)));
     }
     patch.color_bgr = BandColorBgr(static_cast<BandColor>(k % 3));
     scene_.patches.push_back(patch);
@@ -208,7 +222,8 @@ RenderScene MarkerBoxesScenario::SceneForFrame(int index) const {
 std::vector<MarkerTruth> MarkerBoxesScenario::MarkerTruths(const Rigid3d& T_w_c) const {
   const Rigid3d T_c_w = T_w_c.Inverse();
   const PinholeRadtand& cam = options_.camera;
-  const double w = options_.renderer.image_width, h = options_.renderer.image_height, m = options_.visibility_margin_px;
+  const double w = options_.renderer.image_width, h = options_.renderer.image_height,
+               m = options_.visibility_margin_px;
   std::vector<MarkerTruth> out;
   for (size_t i = 0; i < library_.markers.size(); ++i) {
     const ColorBandMarker& marker = library_.markers[i];
@@ -258,7 +273,8 @@ MarkerBoxesFrame MarkerBoxesScenario::RenderAt(const Rigid3d& T_w_c, int index, 
   f.T_w_c = T_w_c;
   f.photometric.gain = random.Uniform(options_.min_gain, options_.max_gain);
   for (int k = 0; k < 3; ++k) {
-    f.photometric.white_balance_bgr(k) = 1.0 + random.Uniform(-options_.white_balance_jitter, options_.white_balance_jitter);
+    f.photometric.white_balance_bgr(k) =
+        1.0 + random.Uniform(-options_.white_balance_jitter, options_.white_balance_jitter);
   }
   f.photometric.noise_sigma = options_.noise_sigma;
   f.photometric.noise_seed = options_.seed * 1000003ull + static_cast<uint64_t>(index) + 1;
@@ -268,7 +284,8 @@ MarkerBoxesFrame MarkerBoxesScenario::RenderAt(const Rigid3d& T_w_c, int index, 
 }
 
 MarkerBoxesFrame MarkerBoxesScenario::FrameTruth(int index) const {
-  if (index < 0 || index >= options_.num_frames) throw std::out_of_range("MarkerBoxesScenario: frame index out of range");
+  if (index < 0 || index >= options_.num_frames)
+    throw std::out_of_range("MarkerBoxesScenario: frame index out of range");
   RandomStream random(options_.seed, "marker_boxes_camera_" + std::to_string(index));
   const size_t target = static_cast<size_t>(index) % library_.markers.size();
   const Rigid3d& T_w_m = T_w_markers_[target];
@@ -277,10 +294,12 @@ MarkerBoxesFrame MarkerBoxesScenario::FrameTruth(int index) const {
   const double yaw = random.Uniform(-options_.max_view_angle, options_.max_view_angle);
   const double elevation = random.Uniform(options_.min_elevation, options_.max_elevation);
   const Eigen::Vector3d horizontal = ExpSO3<double>(Eigen::Vector3d(0.0, 0.0, yaw)) * n_w;
-  const Eigen::Vector3d dir = std::cos(elevation) * horizontal + std::sin(elevation) * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d dir =
+      std::cos(elevation) * horizontal + std::sin(elevation) * Eigen::Vector3d::UnitZ();
   const double distance = random.Uniform(options_.min_distance, options_.max_distance);
   const Eigen::Vector3d aim = T_w_m.t + Eigen::Vector3d(random.Uniform(-1.0, 1.0), random.Uniform(-1.0, 1.0),
-                                                        random.Uniform(-1.0, 1.0)) * options_.max_aim_offset;
+                                                        random.Uniform(-1.0, 1.0)) *
+                                            options_.max_aim_offset;
   const double roll = random.Uniform(-options_.max_roll, options_.max_roll);
   return RenderAt(LookAt(T_w_m.t + distance * dir, aim, roll), index, false);
 }
@@ -299,7 +318,8 @@ Dataset MarkerBoxesScenario::MakeDataset(const std::string& frame_dir) const {
   d.info.scenario = "marker_boxes";
   d.info.seed = options_.seed;
   d.info.rates_hz["cam0"] = 1.0 / options_.frame_period_s;
-  d.info.notes = std::to_string(options_.num_boxes) + " boxes with coloured-band markers (thesis 5.4.1) on three faces; "
+  d.info.notes = std::to_string(options_.num_boxes) +
+                 " boxes with coloured-band markers (thesis 5.4.1) on three faces; "
                  "varied camera poses, lighting, gain and white balance.";
   d.joint_names = robot.joint_names();
   for (int k = 0; k < options_.num_frames; ++k) {
@@ -310,7 +330,8 @@ Dataset MarkerBoxesScenario::MakeDataset(const std::string& frame_dir) const {
     std::snprintf(name, sizeof(name), "%06d.png", k);
     if (!frame_dir.empty()) {
       const std::string path = (std::filesystem::path(frame_dir) / name).string();
-      if (!WritePngFile(path, image.pixels)) throw std::runtime_error("MarkerBoxesScenario: cannot write " + path);
+      if (!WritePngFile(path, image.pixels))
+        throw std::runtime_error("MarkerBoxesScenario: cannot write " + path);
       image.source_png = std::filesystem::absolute(path).string();
       image.pixels.release();
     }

@@ -32,12 +32,14 @@ Eigen::Vector3d BandColorBgr(BandColor color);
 ColorBandMarkerLibrary DefaultMarkerBoxesLibrary();
 
 // The printed plate of a marker: white paper `margin` beyond the bands on every side.
-RenderPlate MakeColorBandPlate(const ColorBandMarker& marker, const Rigid3d& T_w_marker, double margin = 0.01);
+RenderPlate MakeColorBandPlate(const ColorBandMarker& marker, const Rigid3d& T_w_marker,
+                               double margin = 0.01);
 
 // A printed cell pattern (an AprilTag from vision/apriltag_detector.h's AprilTagCells: CV_8UC1,
 // 0 black, 255 white, row 0 on top) of square cells of `cell_size` [m], centred on the plate
 // with `margin` of white around it; plate frame = marker frame (x right, y up, z out).
-RenderPlate MakeCellPatternPlate(const cv::Mat& cells, double cell_size, const Rigid3d& T_w_plate, double margin = 0.0);
+RenderPlate MakeCellPatternPlate(const cv::Mat& cells, double cell_size, const Rigid3d& T_w_plate,
+                                 double margin = 0.0);
 
 struct MarkerBoxesOptions {
   uint64_t seed = 1;
@@ -48,19 +50,19 @@ struct MarkerBoxesOptions {
   CameraRendererOptions renderer;
 
   // Three boxes on a ring around the origin, marked faces pointing outward and sideways.
-  int num_boxes = 3;                                          // 1..3 (9 markers in the library)
-  Eigen::Vector3d box_size = Eigen::Vector3d(0.24, 0.24, 0.16);  // [m]
-  double ring_radius = 0.35;                                  // [m]
+  int num_boxes = 3;                                               // 1..3 (9 markers in the library)
+  Eigen::Vector3d box_size = Eigen::Vector3d(0.24, 0.24, 0.16);    // [m]
+  double ring_radius = 0.35;                                       // [m]
   Eigen::Vector3d box_color_bgr = Eigen::Vector3d(120, 130, 140);  // neutral grey-beige
 
   // Camera poses: aimed near a target marker (cycling through all), from this distance range,
   // within max_view_angle of its normal, elevated by [min, max]_elevation, with the aim point
   // jittered by up to max_aim_offset [m] and the camera rolled by up to max_roll.
-  double min_distance = 0.35, max_distance = 1.6;  // [m]
-  double max_view_angle = 0.9;                     // [rad]
+  double min_distance = 0.35, max_distance = 1.6;    // [m]
+  double max_view_angle = 0.9;                       // [rad]
   double min_elevation = 0.08, max_elevation = 0.8;  // [rad]
-  double max_aim_offset = 0.08;                    // [m]
-  double max_roll = 0.3;                           // [rad]
+  double max_aim_offset = 0.08;                      // [m]
+  double max_roll = 0.3;                             // [rad]
 
   // Lighting and sensor, drawn per frame: gain uniform in [min_gain, max_gain], each
   // white-balance channel gain in [1 - wb_jitter, 1 + wb_jitter], ambient share in
@@ -90,8 +92,8 @@ struct MarkerTruth {
   bool in_front = false;             // all corners in front of the camera
   bool fully_visible = false;        // see MarkerBoxesOptions
   bool any_corner_in_image = false;
-  double height_px = 0.0;            // shortest projected band height [px]
-  double view_angle = 0.0;           // between the marker normal and the ray to it [rad]
+  double height_px = 0.0;   // shortest projected band height [px]
+  double view_angle = 0.0;  // between the marker normal and the ray to it [rad]
 };
 
 struct MarkerBoxesFrame {

@@ -24,8 +24,7 @@ MocapModel::MocapModel(const MocapOptions& options, uint64_t seed, const std::st
       // The body keeps the stream name it always had, so its noise does not change.
       rng_(seed, object == kMocapBodyObject ? std::string("mocap") : "mocap_" + object) {}
 
-MocapSample MocapModel::Measure(int64_t t_ns, const Eigen::Vector3d& p_w_b,
-                                const Eigen::Quaterniond& q_w_b) {
+MocapSample MocapModel::Measure(int64_t t_ns, const Eigen::Vector3d& p_w_b, const Eigen::Quaterniond& q_w_b) {
   MocapSample sample;
   sample.t_ns = t_ns;
   sample.object = object_;

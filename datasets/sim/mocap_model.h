@@ -30,11 +30,9 @@ class MocapModel {
  public:
   // `object`: the name the samples carry (kMocapBodyObject for the robot, e.g. "chessboard"
   // for a calibration rig). Each object draws its noise from its own stream.
-  MocapModel(const MocapOptions& options, uint64_t seed,
-             const std::string& object = kMocapBodyObject);
+  MocapModel(const MocapOptions& options, uint64_t seed, const std::string& object = kMocapBodyObject);
 
-  MocapSample Measure(int64_t t_ns, const Eigen::Vector3d& p_w_b,
-                      const Eigen::Quaterniond& q_w_b);
+  MocapSample Measure(int64_t t_ns, const Eigen::Vector3d& p_w_b, const Eigen::Quaterniond& q_w_b);
 
  private:
   MocapOptions options_;

@@ -124,7 +124,8 @@ Eigen::Vector3d MujocoRobot::BodyAngularVelocity() const {
 
 std::vector<Eigen::Vector3d> MujocoRobot::FootCentres() const {
   std::vector<Eigen::Vector3d> feet;
-  for (int geom : foot_geom_) feet.emplace_back(Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * geom));
+  for (int geom : foot_geom_)
+    feet.emplace_back(Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * geom));
   return feet;
 }
 
@@ -189,7 +190,8 @@ Eigen::Vector3d MujocoRobot::FootPointVelocity(int foot, const Eigen::Vector3d& 
   std::vector<mjtNum> jacp(3 * model_->nv);
   mjtNum p[3] = {point_w.x(), point_w.y(), point_w.z()};
   mj_jac(model_, data_, jacp.data(), nullptr, p, foot_body_[foot]);
-  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, Eigen::Dynamic, Eigen::RowMajor>> J(jacp.data(), 3, model_->nv);
+  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, Eigen::Dynamic, Eigen::RowMajor>> J(jacp.data(), 3,
+                                                                                      model_->nv);
   const Eigen::Map<const Eigen::VectorXd> qvel(data_->qvel, model_->nv);
   return J * qvel;
 }

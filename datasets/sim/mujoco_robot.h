@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
+#include <mujoco/mujoco.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <mujoco/mujoco.h>
 
 #include "datasets/sim/mjcf_builder.h"
 #include "kinematics/robot_model.h"
@@ -17,8 +17,8 @@ namespace freedog {
 // One foot's contact with the ground in the current physics state.
 struct FootContactState {
   bool in_contact = false;
-  Eigen::Vector3d force_w = Eigen::Vector3d::Zero();  // ground reaction on the foot, in W [N]
-  Eigen::Vector3d point_w = Eigen::Vector3d::Zero();  // contact point on the sphere, in W
+  Eigen::Vector3d force_w = Eigen::Vector3d::Zero();    // ground reaction on the foot, in W [N]
+  Eigen::Vector3d point_w = Eigen::Vector3d::Zero();    // contact point on the sphere, in W
   Eigen::Vector3d normal_w = Eigen::Vector3d::UnitZ();  // ground normal, in W
 };
 
@@ -44,8 +44,7 @@ class MujocoRobot {
 
   // Sets the state (zero velocities) and recomputes positions; the actuator targets are set
   // to q so the servos hold the pose.
-  void SetState(const Eigen::Vector3d& p_w_b, const Eigen::Quaterniond& q_w_b,
-                const Eigen::VectorXd& q);
+  void SetState(const Eigen::Vector3d& p_w_b, const Eigen::Quaterniond& q_w_b, const Eigen::VectorXd& q);
   // Position-servo targets [rad], clamped by MuJoCo to the joint limits.
   void SetJointTargets(const Eigen::VectorXd& q_target);
   // One physics step (joint PD, contacts, integration).
@@ -61,10 +60,10 @@ class MujocoRobot {
   Eigen::VectorXd JointVelocities() const;
   // Torque each actuator applies to its joint [N m].
   Eigen::VectorXd ActuatorTorques() const;
-  Eigen::Vector3d BodyPosition() const;        // p_w_b
-  Eigen::Quaterniond BodyOrientation() const;  // q_w_b
-  Eigen::Vector3d BodyLinearVelocity() const;  // v_w_b, in W
-  Eigen::Vector3d BodyAngularVelocity() const; // w_b, in B
+  Eigen::Vector3d BodyPosition() const;         // p_w_b
+  Eigen::Quaterniond BodyOrientation() const;   // q_w_b
+  Eigen::Vector3d BodyLinearVelocity() const;   // v_w_b, in W
+  Eigen::Vector3d BodyAngularVelocity() const;  // w_b, in B
   // Foot centre of each foot, in W.
   std::vector<Eigen::Vector3d> FootCentres() const;
   // Unit vector from each foot centre toward its knee (the lower-leg axis), in W.
@@ -93,11 +92,11 @@ class MujocoRobot {
   std::string mjcf_;
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
-  std::vector<int> qpos_adr_;      // per robot joint
-  std::vector<int> dof_adr_;       // per robot joint
-  std::vector<int> actuator_id_;   // per robot joint
-  std::vector<int> foot_geom_;     // per foot
-  std::vector<int> foot_body_;     // per foot
+  std::vector<int> qpos_adr_;        // per robot joint
+  std::vector<int> dof_adr_;         // per robot joint
+  std::vector<int> actuator_id_;     // per robot joint
+  std::vector<int> foot_geom_;       // per foot
+  std::vector<int> foot_body_;       // per foot
   std::vector<int> lower_leg_body_;  // per foot: the knee's child body
   int body_id_ = -1;
   int floor_geom_ = -1;

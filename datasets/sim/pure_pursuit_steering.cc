@@ -46,7 +46,8 @@ double PurePursuitTurnRate(const std::vector<Eigen::Vector2d>& line_w, const Eig
     }
     s += len;
   }
-  const Eigen::Vector3d target_b = q_w_b.conjugate() * Eigen::Vector3d(target.x() - p.x(), target.y() - p.y(), 0.0);
+  const Eigen::Vector3d target_b =
+      q_w_b.conjugate() * Eigen::Vector3d(target.x() - p.x(), target.y() - p.y(), 0.0);
   const double l2 = target_b.head<2>().squaredNorm();
   if (l2 < 1e-8) return 0.0;
   return options.gain * speed_m_s * 2.0 * target_b.y() / l2;

@@ -10,8 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets/png_file.h"
-#include "datasets/sim/chessboard_scenario.h"
 #include "datasets/random_stream.h"
+#include "datasets/sim/chessboard_scenario.h"
 
 namespace freedog {
 
@@ -58,8 +58,9 @@ void SimCamera::Capture(int64_t t0_ns, const Eigen::Vector3d& p0, const Eigen::Q
     const CameraFrameTiming& f = schedule_[fresh_rows_[next_]];
     if (f.t_exposure_ns > t1_ns) break;
     const auto start = std::chrono::steady_clock::now();
-    const double s = t1_ns > t0_ns ? std::clamp(static_cast<double>(f.t_exposure_ns - t0_ns) / (t1_ns - t0_ns), 0.0, 1.0)
-                                   : 1.0;
+    const double s =
+        t1_ns > t0_ns ? std::clamp(static_cast<double>(f.t_exposure_ns - t0_ns) / (t1_ns - t0_ns), 0.0, 1.0)
+                      : 1.0;
     const Rigid3d T_w_b(q0.slerp(s, q1).normalized(), p0 + s * (p1 - p0));
     const Rigid3d T_w_c = T_w_b * T_b_c_;
     PhotometricOptions photometric;

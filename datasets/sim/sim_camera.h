@@ -54,7 +54,7 @@ class SimCamera {
   std::string frame_dir_;
   std::unique_ptr<CameraRenderer> renderer_;
   std::vector<CameraFrameTiming> schedule_;
-  std::vector<int> fresh_rows_;  // schedule_ rows of the fresh frames, by source index
+  std::vector<int> fresh_rows_;     // schedule_ rows of the fresh frames, by source index
   std::vector<FrameImage> images_;  // by source index
   int next_ = 0;                    // next fresh frame to render
   double render_time_s_ = 0.0;

@@ -10,7 +10,8 @@ bool SimCameraOptions::IsValid(std::string* error) const {
     return false;
   };
   auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 200.0) return fail("camera.rate must be in (0, 200]");
+  if (!std::isfinite(rate_hz) || rate_hz <= 0.0 || rate_hz > 200.0)
+    return fail("camera.rate must be in (0, 200]");
   if (image_width < 16 || image_height < 12 || image_width > 4096 || image_height > 4096)
     return fail("camera.width/height must be in [16, 4096] x [12, 4096]");
   if (supersampling < 1 || supersampling > 8) return fail("camera.supersampling must be in [1, 8]");

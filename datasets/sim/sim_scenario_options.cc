@@ -60,8 +60,10 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("physics.armature", physics.armature, "reflected rotor inertia [kg m^2]");
   v.Field("physics.torque_limit", physics.torque_limit_nm, "actuator torque limit [N m]");
   v.Field("physics.impratio", physics.impratio, "frictional/normal contact impedance ratio");
-  v.Field("physics.elliptic_cone", physics.elliptic_cone, "elliptic friction cone instead of MuJoCo's default pyramid");
-  v.Field("physics.contact_time_constant", physics.contact_time_constant_s, "contact solref time constant [s]");
+  v.Field("physics.elliptic_cone", physics.elliptic_cone,
+          "elliptic friction cone instead of MuJoCo's default pyramid");
+  v.Field("physics.contact_time_constant", physics.contact_time_constant_s,
+          "contact solref time constant [s]");
   // Gait.
   v.Field("gait.shift_fraction", gait.shift_fraction, "fraction of a step shifting the body");
   v.Field("gait.swing_fraction", gait.swing_fraction, "fraction of a step swinging the foot");
@@ -87,8 +89,10 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("oscillation.period_yaw", oscillation.angular_period_s[2], "[s]");
   // Encoders.
   v.Field("encoders.backlash_spread", encoders.backlash_spread, "per-joint backlash variation (fraction)");
-  v.Field("encoders.backlash_switch_torque", encoders.backlash_switch_torque_nm, "torque that flips the backlash side [N m]");
-  v.Field("encoders.report_torque", encoders.report_torque, "write the actuator torques as joints.csv tau_ columns");
+  v.Field("encoders.backlash_switch_torque", encoders.backlash_switch_torque_nm,
+          "torque that flips the backlash side [N m]");
+  v.Field("encoders.report_torque", encoders.report_torque,
+          "write the actuator torques as joints.csv tau_ columns");
   v.Field("encoders.torque_sigma", encoders.torque_sigma_nm, "noise of the reported actuator torques [N m]");
   v.Field("encoders.resolution", encoders.resolution_rad, "encoder resolution at the joint [rad]");
   v.Field("encoders.missed_count_rate", encoders.missed_count_rate_hz, "missed-count events per joint [1/s]");
@@ -104,7 +108,8 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("imu.orientation", imu.orientation, "write the onboard orientation estimate");
   v.Field("imu.orientation_yaw_random_walk", imu.orientation_yaw_random_walk, "yaw drift [rad/sqrt(s)]");
   v.Field("imu.orientation_tilt_sigma", imu.orientation_tilt_sigma, "roll/pitch error sigma [rad]");
-  v.Field("imu.orientation_tilt_time_constant", imu.orientation_tilt_time_constant_s, "roll/pitch error correlation time [s]");
+  v.Field("imu.orientation_tilt_time_constant", imu.orientation_tilt_time_constant_s,
+          "roll/pitch error correlation time [s]");
   // Foot force.
   v.Field("feet.noise", foot_force.noise_sigma_n, "foot force white noise [N]");
   v.Field("feet.offset_sigma", foot_force.offset_sigma_n, "initial offset sigma [N]");
@@ -140,17 +145,24 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("camera.supersampling", camera_options.supersampling, "renderer subsamples per pixel axis");
   v.Field("camera.td", camera_options.td_s, "true time offset, t_true = t_stamp + td [s]");
   v.Field("camera.jitter", camera_options.stamp_jitter_sigma_s, "stamp jitter sigma [s]");
-  v.Field("camera.delivery_delay", camera_options.delivery_delay_s, "host reception after exposure/stamp [s]");
-  v.Field("camera.stale_rate", camera_options.stale_rate_hz, "re-deliveries of old frames [1/s] (5.2.3 driver fault)");
+  v.Field("camera.delivery_delay", camera_options.delivery_delay_s,
+          "host reception after exposure/stamp [s]");
+  v.Field("camera.stale_rate", camera_options.stale_rate_hz,
+          "re-deliveries of old frames [1/s] (5.2.3 driver fault)");
   v.Field("camera.stale_min_age", camera_options.stale_min_age_s, "youngest re-delivered frame [s]");
   v.Field("camera.stale_max_age", camera_options.stale_max_age_s, "oldest re-delivered frame [s]");
   v.Field("camera.noise", camera_options.noise_sigma, "image noise [grey levels]");
   v.Field("camera.gamma", camera_options.gamma, "display gamma");
-  v.Field("camera.nominal_focal_error", camera_options.nominal_focal_error, "calibration.yaml fx, fy error bound (relative)");
-  v.Field("camera.nominal_principal_point_error", camera_options.nominal_principal_point_error_px, "cx, cy error bound [px]");
-  v.Field("camera.nominal_distortion_error", camera_options.nominal_distortion_error, "distortion error bound (relative)");
-  v.Field("camera.nominal_translation_error", camera_options.nominal_translation_error_m, "T_b_c translation error bound [m]");
-  v.Field("camera.nominal_rotation_error", camera_options.nominal_rotation_error_rad, "T_b_c rotation error bound [rad]");
+  v.Field("camera.nominal_focal_error", camera_options.nominal_focal_error,
+          "calibration.yaml fx, fy error bound (relative)");
+  v.Field("camera.nominal_principal_point_error", camera_options.nominal_principal_point_error_px,
+          "cx, cy error bound [px]");
+  v.Field("camera.nominal_distortion_error", camera_options.nominal_distortion_error,
+          "distortion error bound (relative)");
+  v.Field("camera.nominal_translation_error", camera_options.nominal_translation_error_m,
+          "T_b_c translation error bound [m]");
+  v.Field("camera.nominal_rotation_error", camera_options.nominal_rotation_error_rad,
+          "T_b_c rotation error bound [rad]");
   v.Field("camera.nominal_td_error", camera_options.nominal_td_error_s, "td error bound [s]");
   // Scene.
   v.Field("scene", scene.kind, "what the camera sees: ground, chessboard, obstacles, line");
@@ -191,11 +203,10 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
     return fail("steering must be 'none' or 'line', not '" + steering + "'");
   if (steering == "line" && (motion != "trot" || scene.kind != "line"))
     return fail("steering=line needs motion=trot and scene=line");
-  if (mocap_chessboard && scene.kind != "chessboard")
-    return fail("mocap_chessboard needs scene=chessboard");
+  if (mocap_chessboard && scene.kind != "chessboard") return fail("mocap_chessboard needs scene=chessboard");
   if (!physics.IsValid(error) || !gait.IsValid(error) || !oscillation.IsValid(error) ||
-      !encoders.IsValid(error) ||
-      !imu.IsValid(error) || !foot_force.IsValid(error) || !mocap.IsValid(error)) {
+      !encoders.IsValid(error) || !imu.IsValid(error) || !foot_force.IsValid(error) ||
+      !mocap.IsValid(error)) {
     return false;
   }
   if (!DividesPhysicsRate(command_rate_hz, physics.timestep_s)) {
@@ -233,8 +244,9 @@ bool SetCameraPreset(SimScenarioOptions* options, const std::string& name, std::
 }
 
 std::vector<std::string> ScenarioNames() {
-  return {"walk_straight", "trot_straight", "sway", "sway_latency", "wiggle", "wiggle_extrinsic",
-          "stand", "chessboard_intrinsics", "marker_boxes", "planar_obstacles", "line_course"};
+  return {"walk_straight", "trot_straight",    "sway",       "sway_latency",
+          "wiggle",        "wiggle_extrinsic", "stand",      "chessboard_intrinsics",
+          "marker_boxes",  "planar_obstacles", "line_course"};
 }
 
 SimScenarioOptions ScenarioPreset(const std::string& name) {
@@ -347,8 +359,8 @@ void ApplyScenarioOptions(const OptionSettings& settings, SimScenarioOptions* op
   ApplyOptions(settings, options);
 }
 
-bool SetScenarioOption(SimScenarioOptions* options, const std::string& key,
-                       const std::string& value, std::string* error) {
+bool SetScenarioOption(SimScenarioOptions* options, const std::string& key, const std::string& value,
+                       std::string* error) {
   try {
     ApplyOptions({{key, YAML::Node(value), "--set " + key + "=" + value}}, options);
   } catch (const OptionsError& e) {

@@ -93,8 +93,8 @@ std::vector<ScenarioOptionKey> ScenarioOptionKeys(const SimScenarioOptions& opti
 void ApplyScenarioOptions(const OptionSettings& settings, SimScenarioOptions* options);
 // Sets one option from text. Returns false with a message naming the key (unknown key,
 // malformed number) and leaves `options` unchanged.
-bool SetScenarioOption(SimScenarioOptions* options, const std::string& key,
-                       const std::string& value, std::string* error);
+bool SetScenarioOption(SimScenarioOptions* options, const std::string& key, const std::string& value,
+                       std::string* error);
 
 // "key=value key=value ...": the effective options, for dataset.yaml's notes.
 std::string DescribeScenarioOptions(const SimScenarioOptions& options);

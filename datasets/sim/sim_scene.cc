@@ -59,7 +59,8 @@ std::vector<Eigen::Vector2d> LineCoursePoints(const SimSceneOptions& o) {
   const int n = static_cast<int>(std::ceil(arc / 0.04));
   for (int i = 1; i <= n; ++i) {
     const double theta = std::abs(o.line_turn_angle_rad) * i / n;
-    points.push_back(centre + o.line_turn_radius_m * Eigen::Vector2d(std::sin(theta), -sign * std::cos(theta)));
+    points.push_back(centre +
+                     o.line_turn_radius_m * Eigen::Vector2d(std::sin(theta), -sign * std::cos(theta)));
   }
   const Eigen::Vector2d heading(std::cos(o.line_turn_angle_rad), std::sin(o.line_turn_angle_rad));
   if (o.line_exit_m > 0.0) points.push_back(points.back() + o.line_exit_m * heading);

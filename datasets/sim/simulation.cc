@@ -10,8 +10,8 @@
 
 #include <glog/logging.h>
 
-#include "datasets/sim/contact_truth.h"
 #include "datasets/sim/body_oscillation.h"
+#include "datasets/sim/contact_truth.h"
 #include "datasets/sim/crawl_gait.h"
 #include "datasets/sim/foot_force_model.h"
 #include "datasets/sim/imu_increments.h"
@@ -58,17 +58,17 @@ std::map<std::string, double> NominalNoise(const SimScenarioOptions& o) {
 }
 
 // dataset.yaml, calibration.yaml and the names: everything but the streams.
-void FillDatasetHeader(const RobotModel& robot, const SimScenarioOptions& options, uint64_t seed,
-                       double dt, Dataset* ds) {
+void FillDatasetHeader(const RobotModel& robot, const SimScenarioOptions& options, uint64_t seed, double dt,
+                       Dataset* ds) {
   ds->info.robot = robot.name();
   ds->info.scenario = options.scenario;
   ds->info.seed = seed;
   ds->info.rates_hz = {{"joints", options.command_rate_hz}, {"imu", options.imu.rate_hz},
-                       {"feet", options.command_rate_hz}, {"mocap", options.mocap.rate_hz},
-                       {"truth", options.truth_rate_hz}, {"physics", 1.0 / dt}};
+                       {"feet", options.command_rate_hz},   {"mocap", options.mocap.rate_hz},
+                       {"truth", options.truth_rate_hz},    {"physics", 1.0 / dt}};
   // The effective options travel with the data.
-  ds->info.notes = "freedog-sim (MuJoCo " + std::string(mj_versionString()) + "); " +
-                   DescribeScenarioOptions(options);
+  ds->info.notes =
+      "freedog-sim (MuJoCo " + std::string(mj_versionString()) + "); " + DescribeScenarioOptions(options);
   ds->calibration.T_b_i = Stored(robot.T_b_i());
   ds->calibration.noise = NominalNoise(options);
   ds->joint_names = robot.joint_names();
@@ -109,15 +109,15 @@ std::string SimSummary::BriefReport() const {
   std::snprintf(line, sizeof(line),
                 "steps %d/%d, %.1f s simulated in %.2f s (%.0fx real time), distance %.3f m, "
                 "lateral drift %.3f m, max height deviation %.4f m, max tilt %.3f rad, ",
-                steps_completed, steps_planned, sim_time_s, wall_time_s, real_time_factor,
-                distance_m, lateral_drift_m, max_height_deviation_m, max_tilt_rad);
+                steps_completed, steps_planned, sim_time_s, wall_time_s, real_time_factor, distance_m,
+                lateral_drift_m, max_height_deviation_m, max_tilt_rad);
   out << line;
   std::snprintf(line, sizeof(line),
                 "slip %.4f m total (%.4f m per step), stance foot motion %.4f m mean %.4f m max, "
                 "%s, %d IK failures",
-                slip_m.size() ? slip_m.sum() : 0.0, mean_slip_per_step_m,
-                mean_stance_foot_motion_m, max_stance_foot_motion_m,
-                body_touched_ground ? "FELL (body touched the ground)" : "no fall", ik_failures);
+                slip_m.size() ? slip_m.sum() : 0.0, mean_slip_per_step_m, mean_stance_foot_motion_m,
+                max_stance_foot_motion_m, body_touched_ground ? "FELL (body touched the ground)" : "no fall",
+                ik_failures);
   out << line;
   if (camera_frames > 0) {
     std::snprintf(line, sizeof(line), ", camera %d frames (%d re-delivered), %.1f ms per rendered frame",
@@ -140,8 +140,7 @@ SimResult RunStills(const SimScenarioOptions& options, uint64_t seed) {
   SimSummary& summary = result.summary;
   summary.camera_frames = static_cast<int>(result.dataset.frames.size());
   summary.sim_time_s = result.dataset.frames.empty() ? 0.0 : result.dataset.frames.back().t_ns * 1e-9;
-  summary.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   summary.slip_m = Eigen::VectorXd::Zero(4);
   return result;
 }
@@ -157,17 +156,15 @@ SimResult RunMarkers(const SimScenarioOptions& options, uint64_t seed, const Sim
   SimSummary& summary = result.summary;
   summary.camera_frames = static_cast<int>(result.dataset.frames.size());
   summary.sim_time_s = result.dataset.frames.empty() ? 0.0 : result.dataset.frames.back().t_ns * 1e-9;
-  summary.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   summary.slip_m = Eigen::VectorXd::Zero(4);
   return result;
 }
 
 }  // namespace
 
-SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options,
-                        uint64_t seed, const SimProgressCallback& progress,
-                        const SimOutputOptions& output) {
+SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options, uint64_t seed,
+                        const SimProgressCallback& progress, const SimOutputOptions& output) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   if (options.motion == "stills") return RunStills(options, seed);
@@ -198,8 +195,8 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
     motion = std::make_unique<BodyOscillation>(robot, options.oscillation);
   }
   // Start 1 mm above the ground so that the feet settle onto it rather than out of it.
-  sim.SetState(motion->initial_body_position() + Eigen::Vector3d(0, 0, 0.001),
-               Eigen::Quaterniond::Identity(), q0);
+  sim.SetState(motion->initial_body_position() + Eigen::Vector3d(0, 0, 0.001), Eigen::Quaterniond::Identity(),
+               q0);
 
   const int num_joints = robot.num_joints();
   const int num_feet = robot.num_legs();
@@ -221,13 +218,15 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   const Rigid3d T_b_c = has_camera || options.mocap_chessboard ? robot.T_b_c() : Rigid3d();
   const RenderScene scene = MakeSimScene(options.scene, T_w_b0 * T_b_c, seed);
   if (has_camera) {
-    const PinholeRadtand intrinsics = SimCamera::IntrinsicsFor(options.camera_options.image_width,
-                                                               options.camera_options.image_height);
+    const PinholeRadtand intrinsics =
+        SimCamera::IntrinsicsFor(options.camera_options.image_width, options.camera_options.image_height);
     camera = std::make_unique<SimCamera>(options.camera_options, intrinsics, T_b_c, scene,
                                          motion->duration_s(), seed, output.frame_dir);
     ds.info.rates_hz["cam0"] = options.camera_options.rate_hz;
-    ds.calibration = NominalCameraCalibration(options.camera_options, intrinsics, T_b_c, seed, ds.calibration);
-    ds.truth.calibration = TrueCameraCalibration(options.camera_options, intrinsics, T_b_c, *ds.truth.calibration);
+    ds.calibration =
+        NominalCameraCalibration(options.camera_options, intrinsics, T_b_c, seed, ds.calibration);
+    ds.truth.calibration =
+        TrueCameraCalibration(options.camera_options, intrinsics, T_b_c, *ds.truth.calibration);
   }
   // The chessboard rig of §5.2.2, tracked by motion capture as object "chessboard".
   std::unique_ptr<MocapModel> rig_mocap;
@@ -379,12 +378,10 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   contact_truth.Finish(sim);
   summary.mean_stance_foot_motion_m = contact_truth.mean_stance_motion_m();
   summary.max_stance_foot_motion_m = contact_truth.max_stance_motion_m();
-  summary.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   summary.real_time_factor = summary.wall_time_s > 0.0 ? total_s / summary.wall_time_s : 0.0;
   if (progress) progress(total_s, total_s);
-  LOG(INFO) << "RunSimulation " << options.scenario << " seed " << seed << ": "
-            << summary.BriefReport();
+  LOG(INFO) << "RunSimulation " << options.scenario << " seed " << seed << ": " << summary.BriefReport();
   return result;
 }
 

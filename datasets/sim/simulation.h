@@ -17,16 +17,16 @@ struct SimSummary {
   int steps_completed = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
-  double real_time_factor = 0.0;  // sim_time / wall_time
-  double distance_m = 0.0;        // horizontal displacement of the body, start to end
-  double planned_distance_m = 0.0;  // what the motion planned (BodyMotion::planned_distance_m)
-  double lateral_drift_m = 0.0;   // final body y (the walk is planned along x)
-  double nominal_height_m = 0.0;  // planned body height
+  double real_time_factor = 0.0;        // sim_time / wall_time
+  double distance_m = 0.0;              // horizontal displacement of the body, start to end
+  double planned_distance_m = 0.0;      // what the motion planned (BodyMotion::planned_distance_m)
+  double lateral_drift_m = 0.0;         // final body y (the walk is planned along x)
+  double nominal_height_m = 0.0;        // planned body height
   double max_height_deviation_m = 0.0;  // max |z - nominal| over the run
-  double max_tilt_rad = 0.0;      // max roll or pitch of the body
-  bool body_touched_ground = false;  // a fall
-  Eigen::VectorXd slip_m;         // cumulative slip per foot
-  double mean_slip_per_step_m = 0.0;  // total slip / steps completed
+  double max_tilt_rad = 0.0;            // max roll or pitch of the body
+  bool body_touched_ground = false;     // a fall
+  Eigen::VectorXd slip_m;               // cumulative slip per foot
+  double mean_slip_per_step_m = 0.0;    // total slip / steps completed
   // Horizontal displacement of each stance foot centre from touchdown to lift-off (or to the
   // end of the run), rolling and slip together, averaged over stance phases; docs/littledog.md
   // quotes 3.5 mm per step for the crawl.
@@ -80,9 +80,8 @@ using SimProgressCallback = std::function<void(double sim_time_s, double total_s
 // and td, truth/calibration.yaml the true ones. motion "stills" returns
 // MakeChessboardIntrinsicsDataset instead, motion "markers" MarkerBoxesScenario::MakeDataset
 // (both seeded by `seed`).
-SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options,
-                        uint64_t seed, const SimProgressCallback& progress = {},
-                        const SimOutputOptions& output = {});
+SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& options, uint64_t seed,
+                        const SimProgressCallback& progress = {}, const SimOutputOptions& output = {});
 
 }  // namespace freedog
 

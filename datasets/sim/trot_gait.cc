@@ -32,8 +32,7 @@ bool TrotGaitOptions::IsValid(std::string* error) const {
     return fail("step_length_m must be in [-0.1, 0.1] (each foot sweeps it under the hip)");
   if (!std::isfinite(step_height_m) || step_height_m < 0.0 || step_height_m > 0.06)
     return fail("step_height_m must be in [0, 0.06]");
-  if (!(swing_fraction > 0.1) || !(swing_fraction <= 1.0))
-    return fail("swing_fraction must be in (0.1, 1]");
+  if (!(swing_fraction > 0.1) || !(swing_fraction <= 1.0)) return fail("swing_fraction must be in (0.1, 1]");
   if (!std::isfinite(ramp_cycles) || ramp_cycles < 0.0 || 2.0 * ramp_cycles > std::max(cycles, 0))
     return fail("ramp_cycles must be in [0, cycles / 2]");
   if (!std::isfinite(max_turn_rate_rad_s) || max_turn_rate_rad_s < 0.0 || max_turn_rate_rad_s > 3.0)
@@ -76,9 +75,7 @@ Eigen::Vector3d TrotGait::initial_body_position() const {
   return Eigen::Vector3d(-com_offset_b_.x(), -com_offset_b_.y(), body_height_);
 }
 
-double TrotGait::SwingDuration() const {
-  return 0.5 * options_.cycle_duration_s * options_.swing_fraction;
-}
+double TrotGait::SwingDuration() const { return 0.5 * options_.cycle_duration_s * options_.swing_fraction; }
 
 double TrotGait::SwingStart(int leg, int k) const {
   return options_.settle_s + (2 * k + pair_[leg]) * 0.5 * options_.cycle_duration_s;
@@ -132,15 +129,14 @@ void TrotGait::PlanFootholds(double t_s) {
       // The middle of the stance that follows this swing (the last one ends with the walk).
       const double next = k + 1 < options_.cycles ? SwingStart(l, k + 1) : duration_s();
       const PathSample mid = PathAt(0.5 * (touchdown + next));
-      footholds_[l][k + 1] =
-          Eigen::Vector2d(mid.x, mid.y) + Rotate(mid.yaw, stance_b_[l].head<2>());
+      footholds_[l][k + 1] = Eigen::Vector2d(mid.x, mid.y) + Rotate(mid.yaw, stance_b_[l].head<2>());
     }
   }
 }
 
 void TrotGait::SetTurnRate(double t_s, double turn_rate_rad_s) {
-  const double rate = std::clamp(turn_rate_rad_s, -options_.max_turn_rate_rad_s,
-                                 options_.max_turn_rate_rad_s);
+  const double rate =
+      std::clamp(turn_rate_rad_s, -options_.max_turn_rate_rad_s, options_.max_turn_rate_rad_s);
   t_s = std::max(t_s, last_steer_s_);
   last_steer_s_ = t_s;
   if (rate == turn_rate_) return;
@@ -155,28 +151,28 @@ double TrotGait::planned_distance_m() const { return path_.back().s; }
 int TrotGait::StepsCompletedAt(double t_s) const {
   const double t = t_s - options_.settle_s;
   if (t < 0.0) return 0;
-  return std::min(2 * options_.cycles,
-                  static_cast<int>(std::floor(t / (0.5 * options_.cycle_duration_s))));
+  return std::min(2 * options_.cycles, static_cast<int>(std::floor(t / (0.5 * options_.cycle_duration_s))));
 }
 
 MotionPlan TrotGait::PlanAt(double t_s) const {
   const double t = std::clamp(t_s, 0.0, duration_s());
   MotionPlan plan;
   const PathSample com = PathAt(t);
-  const Eigen::Vector2d body =
-      Eigen::Vector2d(com.x, com.y) - Rotate(com.yaw, com_offset_b_.head<2>());
+  const Eigen::Vector2d body = Eigen::Vector2d(com.x, com.y) - Rotate(com.yaw, com_offset_b_.head<2>());
   plan.p_w_b = Eigen::Vector3d(body.x(), body.y(), body_height_);
   plan.q_w_b = Eigen::Quaterniond(Eigen::AngleAxisd(com.yaw, Eigen::Vector3d::UnitZ()));
   const double half = 0.5 * options_.cycle_duration_s;
   const double swing = SwingDuration();
-  plan.step = t < options_.settle_s ? -1 : std::min(2 * options_.cycles - 1,
-                                                    static_cast<int>((t - options_.settle_s) / half));
+  plan.step = t < options_.settle_s
+                  ? -1
+                  : std::min(2 * options_.cycles - 1, static_cast<int>((t - options_.settle_s) / half));
   if (options_.cycles == 0) plan.step = -1;
   plan.p_w_f.resize(4);
   for (int l = 0; l < 4; ++l) {
     // Swings of this leg that have started by t.
     const double since = t - SwingStart(l, 0);
-    int k = since < 0.0 ? -1 : std::min(options_.cycles - 1, static_cast<int>(std::floor(since / (2 * half))));
+    int k =
+        since < 0.0 ? -1 : std::min(options_.cycles - 1, static_cast<int>(std::floor(since / (2 * half))));
     Eigen::Vector3d foot;
     if (k >= 0 && t < SwingStart(l, k) + swing) {
       const double u = (t - SwingStart(l, k)) / swing;

@@ -53,8 +53,7 @@ class TrotGait : public BodyMotion {
   // com_offset_b: centre of mass relative to the body origin in B at the nominal stance;
   // the footholds are centred on it so that the centre of mass lies on both diagonals.
   // Throws std::invalid_argument for invalid options or a robot without four legs.
-  TrotGait(const RobotModel& robot, const TrotGaitOptions& options,
-           const Eigen::Vector3d& com_offset_b);
+  TrotGait(const RobotModel& robot, const TrotGaitOptions& options, const Eigen::Vector3d& com_offset_b);
 
   double duration_s() const override;
   Eigen::Vector3d initial_body_position() const override;

@@ -42,8 +42,8 @@ std::string Cell(const Spread& s, double scale, int decimals) {
   if (s.count == 1) {
     std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, s.median * scale);
   } else {
-    std::snprintf(buffer, sizeof(buffer), "%.*f (%.*f–%.*f)", decimals, s.median * scale,
-                  decimals, s.min * scale, decimals, s.max * scale);
+    std::snprintf(buffer, sizeof(buffer), "%.*f (%.*f–%.*f)", decimals, s.median * scale, decimals,
+                  s.min * scale, decimals, s.max * scale);
   }
   return buffer;
 }
@@ -167,7 +167,8 @@ std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records) {
     MeanChiSquareBounds(3, n, &lo3, &hi3);
     char line[256];
     std::snprintf(line, sizeof(line), "| %s | %s | %zu | %.2f | %.2f–%.2f | %.2f | %.2f–%.2f |\n",
-                  key.first.c_str(), key.second.c_str(), n, pose_sum / n, lo6, hi6, position_sum / n, lo3, hi3);
+                  key.first.c_str(), key.second.c_str(), n, pose_sum / n, lo6, hi6, position_sum / n, lo3,
+                  hi3);
     out << line;
   }
   return out.str();

@@ -29,7 +29,8 @@ std::optional<double> ThesisFinalErrorM(const std::string& estimator);
 // std::runtime_error naming the path on failure.
 void WriteResultsJson(const std::vector<BenchmarkRecord>& records, const std::string& path,
                       const nlohmann::ordered_json& config = nullptr);
-std::string ResultsJson(const std::vector<BenchmarkRecord>& records, const nlohmann::ordered_json& config = nullptr);
+std::string ResultsJson(const std::vector<BenchmarkRecord>& records,
+                        const nlohmann::ordered_json& config = nullptr);
 
 // Markdown: per scenario and estimator, the median and the min–max spread over seeds of
 // the final error (cm and % of distance), ATE RMSE, RPE, yaw drift and real-time factor,

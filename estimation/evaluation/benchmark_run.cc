@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "datasets/replay.h"
+#include "datasets/robot_order.h"
 #include "kinematics/rotation.h"
 
 namespace freedog {
@@ -37,9 +38,8 @@ std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string
                               std::string(kMocapBodyObject) + "' and no truth/body.csv)");
 }
 
-void ScoreContacts(const std::vector<ContactDecision>& decisions,
-                   const std::vector<std::string>& foot_names, const Dataset& dataset,
-                   std::vector<double>* precision, std::vector<double>* recall) {
+void ScoreContacts(const std::vector<ContactDecision>& decisions, const std::vector<std::string>& foot_names,
+                   const Dataset& dataset, std::vector<double>* precision, std::vector<double>* recall) {
   const size_t n = foot_names.size();
   precision->assign(n, std::nan(""));
   recall->assign(n, std::nan(""));
@@ -71,9 +71,17 @@ void ScoreContacts(const std::vector<ContactDecision>& decisions,
   }
 }
 
-BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_name,
-                          const RobotModel& robot, const std::string& estimator_name,
-                          Estimator& estimator, const BenchmarkOptions& options) {
+BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_name, const RobotModel& robot,
+                          const std::string& estimator_name, Estimator& estimator,
+                          const BenchmarkOptions& options) {
+  // Estimators read robot order; a dataset in another order is mapped here, on a copy
+  // (freedog-bench maps each dataset once when it reads it, so this is a no-op there).
+  Dataset mapped;
+  if (!InRobotOrder(recorded, robot)) {
+    mapped = recorded;
+    MapToRobotOrder(robot, &mapped);
+  }
+  const Dataset& dataset = InRobotOrder(recorded, robot) ? recorded : mapped;
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("BenchmarkOptions: " + error);
   if (dataset.joints.empty()) {
@@ -90,8 +98,7 @@ BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_nam
   // The known start: the reference interpolated at the first joint sample.
   StampedPose first_joint_time;
   first_joint_time.t_ns = dataset.joints.front().t_ns;
-  const std::vector<PosePair> start =
-      AssociatePoses({first_joint_time}, reference, options.association);
+  const std::vector<PosePair> start = AssociatePoses({first_joint_time}, reference, options.association);
   if (start.empty()) {
     throw std::invalid_argument("dataset " + dataset_name +
                                 ": the reference does not cover the first joint sample");
@@ -113,8 +120,7 @@ BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_nam
 
   run.trajectory = estimator.trajectory();
   r.health = estimator.health();
-  const std::vector<PosePair> pairs =
-      AssociatePoses(run.trajectory, reference, options.association);
+  const std::vector<PosePair> pairs = AssociatePoses(run.trajectory, reference, options.association);
   if (pairs.size() < 3) {
     throw std::invalid_argument("estimator " + estimator_name + " on " + dataset_name +
                                 ": fewer than 3 estimated poses overlap the reference");
@@ -164,8 +170,9 @@ BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_nam
   return run;
 }
 
-void PoseNees(const std::vector<StampedPoseCovariance>& covariances, const std::vector<StampedPose>& reference,
-              size_t* samples, double* pose_mean, double* position_mean) {
+void PoseNees(const std::vector<StampedPoseCovariance>& covariances,
+              const std::vector<StampedPose>& reference, size_t* samples, double* pose_mean,
+              double* position_mean) {
   std::vector<StampedPose> at;
   for (const StampedPoseCovariance& c : covariances) at.push_back({c.t_ns, c.p, c.q});
   const std::vector<PosePair> pairs = AssociatePoses(at, reference);

@@ -26,19 +26,19 @@ struct BenchmarkOptions {
 
 // One row of results.json.
 struct BenchmarkRecord {
-  std::string dataset;    // dataset folder name
-  std::string scenario;   // dataset.yaml
-  uint64_t seed = 0;      // dataset.yaml
+  std::string dataset;   // dataset folder name
+  std::string scenario;  // dataset.yaml
+  uint64_t seed = 0;     // dataset.yaml
   std::string estimator;
-  std::string reference;  // "mocap" or "truth"
-  size_t poses = 0;       // associated pose pairs
+  std::string reference;        // "mocap" or "truth"
+  size_t poses = 0;             // associated pose pairs
   double distance_m = 0.0;      // reference path length (DriftSummary)
   double displacement_m = 0.0;  // reference start-to-end distance
   double duration_s = 0.0;
   double final_error_m = 0.0;
   double max_error_m = 0.0;
-  double drift_pct = 0.0;                   // final error, % of distance_m
-  double drift_pct_of_displacement = 0.0;   // final error, % of displacement_m
+  double drift_pct = 0.0;                  // final error, % of distance_m
+  double drift_pct_of_displacement = 0.0;  // final error, % of displacement_m
   double yaw_drift_rad = 0.0;
   double ate_rmse_m = 0.0;     // after SE(3) alignment (TUM ATE)
   double rpe_trans_pct = 0.0;  // per rpe_distance_m of travel
@@ -53,7 +53,7 @@ struct BenchmarkRecord {
   size_t nees_samples = 0;
   double nees_pose_mean = std::nan("");
   double nees_position_mean = std::nan("");
-  double wall_s = 0.0;         // estimator time only (Initialize … Finish)
+  double wall_s = 0.0;           // estimator time only (Initialize … Finish)
   double realtime_factor = 0.0;  // dataset duration / wall_s
   EstimatorHealth health;
   // The estimator's effective options (estimator_registry.h), recorded with the result;
@@ -72,8 +72,9 @@ struct BenchmarkRun {
 // NEES of pose covariances against a reference: the error d = [p_ref - p; Log(q^-1 q_ref)]
 // (the covariance's tangent), d^T Sigma^-1 d for the pose (6 dof) and for the position
 // block (3 dof), averaged over the instants the reference covers. Sets *samples.
-void PoseNees(const std::vector<StampedPoseCovariance>& covariances, const std::vector<StampedPose>& reference,
-              size_t* samples, double* pose_mean, double* position_mean);
+void PoseNees(const std::vector<StampedPoseCovariance>& covariances,
+              const std::vector<StampedPose>& reference, size_t* samples, double* pose_mean,
+              double* position_mean);
 
 // Two-sided 95 % bounds of the mean of n independent chi-square(dof) variables,
 // chi2_{n dof}(0.025, 0.975) / n (Wilson-Hilferty approximation, Bar-Shalom et al. 2001 §5.4).
@@ -87,17 +88,18 @@ std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string
 // Precision and recall of contact decisions against the truth, per foot of `foot_names`
 // (matched to the truth's foot names), each decision compared with the latest truth sample at
 // or before it. Feet absent from the truth get NaN.
-void ScoreContacts(const std::vector<ContactDecision>& decisions,
-                   const std::vector<std::string>& foot_names, const Dataset& dataset,
-                   std::vector<double>* precision, std::vector<double>* recall);
+void ScoreContacts(const std::vector<ContactDecision>& decisions, const std::vector<std::string>& foot_names,
+                   const Dataset& dataset, std::vector<double>* precision, std::vector<double>* recall);
 
 // Runs `estimator` (fresh, not yet initialised) on every measurement of `dataset` in time
 // order, starting from the reference pose at the first joint sample, and scores it.
-// `dataset_name` labels the record. Throws std::invalid_argument for a dataset without
-// joints or reference, or an estimator that produces no pose overlapping the reference.
-BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_name,
-                          const RobotModel& robot, const std::string& estimator_name,
-                          Estimator& estimator, const BenchmarkOptions& options = {});
+// `dataset_name` labels the record. A dataset whose columns are not in the robot's order is
+// mapped first (on a copy; datasets/robot_order.h). Throws std::invalid_argument for a
+// dataset without joints or reference, or an estimator that produces no pose overlapping
+// the reference; DatasetError for a dataset that lacks one of the robot's joints.
+BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_name, const RobotModel& robot,
+                          const std::string& estimator_name, Estimator& estimator,
+                          const BenchmarkOptions& options = {});
 
 }  // namespace freedog
 

@@ -16,8 +16,8 @@ namespace {
 
 // A colour-blind-safe palette (Okabe & Ito 2008), BGR.
 const cv::Scalar kPalette[] = {
-    {178, 114, 0},  {0, 94, 213},   {115, 158, 0},  {167, 121, 204},
-    {0, 159, 230},  {233, 180, 86}, {66, 228, 240}, {0, 0, 0},
+    {178, 114, 0}, {0, 94, 213},   {115, 158, 0},  {167, 121, 204},
+    {0, 159, 230}, {233, 180, 86}, {66, 228, 240}, {0, 0, 0},
 };
 constexpr int kPaletteSize = sizeof(kPalette) / sizeof(kPalette[0]);
 
@@ -72,8 +72,8 @@ struct Range {
   }
 };
 
-void PutText(cv::Mat& image, const std::string& text, cv::Point at, double scale,
-             const cv::Scalar& colour, int thickness = 1) {
+void PutText(cv::Mat& image, const std::string& text, cv::Point at, double scale, const cv::Scalar& colour,
+             int thickness = 1) {
   cv::putText(image, text, at, kFont, scale, colour, thickness, cv::LINE_AA);
 }
 
@@ -147,8 +147,7 @@ cv::Mat RenderLinePlot(const std::vector<PlotPanel>& panels, const LinePlotOptio
     // Grid and ticks.
     const bool labelled = !panel.y_tick_labels.empty();
     const double y_step = labelled ? 1.0 : TickStep(y_range.max - y_range.min, 5);
-    for (double y = std::ceil(y_range.min / y_step) * y_step; y <= y_range.max + 1e-9 * y_step;
-         y += y_step) {
+    for (double y = std::ceil(y_range.min / y_step) * y_step; y <= y_range.max + 1e-9 * y_step; y += y_step) {
       const int py = static_cast<int>(std::lround(to_px_y(y)));
       cv::line(image, {plot_left, py}, {plot_right, py}, kGridColour, 1);
       std::string text = TickText(y, y_step);
@@ -160,8 +159,7 @@ cv::Mat RenderLinePlot(const std::vector<PlotPanel>& panels, const LinePlotOptio
       }
       PutText(image, text, {plot_left - 8 - TextWidth(text, 0.45), py + 5}, 0.45, kAxisColour);
     }
-    for (double x = std::ceil(x_range.min / x_step) * x_step; x <= x_range.max + 1e-9 * x_step;
-         x += x_step) {
+    for (double x = std::ceil(x_range.min / x_step) * x_step; x <= x_range.max + 1e-9 * x_step; x += x_step) {
       const int px = static_cast<int>(std::lround(to_px_x(x)));
       cv::line(image, {px, top}, {px, bottom}, kGridColour, 1);
       if (p == n - 1) {

@@ -34,8 +34,8 @@ struct PlotPanel {
 struct LinePlotOptions {
   std::string title;
   std::string x_label = "time (s)";
-  int width_px = 1200;         // whole figure
-  int panel_height_px = 300;   // each panel
+  int width_px = 1200;        // whole figure
+  int panel_height_px = 300;  // each panel
   bool IsValid(std::string* error) const;
 };
 

@@ -135,8 +135,7 @@ AbsoluteError ComputeAbsoluteError(const std::vector<PosePair>& pairs, Alignment
   return result;
 }
 
-std::vector<double> DistanceAlongPath(const std::vector<Eigen::Vector3d>& points,
-                                      double min_step_m) {
+std::vector<double> DistanceAlongPath(const std::vector<Eigen::Vector3d>& points, double min_step_m) {
   std::vector<double> along(points.size(), 0.0);
   if (points.empty()) return along;
   double counted = 0.0;
@@ -167,12 +166,9 @@ std::vector<Eigen::Vector3d> ReferencePositions(const std::vector<PosePair>& pai
 }
 }  // namespace
 
-double ReferenceDistance(const std::vector<PosePair>& pairs) {
-  return PathLength(ReferencePositions(pairs));
-}
+double ReferenceDistance(const std::vector<PosePair>& pairs) { return PathLength(ReferencePositions(pairs)); }
 
-RelativeError ComputeRelativeError(const std::vector<PosePair>& pairs, RelativeDelta kind,
-                                   double delta) {
+RelativeError ComputeRelativeError(const std::vector<PosePair>& pairs, RelativeDelta kind, double delta) {
   if (!(delta > 0.0) || !std::isfinite(delta)) {
     throw std::invalid_argument("ComputeRelativeError: delta must be positive and finite");
   }
@@ -224,8 +220,7 @@ DriftSummary ComputeDrift(const std::vector<PosePair>& pairs) {
   d.final_error_m = (last.reference.t - last.estimate.t).norm();
   d.displacement_m = (pairs.back().reference.t - pairs.front().reference.t).norm();
   d.drift_pct = d.distance_m > 0.0 ? 100.0 * d.final_error_m / d.distance_m : 0.0;
-  d.drift_pct_of_displacement =
-      d.displacement_m > 0.0 ? 100.0 * d.final_error_m / d.displacement_m : 0.0;
+  d.drift_pct_of_displacement = d.displacement_m > 0.0 ? 100.0 * d.final_error_m / d.displacement_m : 0.0;
   const Eigen::Matrix3d R = (last.reference.q.conjugate() * last.estimate.q).toRotationMatrix();
   d.final_yaw_error_rad = std::atan2(R(1, 0), R(0, 0));
   return d;

@@ -60,11 +60,11 @@ struct ErrorStatistics {
 ErrorStatistics ComputeStatistics(std::vector<double> errors);
 
 struct AbsoluteError {
-  Rigid3d T_ref_est;                    // the alignment applied
-  std::vector<double> translation_m;    // per pair, |p_ref - p_est aligned|
-  std::vector<double> rotation_rad;     // per pair, angle of R_ref^T R_est aligned
-  ErrorStatistics translation;          // of translation_m
-  ErrorStatistics rotation;             // of rotation_rad
+  Rigid3d T_ref_est;                  // the alignment applied
+  std::vector<double> translation_m;  // per pair, |p_ref - p_est aligned|
+  std::vector<double> rotation_rad;   // per pair, angle of R_ref^T R_est aligned
+  ErrorStatistics translation;        // of translation_m
+  ErrorStatistics rotation;           // of rotation_rad
 };
 
 // Absolute trajectory error (ATE) after `alignment`.
@@ -87,8 +87,7 @@ struct RelativeError {
   // per pair |e_t| / distance travelled between i and j * 100, averaged).
   double translation_pct = 0.0;
 };
-RelativeError ComputeRelativeError(const std::vector<PosePair>& pairs, RelativeDelta kind,
-                                   double delta);
+RelativeError ComputeRelativeError(const std::vector<PosePair>& pairs, RelativeDelta kind, double delta);
 
 // Length of a measured path [m]. Summing every step of a noisy track inflates it (0.3 mm
 // of mocap noise per 120 Hz sample adds metres over a minute), so the length is measured
@@ -118,9 +117,9 @@ struct DriftSummary {
   double duration_s = 0.0;
   double final_error_m = 0.0;
   double max_error_m = 0.0;
-  double drift_pct = 0.0;        // final_error_m / distance_m * 100
+  double drift_pct = 0.0;                  // final_error_m / distance_m * 100
   double drift_pct_of_displacement = 0.0;  // final_error_m / displacement_m * 100 (the thesis's basis)
-  double final_yaw_error_rad = 0.0;  // yaw of R_ref^T R_est at the last pose
+  double final_yaw_error_rad = 0.0;        // yaw of R_ref^T R_est at the last pose
 };
 DriftSummary ComputeDrift(const std::vector<PosePair>& pairs);
 

@@ -11,7 +11,8 @@ double UniformVariance(double width) { return width * width / 12.0; }
 }  // namespace
 
 Eigen::VectorXd UncompensatedVariance(int joints, const BacklashModel& model) {
-  return Eigen::VectorXd::Constant(joints, UniformVariance(model.resolution_rad) + UniformVariance(model.backlash_rad));
+  return Eigen::VectorXd::Constant(
+      joints, UniformVariance(model.resolution_rad) + UniformVariance(model.backlash_rad));
 }
 
 CompensatedJoints CompensateBacklash(const Eigen::VectorXd& q_motor, const Eigen::VectorXd& tau,
@@ -20,7 +21,8 @@ CompensatedJoints CompensateBacklash(const Eigen::VectorXd& q_motor, const Eigen
   out.q = q_motor;
   out.variance = UncompensatedVariance(static_cast<int>(q_motor.size()), model);
   if (!(model.backlash_rad > 0.0) || tau.size() != q_motor.size()) return out;
-  const double known = UniformVariance(model.resolution_rad) + UniformVariance(model.spread * model.backlash_rad);
+  const double known =
+      UniformVariance(model.resolution_rad) + UniformVariance(model.spread * model.backlash_rad);
   if (model.torque_sigma_nm > 0.0) {
     const double half = 0.5 * model.backlash_rad;
     for (Eigen::Index j = 0; j < q_motor.size(); ++j) {

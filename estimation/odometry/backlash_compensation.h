@@ -15,9 +15,9 @@
 namespace freedog {
 
 struct BacklashModel {
-  double backlash_rad = 0.035;      // nominal deadband width b [rad]
-  double spread = 0.3;              // joint-to-joint variation of b, as a fraction (uniform)
-  double resolution_rad = 1e-4;     // encoder quantisation at the joint [rad]
+  double backlash_rad = 0.035;   // nominal deadband width b [rad]
+  double spread = 0.3;           // joint-to-joint variation of b, as a fraction (uniform)
+  double resolution_rad = 1e-4;  // encoder quantisation at the joint [rad]
   // Noise of the measured torques [N m]. When > 0 the flank is weighed instead of decided:
   // with s = +-1 and tau ~ N(tau_true, sigma^2), E[s] = erf(tau / (sigma sqrt 2)) and the
   // reading is corrected by E[s] b/2 with the leftover (b/2)^2 (1 - E[s]^2) as variance.

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,28 +21,27 @@ namespace freedog {
 
 struct TickCueInput {
   int64_t t_ns = 0;
-  double dt = 0.0;                 // since the previous tick [s]
-  Eigen::VectorXd q_prev, q;       // joint angles at the previous and this tick (robot order)
+  double dt = 0.0;            // since the previous tick [s]
+  Eigen::VectorXd q_prev, q;  // joint angles at the previous and this tick (robot order)
   Eigen::Quaterniond q_w_b_prev = Eigen::Quaterniond::Identity();  // orientation used for the cues
   Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();
-  const FootForceSample* force = nullptr;  // latest foot-force sample, if any
+  const FootForceSample* force = nullptr;  // latest foot-force sample (leg order), if any
   double max_force_age_s = 0.02;           // older samples are not used
-  const std::vector<int>* foot_column = nullptr;  // robot leg -> force column (-1 none)
 };
 
 // Kinematic cues need finite joints and dt > 0; otherwise only the force is filled in.
 ContactEvidence TickContactEvidence(const RobotModel& robot, const ContactEstimate& current,
                                     const TickCueInput& input);
 
-// Robot leg k -> column of `names` holding its foot's force, -1 when the dataset has none.
-std::vector<int> FootColumns(const RobotModel& robot, const std::vector<std::string>& names);
+// Throws std::invalid_argument unless the measurements' joint columns are the robot's
+// joint order and the foot columns its feet (or none): what every estimator's Initialize
+// requires of EstimatorSetup (datasets/robot_order.h maps a dataset once).
+void RequireRobotOrder(const RobotModel& robot, const std::vector<std::string>& joint_names,
+                       const std::vector<std::string>& foot_names);
 
-// Robot joint i -> column of `names`; throws std::invalid_argument naming a missing joint.
-std::vector<int> JointColumns(const RobotModel& robot, const std::vector<std::string>& names);
-
-// The robot-ordered joint angles / torques of a sample (NaN where the column is missing).
-Eigen::VectorXd RobotJoints(const JointSample& joints, const std::vector<int>& joint_column);
-Eigen::VectorXd RobotTorques(const JointSample& joints, const std::vector<int>& joint_column);
+// The joint angles of a sample in robot order; all NaN (an unusable reading, rejected as a
+// NaN reading is) when the sample is not as wide as the robot has joints.
+Eigen::VectorXd RobotJoints(const RobotModel& robot, const JointSample& joints);
 
 }  // namespace freedog
 

@@ -37,7 +37,8 @@ bool ContactDetectorOptions::IsValid(std::string* error) const {
   if (!Positive(force_scale_n) || !Positive(height_scale_m) || !Positive(speed_scale_mps)) {
     return fail("scales must be finite and > 0");
   }
-  if (!(force_weight >= 0.0) || !(height_weight >= 0.0) || !(speed_weight >= 0.0) || !(schedule_weight >= 0.0)) {
+  if (!(force_weight >= 0.0) || !(height_weight >= 0.0) || !(speed_weight >= 0.0) ||
+      !(schedule_weight >= 0.0)) {
     return fail("weights must be >= 0");
   }
   if (!Probability(schedule_confidence) || !Probability(prior_probability)) {
@@ -83,10 +84,12 @@ const ContactEstimate& ContactDetector::Update(const ContactEvidence& evidence) 
       logodds += o.force_weight * Clamp((f - o.force_mid_n) / o.force_scale_n, o.max_evidence_logodds);
     }
     if (std::isfinite(e.height_m)) {
-      logodds += o.height_weight * Clamp(-(e.height_m - o.height_mid_m) / o.height_scale_m, o.max_evidence_logodds);
+      logodds +=
+          o.height_weight * Clamp(-(e.height_m - o.height_mid_m) / o.height_scale_m, o.max_evidence_logodds);
     }
     if (std::isfinite(e.speed_mps)) {
-      logodds += o.speed_weight * Clamp(-(e.speed_mps - o.speed_mid_mps) / o.speed_scale_mps, o.max_evidence_logodds);
+      logodds += o.speed_weight *
+                 Clamp(-(e.speed_mps - o.speed_mid_mps) / o.speed_scale_mps, o.max_evidence_logodds);
     }
     if (e.schedule >= 0) {
       const double l = Logit(o.schedule_confidence);
@@ -101,8 +104,7 @@ const ContactEstimate& ContactDetector::Update(const ContactEvidence& evidence) 
     }
     // Drift compensation: a foot in flight reads the sensor offset. Updated after the
     // decision so that a touchdown sample is never absorbed into the baseline.
-    const bool airborne_by_kinematics =
-        !std::isfinite(e.height_m) || e.height_m > o.baseline_min_height_m;
+    const bool airborne_by_kinematics = !std::isfinite(e.height_m) || e.height_m > o.baseline_min_height_m;
     if (std::isfinite(e.force_n) && !estimate_.contact[i] && airborne_by_kinematics) {
       estimate_.baseline_n[i] += o.baseline_rate * (e.force_n - estimate_.baseline_n[i]);
       estimate_.baseline_n[i] = Clamp(estimate_.baseline_n[i], o.max_baseline_abs_n);
@@ -136,8 +138,7 @@ ContactEvidence RelativeContactEvidence(const RobotModel& robot, const Eigen::Qu
                                         const FootFlags& reference_feet) {
   ContactEvidence evidence;
   if (q.size() != robot.num_joints() || q_prev.size() != robot.num_joints() || !q.allFinite() ||
-      !q_prev.allFinite() || !(dt > 0.0) || !q_w_b.coeffs().allFinite() ||
-      !q_w_b_prev.coeffs().allFinite()) {
+      !q_prev.allFinite() || !(dt > 0.0) || !q_w_b.coeffs().allFinite() || !q_w_b_prev.coeffs().allFinite()) {
     return evidence;  // all cues missing
   }
   const int legs = std::min(kOdometryLegs, robot.num_legs());

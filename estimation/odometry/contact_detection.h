@@ -24,8 +24,8 @@
 
 #include <Eigen/Core>
 
-#include "kinematics/ground_plane.h"
 #include "estimation/odometry/leg_odometry.h"
+#include "kinematics/ground_plane.h"
 #include "kinematics/rigid_transform.h"
 #include "kinematics/robot_model.h"
 
@@ -81,7 +81,8 @@ struct ContactDetectorOptions {
     v.Field("force_off_n", force_off_n, "force above the baseline that means no contact [N]");
     v.Field("baseline_rate", baseline_rate, "baseline tracking rate per tick while in flight");
     v.Field("initial_baseline_n", initial_baseline_n, "[N]");
-    v.Field("baseline_min_height_m", baseline_min_height_m, "foot height above which the baseline is tracked [m]");
+    v.Field("baseline_min_height_m", baseline_min_height_m,
+            "foot height above which the baseline is tracked [m]");
     v.Field("max_baseline_abs_n", max_baseline_abs_n, "largest baseline magnitude [N]");
     v.Field("force_mid_n", force_mid_n, "force cue midpoint [N]");
     v.Field("force_scale_n", force_scale_n, "force cue scale [N]");
@@ -105,18 +106,18 @@ struct ContactDetectorOptions {
 
 // Evidence for one foot at one tick; NaN (or schedule < 0) = not available.
 struct FootContactEvidence {
-  double force_n = std::numeric_limits<double>::quiet_NaN();   // raw sensor reading
-  double height_m = std::numeric_limits<double>::quiet_NaN();  // foot centre above the stance plane
-  double speed_mps = std::numeric_limits<double>::quiet_NaN(); // foot centre speed in W
-  int schedule = -1;                                           // 1 stance, 0 swing, -1 unknown
+  double force_n = std::numeric_limits<double>::quiet_NaN();    // raw sensor reading
+  double height_m = std::numeric_limits<double>::quiet_NaN();   // foot centre above the stance plane
+  double speed_mps = std::numeric_limits<double>::quiet_NaN();  // foot centre speed in W
+  int schedule = -1;                                            // 1 stance, 0 swing, -1 unknown
 };
 
 using ContactEvidence = std::array<FootContactEvidence, kOdometryLegs>;
 
 struct ContactEstimate {
-  FootFlags contact{};                               // fused decision (with hysteresis)
-  std::array<double, kOdometryLegs> probability{};   // fused contact probability
-  FootFlags force_contact{};                         // force-only decision (with hysteresis)
+  FootFlags contact{};                                      // fused decision (with hysteresis)
+  std::array<double, kOdometryLegs> probability{};          // fused contact probability
+  FootFlags force_contact{};                                // force-only decision (with hysteresis)
   std::array<double, kOdometryLegs> force_compensated_n{};  // force minus baseline
   std::array<double, kOdometryLegs> baseline_n{};
 };
@@ -155,8 +156,7 @@ ContactEvidence KinematicContactEvidence(const RobotModel& robot, const Rigid3d&
 // as it does KinematicContactEvidence's. Feet without a reference get NaN cues.
 ContactEvidence RelativeContactEvidence(const RobotModel& robot, const Eigen::Quaterniond& q_w_b_prev,
                                         const Eigen::VectorXd& q_prev, const Eigen::Quaterniond& q_w_b,
-                                        const Eigen::VectorXd& q, double dt,
-                                        const FootFlags& reference_feet);
+                                        const Eigen::VectorXd& q, double dt, const FootFlags& reference_feet);
 
 }  // namespace freedog
 

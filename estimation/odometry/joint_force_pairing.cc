@@ -46,8 +46,8 @@ std::optional<JointSample> JointForcePairing::Flush() {
   return out;
 }
 
-JointForcePairing::Verdict JointForcePairing::AddJoints(const JointSample& joints,
-                                                        const std::function<void(const JointSample&)>& process) {
+JointForcePairing::Verdict JointForcePairing::AddJoints(
+    const JointSample& joints, const std::function<void(const JointSample&)>& process) {
   std::optional<JointSample> overdue, ready;
   const Verdict verdict = AddJoints(joints, &overdue, &ready);
   if (overdue) process(*overdue);

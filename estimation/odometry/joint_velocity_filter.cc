@@ -118,7 +118,8 @@ bool EncoderStepFilter::Reset(const Eigen::VectorXd& q) {
 }
 
 bool EncoderStepFilter::Add(const Eigen::VectorXd& q, const std::vector<bool>& tracked) {
-  if (q.size() != num_joints_ || !q.allFinite() || static_cast<int>(tracked.size()) != num_joints_) return false;
+  if (q.size() != num_joints_ || !q.allFinite() || static_cast<int>(tracked.size()) != num_joints_)
+    return false;
   const bool enabled = options_.step_threshold_rad > 0.0;
   for (int j = 0; j < num_joints_; ++j) {
     if (!enabled || !tracked[j]) {
@@ -140,7 +141,8 @@ bool EncoderStepFilter::Add(const Eigen::VectorXd& q, const std::vector<bool>& t
         ++steps_restored_;
       }
       pending_[j] = 0.0;
-    } else if (std::abs(change) > options_.step_threshold_rad && std::abs(change) <= options_.max_offset_rad &&
+    } else if (std::abs(change) > options_.step_threshold_rad &&
+               std::abs(change) <= options_.max_offset_rad &&
                std::abs(offset_[j] + change) <= options_.max_offset_rad) {
       offset_[j] += change;
       pending_[j] = change;

@@ -41,7 +41,8 @@ struct JointVelocityFilterOptions {
   template <typename Visitor>
   void VisitFields(Visitor& v) {
     v.Enum("method", method,
-           {{"raw_difference", Method::kRawDifference}, {"low_pass", Method::kLowPass},
+           {{"raw_difference", Method::kRawDifference},
+            {"low_pass", Method::kLowPass},
             {"savitzky_golay", Method::kSavitzkyGolay}},
            "joint velocity estimate");
     v.Field("cutoff_hz", cutoff_hz, "low-pass cutoff [Hz]");
@@ -92,14 +93,13 @@ class JointVelocityFilter {
 // A stance joint's increment changes little from one sample to the next (the stance legs
 // move the body smoothly): a change larger than `step_threshold_rad` is taken for a flank
 // switch, and the step (the change) is removed from the stream. On a leg's first stance
-// interval the previous increment is the landing swing's, so the expected one is zero. A flank switch is a pure
-// step, so the increment after it returns to the one before it; if it does not (the rate
-// really changed, e.g. on a trot's touchdown impact), the removal is undone on the next
-// sample and the motion is passed on one sample late. The corrected angles are the
-// readings minus the steps removed; they differ from the link angles by a constant per
-// stance phase, which a model integrating increments does not see. Only the joints the
-// caller tracks (those of the legs in stance) are corrected; the others pass through and
-// forget their corrections, so no offset outlives the stance phase it was found in.
+// interval the previous increment is the landing swing's, so the expected one is zero. A flank switch is a
+// pure step, so the increment after it returns to the one before it; if it does not (the rate really changed,
+// e.g. on a trot's touchdown impact), the removal is undone on the next sample and the motion is passed on
+// one sample late. The corrected angles are the readings minus the steps removed; they differ from the link
+// angles by a constant per stance phase, which a model integrating increments does not see. Only the joints
+// the caller tracks (those of the legs in stance) are corrected; the others pass through and forget their
+// corrections, so no offset outlives the stance phase it was found in.
 struct EncoderStepFilterOptions {
   // Change of a joint's per-sample increment taken for a flank switch [rad]; 0 disables.
   // Half the nominal 0.035 rad backlash (calibration encoder_backlash): the smallest step,
@@ -117,7 +117,8 @@ struct EncoderStepFilterOptions {
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
   void VisitFields(Visitor& v) {
-    v.Field("step_threshold_rad", step_threshold_rad, "one-tick change above which a stance joint stepped a flank [rad]");
+    v.Field("step_threshold_rad", step_threshold_rad,
+            "one-tick change above which a stance joint stepped a flank [rad]");
     v.Field("max_offset_rad", max_offset_rad, "largest correction per joint and stance [rad]");
   }
 

@@ -47,7 +47,8 @@ bool KinodynamicChainOptions::IsValid(std::string* error) const {
   return true;
 }
 
-KinodynamicChainSolver::KinodynamicChainSolver(const RobotModel& robot, const KinodynamicChainOptions& options)
+KinodynamicChainSolver::KinodynamicChainSolver(const RobotModel& robot,
+                                               const KinodynamicChainOptions& options)
     : robot_(robot), options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("KinodynamicChainSolver: " + error);
@@ -63,9 +64,9 @@ KinodynamicChainSolver::KinodynamicChainSolver(const RobotModel& robot, const Ki
   twist_from_points_ = (A.transpose() * A).ldlt().solve(A.transpose());
 }
 
-int KinodynamicChainSolver::Assemble(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, const FootFlags& support,
-                                     const Eigen::Vector3d& n_b, NormalMatrixFixed* N_out,
-                                     NormalVectorFixed* g_out) const {
+int KinodynamicChainSolver::Assemble(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot,
+                                     const FootFlags& support, const Eigen::Vector3d& n_b,
+                                     NormalMatrixFixed* N_out, NormalVectorFixed* g_out) const {
   const std::array<Eigen::Vector3d, 3>& r = options_.body_points_b;
   // Per stance leg: pivot c_i and the joint-rate part b_ij = -sum_k qdot_k a_k x (r_j - o_k).
   std::array<Eigen::Vector3d, kOdometryLegs> pivot;
@@ -170,7 +171,8 @@ Eigen::MatrixXd KinodynamicChainSolver::NormalMatrix(const Eigen::VectorXd& q, c
 }
 
 KinodynamicVelocities KinodynamicChainSolver::Solve(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot,
-                                                    const FootFlags& support, const Eigen::Vector3d& n_b) const {
+                                                    const FootFlags& support,
+                                                    const Eigen::Vector3d& n_b) const {
   KinodynamicVelocities out;
   for (auto& v : out.v_points_b) v.setZero();
   for (auto& v : out.w_f_b) v.setZero();

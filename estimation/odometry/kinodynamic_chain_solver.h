@@ -74,7 +74,8 @@ struct KinodynamicChainOptions {
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
   void VisitFields(Visitor& v) {
-    v.Enum("chains", chains, {{"thesis", Chains::kThesis}, {"all_chains", Chains::kAllChains}}, "closed chains used");
+    v.Enum("chains", chains, {{"thesis", Chains::kThesis}, {"all_chains", Chains::kAllChains}},
+           "closed chains used");
     v.Enum("pivot", pivot, {{"contact_point", Pivot::kContactPoint}, {"foot_centre", Pivot::kFootCentre}},
            "instantaneous centre of a stance foot");
     v.Field("body_point_0", body_points_b[0], "body point r_0 in B [m]");
@@ -91,10 +92,10 @@ struct KinodynamicChainOptions {
 // Velocities at one instant, all resolved in B.
 struct KinodynamicVelocities {
   bool ok = false;
-  std::string message;                          // why not ok
-  Eigen::Vector3d v_b = Eigen::Vector3d::Zero();  // body-origin velocity
-  Eigen::Vector3d w_b = Eigen::Vector3d::Zero();  // body angular velocity
-  std::array<Eigen::Vector3d, 3> v_points_b;      // body-point velocities v_j
+  std::string message;                                // why not ok
+  Eigen::Vector3d v_b = Eigen::Vector3d::Zero();      // body-origin velocity
+  Eigen::Vector3d w_b = Eigen::Vector3d::Zero();      // body angular velocity
+  std::array<Eigen::Vector3d, 3> v_points_b;          // body-point velocities v_j
   std::array<Eigen::Vector3d, kOdometryLegs> w_f_b;   // stance foot angular velocities (0 otherwise)
   std::array<Eigen::Vector3d, kOdometryLegs> v_fc_b;  // stance foot-centre rolling velocity omega_f x (r n)
   int num_equations = 0;
@@ -116,7 +117,8 @@ class KinodynamicChainSolver {
   // configuration, over the unknowns actually present: [v_1; v_2; v_3; omega_f of the support
   // feet in leg order]. Its rank is the rank of the equations (diagnostics, tests). Empty if
   // fewer than three support feet or bad input.
-  Eigen::MatrixXd NormalMatrix(const Eigen::VectorXd& q, const FootFlags& support, const Eigen::Vector3d& n_b) const;
+  Eigen::MatrixXd NormalMatrix(const Eigen::VectorXd& q, const FootFlags& support,
+                               const Eigen::Vector3d& n_b) const;
 
   const KinodynamicChainOptions& options() const { return options_; }
 

@@ -5,14 +5,15 @@
 #include <utility>
 #include <vector>
 
-#include "kinematics/leg_kinematics.h"
 #include "estimation/odometry/leg_odometry_input_check.h"
+#include "kinematics/leg_kinematics.h"
 #include "kinematics/rotation.h"
 
 namespace freedog {
 
 bool KinodynamicOdometryOptions::IsValid(std::string* error) const {
-  if (ground_normal == GroundNormal::kGiven && !(ground_normal_w.allFinite() && ground_normal_w.norm() > 1e-9)) {
+  if (ground_normal == GroundNormal::kGiven &&
+      !(ground_normal_w.allFinite() && ground_normal_w.norm() > 1e-9)) {
     if (error) *error = "ground_normal_w must be a finite non-zero vector";
     return false;
   }
@@ -31,15 +32,16 @@ KinodynamicOdometry::KinodynamicOdometry(const RobotModel& robot, const Kinodyna
       flank_steps_(robot.num_joints(), options.flank_steps) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("KinodynamicOdometry: " + error);
-  if (robot_.num_legs() != kOdometryLegs) throw std::invalid_argument("KinodynamicOdometry: the robot must have 4 legs");
+  if (robot_.num_legs() != kOdometryLegs)
+    throw std::invalid_argument("KinodynamicOdometry: the robot must have 4 legs");
 }
 
 LegOdometryStatus KinodynamicOdometry::Fail(LegOdometryStatus status, std::string message) {
   return RecordFailure(&state_, status, std::move(message));
 }
 
-LegOdometryStatus KinodynamicOdometry::Initialize(int64_t t_ns, const Rigid3d& T_w_b, const Eigen::VectorXd& q,
-                                                  const FootFlags& stance) {
+LegOdometryStatus KinodynamicOdometry::Initialize(int64_t t_ns, const Rigid3d& T_w_b,
+                                                  const Eigen::VectorXd& q, const FootFlags& stance) {
   initialized_ = false;
   if (ResetToKnownPose(&state_, t_ns, T_w_b, q, robot_.num_joints()) != LegOdometryStatus::kOk) {
     return state_.status;
@@ -50,8 +52,9 @@ LegOdometryStatus KinodynamicOdometry::Initialize(int64_t t_ns, const Rigid3d& T
     state_.p_w_f[i] = state_.T_w_b * p_b_f[i];
     if (stance[i]) stance_centres.push_back(state_.p_w_f[i]);
   }
-  if (InitialGroundNormal(options_.ground_normal == KinodynamicOdometryOptions::GroundNormal::kGiven, options_.ground_normal_w,
-                          stance_centres, state_.T_w_b.q, &state_, &n_w_) != LegOdometryStatus::kOk) {
+  if (InitialGroundNormal(options_.ground_normal == KinodynamicOdometryOptions::GroundNormal::kGiven,
+                          options_.ground_normal_w, stance_centres, state_.T_w_b.q, &state_,
+                          &n_w_) != LegOdometryStatus::kOk) {
     return state_.status;
   }
   joint_velocity_.Reset();

@@ -47,8 +47,8 @@ struct KinodynamicOdometryOptions {
     kMidpoint,  // on-manifold explicit midpoint (second order)
   };
   enum class BodyPosition {
-    kFromFootCentres,         // §4.3.3: body placed on the integrated foot centres
-    kIntegrateBodyVelocity,   // integrate the body-centre velocity of the chain model
+    kFromFootCentres,        // §4.3.3: body placed on the integrated foot centres
+    kIntegrateBodyVelocity,  // integrate the body-centre velocity of the chain model
   };
   enum class GroundNormal {
     kFitAtInitialization,  // plane through the stance foot centres at Initialize (>= 3 feet)

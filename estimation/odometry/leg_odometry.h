@@ -38,14 +38,14 @@ using FootFlags = std::array<bool, kOdometryLegs>;
 using FootPositionsW = std::array<Eigen::Vector3d, kOdometryLegs>;
 
 enum class LegOdometryStatus {
-  kOk,                 // pose updated from the model
-  kNotInitialized,     // Update before Initialize
-  kBadJoints,          // q has the wrong size or a non-finite entry: state held
-  kBadTimestamp,       // t_ns not after the previous tick: tick ignored, state held; or
-                       // (kinodynamic) an interval too long to integrate: pose held, time advanced
-  kBadOrientation,     // orientation required but missing/non-finite: state held
-  kTooFewStanceFeet,   // not enough support feet for this model: pose held, feet re-anchored
-  kDegenerate,         // the support geometry or linear system is degenerate: pose held
+  kOk,                // pose updated from the model
+  kNotInitialized,    // Update before Initialize
+  kBadJoints,         // q has the wrong size or a non-finite entry: state held
+  kBadTimestamp,      // t_ns not after the previous tick: tick ignored, state held; or
+                      // (kinodynamic) an interval too long to integrate: pose held, time advanced
+  kBadOrientation,    // orientation required but missing/non-finite: state held
+  kTooFewStanceFeet,  // not enough support feet for this model: pose held, feet re-anchored
+  kDegenerate,        // the support geometry or linear system is degenerate: pose held
 };
 
 const char* LegOdometryStatusName(LegOdometryStatus status);
@@ -66,7 +66,7 @@ inline FootFlags SupportFeet(const FootFlags& previous, const FootFlags& current
 // One tick of input.
 struct LegOdometryInput {
   int64_t t_ns = 0;
-  Eigen::VectorXd q;  // joint angles (rad), RobotModel::joint_names() order
+  Eigen::VectorXd q;   // joint angles (rad), RobotModel::joint_names() order
   FootFlags stance{};  // true = foot in contact at t_ns
   // Body orientation R_w_b (IMU onboard estimate or mocap); only rolling contact (§4.2) uses
   // it. Leave has_orientation false when none is available.
@@ -78,12 +78,12 @@ struct LegOdometryInput {
 struct LegOdometryState {
   int64_t t_ns = 0;
   Rigid3d T_w_b;
-  FootPositionsW p_w_f;   // foot sphere centres in W (stance: model; flight: FK)
-  FootFlags stance{};     // flags of the last accepted tick
+  FootPositionsW p_w_f;  // foot sphere centres in W (stance: model; flight: FK)
+  FootFlags stance{};    // flags of the last accepted tick
   LegOdometryStatus status = LegOdometryStatus::kNotInitialized;
-  std::string message;    // empty for kOk
-  int64_t ticks = 0;      // accepted ticks since Initialize
-  int64_t held_ticks = 0; // of those, ticks where the pose was held (status != kOk)
+  std::string message;     // empty for kOk
+  int64_t ticks = 0;       // accepted ticks since Initialize
+  int64_t held_ticks = 0;  // of those, ticks where the pose was held (status != kOk)
 };
 
 // Interface the bench and the estimators use to run any of the models.

@@ -34,8 +34,7 @@ void LegOdometryEstimator::Initialize(const EstimatorSetup& setup) {
   if (!setup.robot) throw std::invalid_argument("LegOdometryEstimator: no robot model");
   robot_ = setup.robot;
   model_ = make_model_(*robot_);
-  joint_column_ = JointColumns(*robot_, setup.joint_names);
-  foot_column_ = FootColumns(*robot_, setup.foot_names);
+  RequireRobotOrder(*robot_, setup.joint_names, setup.foot_names);
   if (setup.calibration.T_b_i) {
     q_i_b_ = setup.calibration.T_b_i->rotation.normalized().conjugate();
   } else {
@@ -105,9 +104,9 @@ std::optional<Eigen::Quaterniond> LegOdometryEstimator::OrientationAt(int64_t t_
 
 void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
   if (!robot_ || !model_) throw std::logic_error("LegOdometryEstimator: Add before Initialize");
-  Eigen::VectorXd q = RobotJoints(joints, joint_column_);
-  if (options_.compensate_backlash && joints.tau.size() == joints.q.size()) {
-    q = CompensateBacklash(q, RobotTorques(joints, joint_column_), backlash_, options_.backlash_torque_nm).q;
+  Eigen::VectorXd q = RobotJoints(*robot_, joints);
+  if (options_.compensate_backlash && joints.tau.size() == q.size()) {
+    q = CompensateBacklash(q, joints.tau, backlash_, options_.backlash_torque_nm).q;
   }
 
   if (!initialized_) {
@@ -154,7 +153,6 @@ void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
   cues.q_w_b = q_w_b_cue;
   cues.force = options_.use_foot_force ? pairing_.latest_force() : nullptr;
   cues.max_force_age_s = options_.max_force_age_s;
-  cues.foot_column = &foot_column_;
   const ContactEvidence evidence = TickContactEvidence(*robot_, contact_detector_.estimate(), cues);
   q_prev_cue_ = q_w_b_cue;
   const ContactEstimate& contact = contact_detector_.Update(evidence);
@@ -179,8 +177,7 @@ void LegOdometryEstimator::ProcessTick(const JointSample& joints) {
     t_prev_ns_ = joints.t_ns;
   }
   trajectory_.push_back({joints.t_ns, state.T_w_b.t, state.T_w_b.q});
-  contacts_.push_back(
-      {joints.t_ns, std::vector<bool>(contact.contact.begin(), contact.contact.end())});
+  contacts_.push_back({joints.t_ns, std::vector<bool>(contact.contact.begin(), contact.contact.end())});
 }
 
 }  // namespace freedog

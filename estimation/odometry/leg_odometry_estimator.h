@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "estimation/estimator.h"
-#include "estimation/odometry/joint_force_pairing.h"
 #include "estimation/odometry/backlash_compensation.h"
 #include "estimation/odometry/contact_detection.h"
+#include "estimation/odometry/joint_force_pairing.h"
 #include "estimation/odometry/leg_odometry.h"
 
 namespace freedog {
@@ -53,7 +53,8 @@ struct LegOdometryEstimatorOptions {
            {{"none", Orientation::kNone}, {"imu", Orientation::kImu}, {"mocap", Orientation::kMocap}},
            "orientation source of the model");
     v.Group("contact", contact);
-    v.Field("compensate_backlash", compensate_backlash, "take the gear backlash out of the encoders (torque flank)");
+    v.Field("compensate_backlash", compensate_backlash,
+            "take the gear backlash out of the encoders (torque flank)");
     v.Field("backlash_torque_nm", backlash_torque_nm, "torque above which the flank is trusted [N m]");
     v.Field("use_foot_force", use_foot_force, "use the foot force sensors in contact detection");
     v.Field("max_force_age_s", max_force_age_s, "longest a joint tick waits for its foot force [s]");
@@ -93,8 +94,6 @@ class LegOdometryEstimator : public Estimator {
   const RobotModel* robot_ = nullptr;
   std::unique_ptr<LegOdometry> model_;
   ContactDetector contact_detector_;
-  std::vector<int> joint_column_;  // robot joint i is dataset column joint_column_[i]
-  std::vector<int> foot_column_;   // robot leg k is dataset force column foot_column_[k] (-1: none)
   StampedPose initial_pose_;
   Eigen::Quaterniond q_i_b_ = Eigen::Quaterniond::Identity();  // IMU -> body rotation
   BacklashModel backlash_;

@@ -51,7 +51,8 @@ LegOdometryStatus ResetToKnownPose(LegOdometryState* state, int64_t t_ns, const 
 
 LegOdometryStatus CheckUpdateInput(bool initialized, const LegOdometryInput& input, int num_joints,
                                    LegOdometryState* state) {
-  if (!initialized) return RecordFailure(state, LegOdometryStatus::kNotInitialized, "Update before Initialize");
+  if (!initialized)
+    return RecordFailure(state, LegOdometryStatus::kNotInitialized, "Update before Initialize");
   std::string message;
   if (CheckTimestamp(input.t_ns, state->t_ns, &message) != LegOdometryStatus::kOk) {
     return RecordFailure(state, LegOdometryStatus::kBadTimestamp, std::move(message));
@@ -62,8 +63,8 @@ LegOdometryStatus CheckUpdateInput(bool initialized, const LegOdometryInput& inp
   return LegOdometryStatus::kOk;
 }
 
-LegOdometryStatus FinishTick(LegOdometryState* state, const LegOdometryInput& input,
-                             LegOdometryStatus status, std::string message) {
+LegOdometryStatus FinishTick(LegOdometryState* state, const LegOdometryInput& input, LegOdometryStatus status,
+                             std::string message) {
   state->stance = input.stance;
   state->t_ns = input.t_ns;
   ++state->ticks;
@@ -88,7 +89,8 @@ LegOdometryStatus InitialGroundNormal(bool use_given, const Eigen::Vector3d& giv
   }
   // The normal points away from the ground, i.e. towards the body.
   const GroundPlaneFitResult fit = FitGroundPlane(stance_centres_w, q_w_b * Eigen::Vector3d::UnitZ());
-  if (!fit.ok) return RecordFailure(state, LegOdometryStatus::kDegenerate, "ground-plane fit failed: " + fit.message);
+  if (!fit.ok)
+    return RecordFailure(state, LegOdometryStatus::kDegenerate, "ground-plane fit failed: " + fit.message);
   *n_w = fit.plane.normal;
   return LegOdometryStatus::kOk;
 }

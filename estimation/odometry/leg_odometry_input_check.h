@@ -44,8 +44,8 @@ LegOdometryStatus CheckUpdateInput(bool initialized, const LegOdometryInput& inp
 
 // The common end of an accepted tick: the input's stance flags and stamp, the tick counters,
 // and the tick's status and message.
-LegOdometryStatus FinishTick(LegOdometryState* state, const LegOdometryInput& input,
-                             LegOdometryStatus status, std::string message);
+LegOdometryStatus FinishTick(LegOdometryState* state, const LegOdometryInput& input, LegOdometryStatus status,
+                             std::string message);
 
 }  // namespace freedog
 

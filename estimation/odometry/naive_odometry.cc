@@ -4,8 +4,8 @@
 #include <utility>
 #include <vector>
 
-#include "kinematics/leg_kinematics.h"
 #include "estimation/odometry/leg_odometry_input_check.h"
+#include "kinematics/leg_kinematics.h"
 
 namespace freedog {
 
@@ -15,7 +15,8 @@ NaiveOdometry::NaiveOdometry(const RobotModel& robot, const NaiveOdometryOptions
     : robot_(robot), options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("NaiveOdometry: " + error);
-  if (robot_.num_legs() != kOdometryLegs) throw std::invalid_argument("NaiveOdometry: the robot must have 4 legs");
+  if (robot_.num_legs() != kOdometryLegs)
+    throw std::invalid_argument("NaiveOdometry: the robot must have 4 legs");
 }
 
 LegOdometryStatus NaiveOdometry::Fail(LegOdometryStatus status, std::string message) {

@@ -35,7 +35,8 @@ struct NaiveOdometryOptions {
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
   void VisitFields(Visitor& v) {
-    v.Field("closed_form_for_three", closed_form_for_three, "closed-form pose from exactly three feet (§4.1)");
+    v.Field("closed_form_for_three", closed_form_for_three,
+            "closed-form pose from exactly three feet (§4.1)");
     v.Enum("support_rule", support_rule,
            {{"stance_at_both_ticks", SupportRule::kStanceAtBothTicks},
             {"stance_at_previous_tick", SupportRule::kStanceAtPreviousTick}},

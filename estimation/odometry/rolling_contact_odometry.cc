@@ -5,14 +5,15 @@
 #include <utility>
 #include <vector>
 
+#include "estimation/odometry/leg_odometry_input_check.h"
 #include "kinematics/foot_contact.h"
 #include "kinematics/leg_kinematics.h"
-#include "estimation/odometry/leg_odometry_input_check.h"
 
 namespace freedog {
 
 bool RollingContactOdometryOptions::IsValid(std::string* error) const {
-  if (ground_normal == GroundNormal::kGiven && !(ground_normal_w.allFinite() && ground_normal_w.norm() > 1e-9)) {
+  if (ground_normal == GroundNormal::kGiven &&
+      !(ground_normal_w.allFinite() && ground_normal_w.norm() > 1e-9)) {
     if (error) *error = "ground_normal_w must be a finite non-zero vector";
     return false;
   }
@@ -23,7 +24,8 @@ bool RollingContactOdometryOptions::IsValid(std::string* error) const {
   return true;
 }
 
-RollingContactOdometry::RollingContactOdometry(const RobotModel& robot, const RollingContactOdometryOptions& options)
+RollingContactOdometry::RollingContactOdometry(const RobotModel& robot,
+                                               const RollingContactOdometryOptions& options)
     : robot_(robot), options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("RollingContactOdometry: " + error);
@@ -36,8 +38,8 @@ LegOdometryStatus RollingContactOdometry::Fail(LegOdometryStatus status, std::st
   return RecordFailure(&state_, status, std::move(message));
 }
 
-LegOdometryStatus RollingContactOdometry::Initialize(int64_t t_ns, const Rigid3d& T_w_b, const Eigen::VectorXd& q,
-                                                     const FootFlags& stance) {
+LegOdometryStatus RollingContactOdometry::Initialize(int64_t t_ns, const Rigid3d& T_w_b,
+                                                     const Eigen::VectorXd& q, const FootFlags& stance) {
   initialized_ = false;
   if (ResetToKnownPose(&state_, t_ns, T_w_b, q, robot_.num_joints()) != LegOdometryStatus::kOk) {
     return state_.status;
@@ -49,8 +51,9 @@ LegOdometryStatus RollingContactOdometry::Initialize(int64_t t_ns, const Rigid3d
     R_w_f_[i] = T_w_f.Rotation();
     if (stance[i]) stance_centres.push_back(T_w_f.t);
   }
-  if (InitialGroundNormal(options_.ground_normal == RollingContactOdometryOptions::GroundNormal::kGiven, options_.ground_normal_w,
-                          stance_centres, state_.T_w_b.q, &state_, &n_w_) != LegOdometryStatus::kOk) {
+  if (InitialGroundNormal(options_.ground_normal == RollingContactOdometryOptions::GroundNormal::kGiven,
+                          options_.ground_normal_w, stance_centres, state_.T_w_b.q, &state_,
+                          &n_w_) != LegOdometryStatus::kOk) {
     return state_.status;
   }
   state_.stance = stance;
@@ -59,8 +62,8 @@ LegOdometryStatus RollingContactOdometry::Initialize(int64_t t_ns, const Rigid3d
   return state_.status;
 }
 
-Eigen::Vector3d RollingContactOdometry::RollDisplacement(const Eigen::Matrix3d& R_w_f0, const Eigen::Matrix3d& R_w_f1,
-                                                         double radius) const {
+Eigen::Vector3d RollingContactOdometry::RollDisplacement(const Eigen::Matrix3d& R_w_f0,
+                                                         const Eigen::Matrix3d& R_w_f1, double radius) const {
   if (options_.roll_update == RollingContactOdometryOptions::RollUpdate::kIncrementalRotation) {
     const Eigen::Vector3d dphi = LogSO3<double>(Eigen::Matrix3d(R_w_f1 * R_w_f0.transpose()));
     return RollingCentreDisplacement<double>(dphi, n_w_, radius);
@@ -94,7 +97,8 @@ LegOdometryStatus RollingContactOdometry::Update(const LegOdometryInput& input) 
   const Eigen::Matrix3d R_w_b = q_w_b.toRotationMatrix();
 
   std::array<Rigid3d, kOdometryLegs> T_b_f;
-  for (int i = 0; i < kOdometryLegs; ++i) T_b_f[i] = FootPose<double>(robot_.leg(i), LegJoints<double>(robot_, i, input.q));
+  for (int i = 0; i < kOdometryLegs; ++i)
+    T_b_f[i] = FootPose<double>(robot_.leg(i), LegJoints<double>(robot_, i, input.q));
 
   // Roll each support foot (§4.2.1), then p_w_b = mean_i (p_w_f_i - R_w_b p_b_f_i).
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();

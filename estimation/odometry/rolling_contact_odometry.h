@@ -20,8 +20,8 @@
 
 #include <Eigen/Core>
 
-#include "kinematics/ground_plane.h"
 #include "estimation/odometry/leg_odometry.h"
+#include "kinematics/ground_plane.h"
 #include "kinematics/robot_model.h"
 
 namespace freedog {
@@ -64,7 +64,8 @@ struct RollingContactOdometryOptions {
            "ground normal source");
     v.Field("ground_normal_w", ground_normal_w, "given ground normal in W");
     v.Enum("roll_update", roll_update,
-           {{"contact_arc", RollUpdate::kContactArc}, {"incremental_rotation", RollUpdate::kIncrementalRotation}},
+           {{"contact_arc", RollUpdate::kContactArc},
+            {"incremental_rotation", RollUpdate::kIncrementalRotation}},
            "how a rolled foot moves its centre");
     v.Field("min_roll_angle", min_roll_angle, "smallest roll angle applied [rad]");
   }

@@ -33,7 +33,8 @@ SlipDetector::SlipDetector(const RobotModel& robot, const SlipDetectorOptions& o
     : robot_(robot), options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("SlipDetector: " + error);
-  if (robot_.num_legs() != kOdometryLegs) throw std::invalid_argument("SlipDetector: the robot must have 4 legs");
+  if (robot_.num_legs() != kOdometryLegs)
+    throw std::invalid_argument("SlipDetector: the robot must have 4 legs");
   n_w_ = options_.ground_normal_w.normalized();
 }
 
@@ -66,7 +67,8 @@ const SlipFlags& SlipDetector::Update(int64_t t_ns, const Rigid3d& T_w_b_in, con
       if (stance[i] && stance_prev_[i]) {
         const Eigen::Vector3d dphi =
             LogSO3<double>(Eigen::Matrix3d(T_w_f[i].Rotation() * T_w_f_prev_[i].Rotation().transpose()));
-        const Eigen::Vector3d rolled = RollingCentreDisplacement<double>(dphi, n_w_, robot_.leg(i).foot_radius);
+        const Eigen::Vector3d rolled =
+            RollingCentreDisplacement<double>(dphi, n_w_, robot_.leg(i).foot_radius);
         speed = (T_w_f[i].t - T_w_f_prev_[i].t - rolled).norm() / dt;
       }
       flags_.contact_speed_mps[i] = speed;
@@ -75,7 +77,8 @@ const SlipFlags& SlipDetector::Update(int64_t t_ns, const Rigid3d& T_w_b_in, con
     }
     // Body rotation over the interval in W; its part perpendicular to n is roll/pitch.
     const Eigen::Vector3d dphi_w =
-        T_w_b_prev_.q * LogSO3<double>(Eigen::Matrix3d((T_w_b_prev_.q.conjugate() * T_w_b.q).toRotationMatrix()));
+        T_w_b_prev_.q *
+        LogSO3<double>(Eigen::Matrix3d((T_w_b_prev_.q.conjugate() * T_w_b.q).toRotationMatrix()));
     const Eigen::Vector3d tilt = dphi_w - n_w_ * n_w_.dot(dphi_w);
     flags_.tilt_rate_radps = tilt.norm() / dt;
     tilt_count_ = flags_.tilt_rate_radps > options_.max_tilt_rate_radps ? tilt_count_ + 1 : 0;

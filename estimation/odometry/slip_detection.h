@@ -55,7 +55,8 @@ class SlipDetector {
   void Reset();
   // Bad input (non-finite pose or joints, wrong size, non-increasing time) is ignored and
   // returns the previous flags with valid = false.
-  const SlipFlags& Update(int64_t t_ns, const Rigid3d& T_w_b, const Eigen::VectorXd& q, const FootFlags& stance);
+  const SlipFlags& Update(int64_t t_ns, const Rigid3d& T_w_b, const Eigen::VectorXd& q,
+                          const FootFlags& stance);
   const SlipFlags& flags() const { return flags_; }
 
  private:

@@ -21,8 +21,8 @@
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
 #include "estimation/evaluation/benchmark_run.h"
-#include "estimation/fused_leg_imu_estimator.h"
 #include "estimation/evaluation/trajectory_metrics.h"
+#include "estimation/fused_leg_imu_estimator.h"
 
 namespace freedog {
 namespace {
@@ -50,7 +50,8 @@ const EstimatorSetup& Setup() {
     s.calibration = d.calibration;
     s.joint_names = d.joint_names;
     s.foot_names = d.foot_names;
-    if (!start.empty()) s.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
+    if (!start.empty())
+      s.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
     return s;
   }();
   return setup;
@@ -107,22 +108,16 @@ void Settings(benchmark::internal::Benchmark* b) {
   b->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true)->Unit(benchmark::kSecond)->UseRealTime();
 }
 
-BENCHMARK_CAPTURE(BM_FusedLegImuRun, DENSE_SCHUR, ceres::DENSE_SCHUR, kDefaultWindow)
-    ->Apply(Settings);
-BENCHMARK_CAPTURE(BM_FusedLegImuRun, DENSE_QR, ceres::DENSE_QR, kDefaultWindow)
-    ->Apply(Settings);
+BENCHMARK_CAPTURE(BM_FusedLegImuRun, DENSE_SCHUR, ceres::DENSE_SCHUR, kDefaultWindow)->Apply(Settings);
+BENCHMARK_CAPTURE(BM_FusedLegImuRun, DENSE_QR, ceres::DENSE_QR, kDefaultWindow)->Apply(Settings);
 BENCHMARK_CAPTURE(BM_FusedLegImuRun, DENSE_NORMAL_CHOLESKY, ceres::DENSE_NORMAL_CHOLESKY, kDefaultWindow)
     ->Apply(Settings);
 BENCHMARK_CAPTURE(BM_FusedLegImuRun, SPARSE_NORMAL_CHOLESKY, ceres::SPARSE_NORMAL_CHOLESKY, kDefaultWindow)
     ->Apply(Settings);
-BENCHMARK_CAPTURE(BM_FusedLegImuRun, SPARSE_SCHUR, ceres::SPARSE_SCHUR, kDefaultWindow)
-    ->Apply(Settings);
-BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes:5, ceres::DENSE_SCHUR, 5)
-    ->Apply(Settings);
-BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes:10, ceres::DENSE_SCHUR, 10)
-    ->Apply(Settings);
-BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes:20, ceres::DENSE_SCHUR, 20)
-    ->Apply(Settings);
+BENCHMARK_CAPTURE(BM_FusedLegImuRun, SPARSE_SCHUR, ceres::SPARSE_SCHUR, kDefaultWindow)->Apply(Settings);
+BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes : 5, ceres::DENSE_SCHUR, 5)->Apply(Settings);
+BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes : 10, ceres::DENSE_SCHUR, 10)->Apply(Settings);
+BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes : 20, ceres::DENSE_SCHUR, 20)->Apply(Settings);
 
 }  // namespace
 }  // namespace freedog

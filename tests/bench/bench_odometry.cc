@@ -58,8 +58,9 @@ void RunTrial(benchmark::State& state, const Options& options) {
   }
   const double iterations = static_cast<double>(state.iterations());
   state.counters["real_time_factor"] = benchmark::Counter(trial_s * iterations, benchmark::Counter::kIsRate);
-  state.counters["update_time"] = benchmark::Counter(static_cast<double>(inputs.size() - 1) * iterations,
-                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["update_time"] =
+      benchmark::Counter(static_cast<double>(inputs.size() - 1) * iterations,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void BM_NaiveOdometry(benchmark::State& state) { RunTrial<NaiveOdometry>(state, NaiveOdometryOptions()); }

@@ -11,10 +11,10 @@
 // repetitions in ms per frame, and file size, ground / obstacles scene; every file decoded
 // to the exact pixels:
 //   colour  ours (Paeth, Huffman only)     4.0 / 4.1 ms    406 / 408 KB
-//           libspng, its defaults         183 / 248 ms     394 / 398 KB  (zlib default level, adaptive filters)
-//           libspng, level 1, Huffman      18.5 / 18.7 ms  404 / 407 KB  (Paeth filter)
-//           libdeflate level 1              9.4 / 9.4 ms   454 / 457 KB  (our Paeth rows)
-//           libdeflate level 6             35.7 / 36.0 ms  429 / 432 KB
+//           libspng, its defaults         183 / 248 ms     394 / 398 KB  (zlib default level, adaptive
+//           filters) libspng, level 1, Huffman      18.5 / 18.7 ms  404 / 407 KB  (Paeth filter) libdeflate
+//           level 1              9.4 / 9.4 ms   454 / 457 KB  (our Paeth rows) libdeflate level
+//           6             35.7 / 36.0 ms  429 / 432 KB
 //   grey    ours                            1.2 / 1.2 ms   120 / 121 KB
 //           libspng, its defaults          73.8 / 75.3 ms  121 / 122 KB
 //           libspng, level 1, Huffman       5.8 / 5.9 ms   119 / 120 KB
@@ -111,7 +111,9 @@ bool EncodeSpng(const cv::Mat& image, std::vector<uint8_t>* png, int level, int 
   std::free(buffer);
   return true;
 }
-bool SpngDefault(const cv::Mat& image, std::vector<uint8_t>* png) { return EncodeSpng(image, png, -1, -1, -1); }
+bool SpngDefault(const cv::Mat& image, std::vector<uint8_t>* png) {
+  return EncodeSpng(image, png, -1, -1, -1);
+}
 bool SpngFast(const cv::Mat& image, std::vector<uint8_t>* png) {
   return EncodeSpng(image, png, 1, 2 /* Z_HUFFMAN_ONLY */, SPNG_FILTER_CHOICE_PAETH);
 }
@@ -165,7 +167,8 @@ bool EncodeLibdeflate(const cv::Mat& image, std::vector<uint8_t>* png, int level
   libdeflate_compressor* compressor = libdeflate_alloc_compressor(level);
   if (!compressor) return false;
   std::vector<uint8_t> idat(libdeflate_zlib_compress_bound(compressor, filtered.size()));
-  const size_t n = libdeflate_zlib_compress(compressor, filtered.data(), filtered.size(), idat.data(), idat.size());
+  const size_t n =
+      libdeflate_zlib_compress(compressor, filtered.data(), filtered.size(), idat.data(), idat.size());
   libdeflate_free_compressor(compressor);
   if (n == 0) return false;
   static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};

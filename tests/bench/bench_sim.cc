@@ -13,8 +13,8 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
-#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/mujoco_robot.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/sim_camera.h"
 #include "datasets/sim/sim_scene.h"
 #include "datasets/sim/simulation.h"
@@ -100,7 +100,11 @@ void BM_RenderFrame(benchmark::State& state) {
   state.SetLabel(std::string(kinds[state.range(0)]) + (plain ? " untextured" : ""));
 }
 BENCHMARK(BM_RenderFrame)
-    ->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({2, 0})->Args({3, 0})
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({3, 0})
     ->Unit(benchmark::kMillisecond);
 
 // Physics alone (no controller, sensors or dataset): one 1 ms step of the standing robot,
@@ -111,8 +115,8 @@ void BM_PhysicsStep(benchmark::State& state) {
   sim.SetState(Eigen::Vector3d(0, 0, RobotModel::kNominalFootDepth + robot.leg(0).foot_radius),
                Eigen::Quaterniond::Identity(), robot.NominalStanceJoints());
   for (auto _ : state) sim.Step();
-  state.counters["real_time_factor"] = benchmark::Counter(
-      sim.timestep_s() * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["real_time_factor"] =
+      benchmark::Counter(sim.timestep_s() * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PhysicsStep)->Unit(benchmark::kMicrosecond);
 

@@ -2,8 +2,8 @@
 // unprojection), the coloured-band detector of §5.4.1 on 640x480 frames (thesis: about 20 ms
 // per marker on a 2007 desktop; target 2 ms), OpenCV's aruco detectMarkers and libapriltag on
 // frames of the same size and similar content, and Lucas–Kanade tracking of 10 corners per
-// frame (thesis: under 8 ms; target 0.5 ms), and ground rectification (§5.3.1). Absolute figures depend on the shared machine;
-// the ratios printed at the end compare the detectors run to run.
+// frame (thesis: under 8 ms; target 0.5 ms), and ground rectification (§5.3.1). Absolute figures depend on
+// the shared machine; the ratios printed at the end compare the detectors run to run.
 #include <cstdio>
 #include <map>
 #include <string>
@@ -37,7 +37,8 @@ freedog::PinholeRadtand Camera() {
 
 std::vector<Eigen::Vector3d> Points() {
   std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < 1024; ++i) points.emplace_back(0.6 * ((i % 32) / 31.0 - 0.5), 0.45 * ((i / 32) / 31.0 - 0.5), 1.0);
+  for (int i = 0; i < 1024; ++i)
+    points.emplace_back(0.6 * ((i % 32) / 31.0 - 0.5), 0.45 * ((i / 32) / 31.0 - 0.5), 1.0);
   return points;
 }
 
@@ -91,7 +92,8 @@ Eigen::Matrix3d K() {
 Eigen::Matrix3d MarkerHomography(double x, double tilt) {
   Eigen::Matrix3d R0;
   R0 << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  return PlaneHomography(K(), R0 * freedog::ExpSO3<double>(Eigen::Vector3d(0.2, tilt, 0.1)), Eigen::Vector3d(x, 0.0, 0.7));
+  return PlaneHomography(K(), R0 * freedog::ExpSO3<double>(Eigen::Vector3d(0.2, tilt, 0.1)),
+                         Eigen::Vector3d(x, 0.0, 0.7));
 }
 
 freedog::ColorBandMarkerLibrary Library() {
@@ -102,7 +104,8 @@ freedog::ColorBandMarkerLibrary Library() {
     m.id = id++;
     for (char c : order) {
       freedog::ColorBand b;
-      b.color = c == 'R' ? freedog::BandColor::kRed : (c == 'G' ? freedog::BandColor::kGreen : freedog::BandColor::kBlue);
+      b.color = c == 'R' ? freedog::BandColor::kRed
+                         : (c == 'G' ? freedog::BandColor::kGreen : freedog::BandColor::kBlue);
       m.bands.push_back(b);
     }
     library.markers.push_back(m);
@@ -145,7 +148,8 @@ cv::Mat TagFrame(const cv::Mat& cells, bool grey) {
 }
 
 void BM_ArucoDetect(benchmark::State& state) {
-  const cv::Ptr<cv::aruco::Dictionary> dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250);
+  const cv::Ptr<cv::aruco::Dictionary> dictionary =
+      cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250);
   cv::Mat marker;
   cv::aruco::drawMarker(dictionary, 23, 8, marker, 1);  // 6x6 bits + black border, one pixel per cell
   cv::Mat cells(10, 10, CV_8UC1, cv::Scalar(255));
@@ -166,7 +170,8 @@ void BM_ArucoDetect(benchmark::State& state) {
 BENCHMARK(BM_ArucoDetect)->Unit(benchmark::kMillisecond);
 
 void BM_AprilTagDetect(benchmark::State& state) {
-  const auto family = state.range(0) == 0 ? freedog::AprilTagFamily::kTag36h11 : freedog::AprilTagFamily::kTagStandard41h12;
+  const auto family =
+      state.range(0) == 0 ? freedog::AprilTagFamily::kTag36h11 : freedog::AprilTagFamily::kTagStandard41h12;
   const cv::Mat frame = TagFrame(freedog::AprilTagCells(family, 5), true);
   freedog::AprilTagDetectorOptions options;
   options.family = family;
@@ -247,12 +252,14 @@ void BM_RectifyGround(benchmark::State& state) {
   const cv::Mat frame = freedog::testing_util::Downsample(freedog::testing_util::Background(kFrame, 9));
   Eigen::Matrix3d R_forward;
   R_forward << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  const freedog::Rigid3d T_w_c(Eigen::Matrix3d(R_forward * freedog::ExpSO3<double>(Eigen::Vector3d(-0.35, 0, 0))),
-                               Eigen::Vector3d(0, 0, 0.3));
+  const freedog::Rigid3d T_w_c(
+      Eigen::Matrix3d(R_forward * freedog::ExpSO3<double>(Eigen::Vector3d(-0.35, 0, 0))),
+      Eigen::Vector3d(0, 0, 0.3));
   freedog::GroundRectificationOptions options;
   options.min_xy = Eigen::Vector2d(0.3, -0.7);
   options.max_xy = Eigen::Vector2d(1.7, 0.7);
-  for (auto _ : state) benchmark::DoNotOptimize(freedog::RectifyGround(frame, Camera(), T_w_c, options).bgr.data);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(freedog::RectifyGround(frame, Camera(), T_w_c, options).bgr.data);
 }
 BENCHMARK(BM_RectifyGround)->Unit(benchmark::kMillisecond);
 
@@ -272,11 +279,14 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const auto it = ms_.find(name);
       return it == ms_.end() ? -1.0 : it->second;
     };
-    const double band = get("BM_ColorBandDetect/1"), aruco = get("BM_ArucoDetect"), tag36 = get("BM_AprilTagDetect/0"),
-                 tag41 = get("BM_AprilTagDetect/1"), lk = get("BM_LKTrack10Corners");
+    const double band = get("BM_ColorBandDetect/1"), aruco = get("BM_ArucoDetect"),
+                 tag36 = get("BM_AprilTagDetect/0"), tag41 = get("BM_AprilTagDetect/1"),
+                 lk = get("BM_LKTrack10Corners");
     if (band > 0) {
-      std::printf("\nColour-band detection, one marker, 640x480: %.3f ms (target 2 ms; thesis about 20 ms: %.0fx faster)\n",
-                  band, 20.0 / band);
+      std::printf(
+          "\nColour-band detection, one marker, 640x480: %.3f ms (target 2 ms; thesis about 20 ms: %.0fx "
+          "faster)\n",
+          band, 20.0 / band);
       if (aruco > 0) std::printf("  aruco detectMarkers / colour band   = %.2f\n", aruco / band);
       if (tag36 > 0) std::printf("  AprilTag tag36h11 / colour band     = %.2f\n", tag36 / band);
       if (tag41 > 0) std::printf("  AprilTag tagStandard41h12 / colour band = %.2f\n", tag41 / band);

@@ -8,8 +8,10 @@ freedog_add_test(datasets_test
     tum_trajectory_test.cc
     png_file_test.cc
     options_io_test.cc
+    robot_order_test.cc
   DEPS
     freedog::datasets
+    freedog::kinematics
 )
 
 freedog_add_test(datasets_fault_injection_test

@@ -1,7 +1,7 @@
 #include "datasets/csv_reader.h"
 
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -19,8 +19,8 @@ class CsvReaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("freedog_csv_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("freedog_csv_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -73,8 +73,8 @@ TEST_F(CsvReaderTest, RejectsEmptyLineAndDuplicateColumn) {
 
 TEST(NumberFormatTest, DoublesRoundTripBitExactly) {
   // Values whose shortest decimal form needs all 17 digits, plus extremes.
-  for (double v : {0.1, 1.0 / 3.0, -2.718281828459045, 1e-310, 1.7976931348623157e308,
-                   5e-324, 123456789.123456789}) {
+  for (double v :
+       {0.1, 1.0 / 3.0, -2.718281828459045, 1e-310, 1.7976931348623157e308, 5e-324, 123456789.123456789}) {
     double back = 0.0;
     ASSERT_TRUE(ParseDouble(FormatDouble(v), &back));
     EXPECT_EQ(std::memcmp(&v, &back, sizeof(v)), 0) << FormatDouble(v);

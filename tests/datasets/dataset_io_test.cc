@@ -21,9 +21,8 @@ namespace fs = std::filesystem;
 class DatasetIoTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("freedog_dataset_test_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    root_ = fs::temp_directory_path() / ("freedog_dataset_test_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(root_);
     fs::create_directories(root_);
   }
@@ -35,9 +34,7 @@ class DatasetIoTest : public ::testing::Test {
     WriteDataset(Example(), dir.string());
     return dir;
   }
-  static Dataset Example() {
-    return MakeExampleDataset(LittleDogJointNames(), LittleDogFootNames(), 0.2, 7);
-  }
+  static Dataset Example() { return MakeExampleDataset(LittleDogJointNames(), LittleDogFootNames(), 0.2, 7); }
 
   fs::path root_;
 };
@@ -92,8 +89,7 @@ std::string CsvField(const fs::path& path, int line, int column) {
 
 // Reads `dir`, expects a DatasetError at file/line/field, and that the output was not
 // assigned (all-or-nothing).
-void ExpectReadError(const fs::path& dir, const std::string& file, int line,
-                     const std::string& field) {
+void ExpectReadError(const fs::path& dir, const std::string& file, int line, const std::string& field) {
   Dataset out;
   out.info.robot = "untouched";
   try {
@@ -144,17 +140,16 @@ TEST_F(DatasetIoTest, RoundTripIsLosslessWithAllOptionalColumns) {
   for (const CameraFrame& frame : read.frames) {
     EXPECT_EQ(ReadBytes(dir / "cam0" / frame.file), ReadBytes(again / "cam0" / frame.file));
   }
-  for (const char* file : {"dataset.yaml", "calibration.yaml", "joints.csv", "imu.csv",
-                           "feet.csv", "mocap.csv", "cam0/frames.csv", "truth/body.csv",
-                           "truth/contacts.csv", "truth/calibration.yaml"}) {
+  for (const char* file :
+       {"dataset.yaml", "calibration.yaml", "joints.csv", "imu.csv", "feet.csv", "mocap.csv",
+        "cam0/frames.csv", "truth/body.csv", "truth/contacts.csv", "truth/calibration.yaml"}) {
     EXPECT_EQ(ReadBytes(dir / file), ReadBytes(again / file)) << file;
   }
 }
 
 TEST_F(DatasetIoTest, RoundTripIsLosslessWithoutOptionalParts) {
   // A camera-less, truth-less biped with q only and IMU without orientation.
-  Dataset original = MakeExampleDataset({"l_hip", "l_knee", "r_hip", "r_knee"}, {"l", "r"}, 0.1,
-                                        3);
+  Dataset original = MakeExampleDataset({"l_hip", "l_knee", "r_hip", "r_knee"}, {"l", "r"}, 0.1, 3);
   for (JointSample& s : original.joints) {
     s.dq.resize(0);
     s.tau.resize(0);
@@ -170,7 +165,7 @@ TEST_F(DatasetIoTest, RoundTripIsLosslessWithoutOptionalParts) {
 
   const fs::path dir = root_ / "minimal";
   WriteDataset(original, dir.string());
-  EXPECT_FALSE(fs::exists(dir / "cam0"));   // nothing written for absent parts
+  EXPECT_FALSE(fs::exists(dir / "cam0"));  // nothing written for absent parts
   EXPECT_FALSE(fs::exists(dir / "truth"));
   EXPECT_FALSE(fs::exists(dir / "mocap.csv"));
   const Dataset read = ReadDataset(dir.string());

@@ -152,8 +152,8 @@ TEST(FaultInjectionTest, AllFaultsTogetherComposeInTheDocumentedOrder) {
   o.encoder_jump_time_s = 0.0;
   o.encoder_jump_joint = 0;
   o.encoder_jump_rad = -0.1;
-  o.swap_every_n = 10;              // imu (10,11) of 18; joints (10, -) none
-  o.duplicate_every_n = 18;         // imu position 18; joints none
+  o.swap_every_n = 10;       // imu (10,11) of 18; joints (10, -) none
+  o.duplicate_every_n = 18;  // imu position 18; joints none
   const FaultInjectionReport r = InjectFaults(o, &d);
   EXPECT_EQ(r.imu_removed, 2u);
   EXPECT_EQ(r.nan_samples, 2u);
@@ -162,8 +162,8 @@ TEST(FaultInjectionTest, AllFaultsTogetherComposeInTheDocumentedOrder) {
   EXPECT_EQ(r.duplicated, 1u);
   ASSERT_EQ(d.imu.size(), 19u);
   EXPECT_EQ(d.imu[0].gyro.x(), 2);
-  EXPECT_TRUE(std::isnan(d.imu[8].gyro.x()));   // imu 10 (NaN), still before the swap
-  EXPECT_EQ(d.imu[9].gyro.x(), 12);             // swapped with imu 11
+  EXPECT_TRUE(std::isnan(d.imu[8].gyro.x()));  // imu 10 (NaN), still before the swap
+  EXPECT_EQ(d.imu[9].gyro.x(), 12);            // swapped with imu 11
   EXPECT_EQ(d.imu[10].gyro.x(), 11);
   EXPECT_TRUE(std::isnan(d.imu[17].gyro.x()));  // imu 19, duplicated
   EXPECT_TRUE(std::isnan(d.imu[18].gyro.x()));

@@ -87,7 +87,8 @@ TEST(OptionsIo, NestedAndDottedYamlAgreeAndLaterSettingsWin) {
 }
 
 TEST(OptionsIo, UnknownKeyNamesItsSourceAndTheValidKeysOfItsGroup) {
-  const std::string error = ErrorOf(SettingsFromYaml(YAML::Load("count: 1\ninner:\n  gian: 2\n"), "run.yaml"));
+  const std::string error =
+      ErrorOf(SettingsFromYaml(YAML::Load("count: 1\ninner:\n  gian: 2\n"), "run.yaml"));
   EXPECT_NE(error.find("run.yaml:3"), std::string::npos) << error;  // the line of the bad key
   EXPECT_NE(error.find("'inner.gian'"), std::string::npos) << error;
   EXPECT_NE(error.find("inner.gain, inner.axis"), std::string::npos) << error;

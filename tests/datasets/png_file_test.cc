@@ -20,9 +20,9 @@ cv::Mat CameraLikeFrame() {
   for (int r = 0; r < frame.rows; ++r) {
     for (int c = 0; c < frame.cols; ++c) {
       const cv::Vec3s n = noise.at<cv::Vec3s>(r, c);
-      frame.at<cv::Vec3b>(r, c) = cv::Vec3b(cv::saturate_cast<uint8_t>(c / 3 + n[0]),
-                                            cv::saturate_cast<uint8_t>(r / 2 + n[1]),
-                                            cv::saturate_cast<uint8_t>((r + c) / 5 + n[2]));
+      frame.at<cv::Vec3b>(r, c) =
+          cv::Vec3b(cv::saturate_cast<uint8_t>(c / 3 + n[0]), cv::saturate_cast<uint8_t>(r / 2 + n[1]),
+                    cv::saturate_cast<uint8_t>((r + c) / 5 + n[2]));
     }
   }
   return frame;
@@ -34,7 +34,8 @@ TEST(PngFile, EncodedImagesDecodeToTheirPixels) {
   cv::Mat grey(37, 53, CV_8UC1), bgra(5, 9, CV_8UC4);
   cv::randu(grey, 0, 256);
   cv::randu(bgra, 0, 256);
-  const std::vector<cv::Mat> images = {CameraLikeFrame(), grey, bgra, cv::Mat(3, 2, CV_8UC3, cv::Scalar(7, 7, 7))};
+  const std::vector<cv::Mat> images = {CameraLikeFrame(), grey, bgra,
+                                       cv::Mat(3, 2, CV_8UC3, cv::Scalar(7, 7, 7))};
   for (const cv::Mat& image : images) {
     std::vector<uint8_t> png, again;
     ASSERT_TRUE(EncodePngHuffman(image, &png));

@@ -11,8 +11,7 @@ namespace {
 
 TEST(DatasetReplayTest, YieldsEveryMeasurementOnceInTimeOrderWithTieOrder) {
   const Dataset d = MakeExampleDataset(LittleDogJointNames(), LittleDogFootNames(), 0.5, 11);
-  const size_t total =
-      d.imu.size() + d.joints.size() + d.feet.size() + d.mocap.size() + d.frames.size();
+  const size_t total = d.imu.size() + d.joints.size() + d.feet.size() + d.mocap.size() + d.frames.size();
   DatasetReplay replay(d);
   EXPECT_EQ(replay.size(), total);
 

@@ -7,11 +7,11 @@
 
 #include "estimation/leg_kinematics_factor.h"
 #include "estimation/state_blocks.h"
+#include "kinematics/gravity.h"
 #include "kinematics/leg_kinematics.h"
 #include "kinematics/robot_model.h"
 #include "kinematics/rotation.h"
 #include "tests/estimation/jacobian_check.h"
-#include "kinematics/gravity.h"
 
 namespace freedog {
 namespace {
@@ -38,7 +38,9 @@ TEST(AttitudeFactorTest, ZeroAtTheMeasuredRotationAndJacobiansCheck) {
     ASSERT_TRUE(cost->Evaluate(blocks, r.data(), nullptr));
     EXPECT_LT(r.norm(), 1e-9);  // rounding only
     // Perturbed off the measurement the residual is non-zero and the Jacobians check.
-    SetPoseBlock(Rigid3d(q_j * QuaternionExp<double>(Eigen::Vector3d(0.003, 0.0, -0.002)), Eigen::Vector3d::Zero()), pj);
+    SetPoseBlock(
+        Rigid3d(q_j * QuaternionExp<double>(Eigen::Vector3d(0.003, 0.0, -0.002)), Eigen::Vector3d::Zero()),
+        pj);
     const JacobianCheck check = CheckJacobians(*cost, {&manifold, &manifold}, blocks);
     ASSERT_TRUE(check.evaluated) << check.log;
     EXPECT_LT(check.max_relative_error, 1e-7);  // central differences, ~1e-9 truncation

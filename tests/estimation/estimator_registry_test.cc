@@ -40,7 +40,8 @@ TEST(EstimatorRegistry, SettingsReachTheEstimatorAndBadOnesAreRejected) {
   EXPECT_EQ(c.options["rolling_correction"], true);
   EXPECT_THROW(ConfigureEstimator("fused_leg_imu", {SettingFromText("window.nodes=4")}), OptionsError);
   // Values the options' IsValid refuses are refused when the estimator is made.
-  EXPECT_THROW(ConfigureEstimator("fused_leg_imu", {SettingFromText("node_period_s=-1")}), std::invalid_argument);
+  EXPECT_THROW(ConfigureEstimator("fused_leg_imu", {SettingFromText("node_period_s=-1")}),
+               std::invalid_argument);
   EXPECT_THROW(ConfigureEstimator("kinodynamic", {SettingFromText("model.integrator=rk4")}), OptionsError);
   EXPECT_THROW(FindEstimator("no_such_estimator"), std::invalid_argument);
 }

@@ -113,13 +113,13 @@ const Outcome& RunFaulty(const std::string& name, const FaultInjectionOptions& f
   const FusedLegImuHealth& h = out.health;
   std::cout << "[fused_faults] " << name << ": final error " << 100.0 * out.record.final_error_m
             << " cm, max " << 100.0 * out.record.max_error_m << " cm, ATE " << 100.0 * out.record.ate_rmse_m
-            << " cm over " << out.record.distance_m << " m in " << out.record.duration_s << " s; injected: " << out.injected.Describe()
-            << "; health: imu_duplicates " << h.imu_duplicates << ", imu_out_of_order " << h.imu_out_of_order
-            << ", imu_non_finite " << h.imu_non_finite << ", imu_gaps " << h.imu_gaps << ", joint_rejected "
-            << h.joint_rejected << ", encoder_jumps " << h.encoder_jumps << ", slips_released "
-            << h.slips_released << ", solves " << h.solves << ", solver_time_limit_hits "
-            << h.solver_time_limit_hits << ", unusable_solves " << h.unusable_solves << "; wall "
-            << out.record.wall_s << " s" << std::endl;
+            << " cm over " << out.record.distance_m << " m in " << out.record.duration_s
+            << " s; injected: " << out.injected.Describe() << "; health: imu_duplicates " << h.imu_duplicates
+            << ", imu_out_of_order " << h.imu_out_of_order << ", imu_non_finite " << h.imu_non_finite
+            << ", imu_gaps " << h.imu_gaps << ", joint_rejected " << h.joint_rejected << ", encoder_jumps "
+            << h.encoder_jumps << ", slips_released " << h.slips_released << ", solves " << h.solves
+            << ", solver_time_limit_hits " << h.solver_time_limit_hits << ", unusable_solves "
+            << h.unusable_solves << "; wall " << out.record.wall_s << " s" << std::endl;
   ::testing::Test::RecordProperty(name + "_final_error_m", std::to_string(out.record.final_error_m));
   return cache.emplace(name, out).first->second;
 }

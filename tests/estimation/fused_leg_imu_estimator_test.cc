@@ -9,8 +9,8 @@
 
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
-#include "estimation/evaluation/benchmark_run.h"
 #include "estimation/estimator_registry.h"
+#include "estimation/evaluation/benchmark_run.h"
 #include "tests/estimation/short_runs.h"
 
 namespace freedog {
@@ -68,7 +68,8 @@ TEST(FusedLegImuEstimatorTest, ImuRateStateFollowsTheTruthBetweenNodes) {
   RunThrough(ds, &estimator, [&] {
     if (!estimator.initialized()) return;
     const NodeState s = estimator.ImuRateState();
-    while (truth_index + 1 < ds.truth.body.size() && ds.truth.body[truth_index + 1].t_ns <= s.t_ns) ++truth_index;
+    while (truth_index + 1 < ds.truth.body.size() && ds.truth.body[truth_index + 1].t_ns <= s.t_ns)
+      ++truth_index;
     if (ds.truth.body[truth_index].t_ns != s.t_ns) return;  // truth at 1 kHz has every IMU stamp
     worst = std::max(worst, (s.T_w_b.t - ds.truth.body[truth_index].p_w_b).norm());
     ++checked;

@@ -11,9 +11,9 @@
 #include "datasets/dataset.h"
 #include "datasets/sim/imu_increments.h"
 #include "estimation/fused_leg_imu_estimator.h"
-#include "tests/estimation/short_runs.h"
-#include "tests/estimation/odometry/synthetic_crawl.h"
 #include "kinematics/gravity.h"
+#include "tests/estimation/odometry/synthetic_crawl.h"
+#include "tests/estimation/short_runs.h"
 
 namespace freedog {
 namespace {
@@ -37,7 +37,8 @@ Dataset SyntheticDataset(const RobotModel& robot, const SyntheticTrial& trial) {
   for (size_t i = 0; i < ticks.size(); ++i) {
     // Body velocity by central differences of the 100 Hz poses.
     const size_t a = i == 0 ? 0 : i - 1, b = i + 1 < ticks.size() ? i + 1 : i;
-    const Eigen::Vector3d v = (ticks[b].T_w_b.t - ticks[a].T_w_b.t) / (1e-9 * static_cast<double>(ticks[b].t_ns - ticks[a].t_ns));
+    const Eigen::Vector3d v =
+        (ticks[b].T_w_b.t - ticks[a].T_w_b.t) / (1e-9 * static_cast<double>(ticks[b].t_ns - ticks[a].t_ns));
     JointSample j;
     j.t_ns = ticks[i].t_ns;
     j.q = ticks[i].q;

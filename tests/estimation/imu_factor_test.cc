@@ -9,8 +9,8 @@
 
 #include "estimation/imu_preintegration.h"
 #include "estimation/state_blocks.h"
-#include "kinematics/rotation.h"
 #include "kinematics/gravity.h"
+#include "kinematics/rotation.h"
 
 namespace freedog {
 namespace {
@@ -27,8 +27,7 @@ Eigen::Vector3d Gauss3(std::mt19937* rng, double sigma) {
 // 50 samples at 200 Hz of random rates (~0.5 rad/s) and specific forces (gravity plus
 // ~1 m/s^2), about random linearisation biases.
 std::shared_ptr<ImuPreintegration> RandomPreintegration(std::mt19937* rng) {
-  auto pre = std::make_shared<ImuPreintegration>(Gauss3(rng, 0.01), Gauss3(rng, 0.05),
-                                                 ImuNoiseOptions());
+  auto pre = std::make_shared<ImuPreintegration>(Gauss3(rng, 0.01), Gauss3(rng, 0.05), ImuNoiseOptions());
   for (int k = 0; k < 50; ++k) {
     pre->Integrate(0.005, Gauss3(rng, 0.5), Eigen::Vector3d(0, 0, kGravity) + Gauss3(rng, 1.0));
   }
@@ -51,8 +50,7 @@ struct TangentJacobians {
   Eigen::MatrixXd analytic, numeric;
 };
 
-TangentJacobians JacobiansOfBlock(const ceres::CostFunction& cost, std::vector<double*> blocks,
-                                  int k) {
+TangentJacobians JacobiansOfBlock(const ceres::CostFunction& cost, std::vector<double*> blocks, int k) {
   const PoseManifold manifold;
   const bool is_pose = (k == 0 || k == 2);
   const int ambient = is_pose ? kPoseSize : kSpeedBiasSize;
@@ -120,8 +118,8 @@ TEST(ImuFactorTest, JacobiansMatchCentralDifferencesOnTangentSpaces) {
         pre->linearization_accel_bias() + Gauss3(&rng, 0.05);
     Rigid3d T_j;
     Eigen::Vector3d v_j;
-    pre->Predict(PoseFromBlock(pose_i.data()), sb_i.head<3>(), sb_i.segment<3>(3),
-                 sb_i.tail<3>(), &T_j, &v_j);
+    pre->Predict(PoseFromBlock(pose_i.data()), sb_i.head<3>(), sb_i.segment<3>(3), sb_i.tail<3>(), &T_j,
+                 &v_j);
     Vector7 pose_j, tangent_offset_pose;
     Eigen::Matrix<double, 6, 1> offset;
     offset << Gauss3(&rng, 0.05), Gauss3(&rng, 0.05);
@@ -134,8 +132,7 @@ TEST(ImuFactorTest, JacobiansMatchCentralDifferencesOnTangentSpaces) {
     for (int k = 0; k < 4; ++k) {
       const TangentJacobians J = JacobiansOfBlock(*cost, blocks, k);
       ASSERT_TRUE(J.analytic.allFinite());
-      const double rel = (J.analytic - J.numeric).cwiseAbs().maxCoeff() /
-                         J.analytic.cwiseAbs().maxCoeff();
+      const double rel = (J.analytic - J.numeric).cwiseAbs().maxCoeff() / J.analytic.cwiseAbs().maxCoeff();
       worst = std::max(worst, rel);
       // Central differences with h = 1e-6: truncation ~h^2 and rounding ~eps |r| / h, both
       // below 1e-8 of the largest entry here; 1e-6 catches any wrong sign or frame.
@@ -186,8 +183,8 @@ TEST(ImuFactorTest, SolveRecoversPredictedEndState) {
       pre->linearization_accel_bias() + Gauss3(&rng, 0.02);
   Rigid3d T_expected;
   Eigen::Vector3d v_expected;
-  pre->Predict(PoseFromBlock(pose_i.data()), sb_i.head<3>(), sb_i.segment<3>(3), sb_i.tail<3>(),
-               &T_expected, &v_expected);
+  pre->Predict(PoseFromBlock(pose_i.data()), sb_i.head<3>(), sb_i.segment<3>(3), sb_i.tail<3>(), &T_expected,
+               &v_expected);
   // Start j away from the answer.
   Eigen::Matrix<double, 6, 1> offset;
   offset << 0.1, -0.1, 0.05, 0.05, -0.03, 0.02;

@@ -30,8 +30,7 @@ TrueState Truth(double t) {
   s.a << -2 * std::sin(2 * t), -0.9 * std::cos(1.5 * t), -0.9 * std::sin(3 * t);
   const Eigen::Vector3d phi(0.3 * std::sin(1.3 * t), 0.2 * (std::cos(2 * t) - 1.0) + 0.1,
                             0.5 * t + 0.1 * std::sin(t));
-  const Eigen::Vector3d phi_dot(0.39 * std::cos(1.3 * t), -0.4 * std::sin(2 * t),
-                                0.5 + 0.1 * std::cos(t));
+  const Eigen::Vector3d phi_dot(0.39 * std::cos(1.3 * t), -0.4 * std::sin(2 * t), 0.5 + 0.1 * std::cos(t));
   s.R = ExpSO3<double>(phi);
   // d/dt Exp(phi) = Exp(phi) [Jr(phi) phi_dot]x, the right-Jacobian definition.
   s.omega_b = RightJacobianSO3<double>(phi) * phi_dot;
@@ -65,8 +64,8 @@ PredictionError PredictError(const ImuPreintegration& pre, double duration) {
   Rigid3d T_j;
   Eigen::Vector3d v_j;
   pre.Predict(Rigid3d(s0.R, s0.p), s0.v, kGyroBias, kAccelBias, &T_j, &v_j);
-  return {LogSO3<double>(Eigen::Matrix3d(s1.R.transpose() * T_j.Rotation())).norm(),
-          (v_j - s1.v).norm(), (T_j.t - s1.p).norm()};
+  return {LogSO3<double>(Eigen::Matrix3d(s1.R.transpose() * T_j.Rotation())).norm(), (v_j - s1.v).norm(),
+          (T_j.t - s1.p).norm()};
 }
 
 TEST(ImuPreintegrationTest, NoiseFreePredictionMatchesAnalyticTrajectory) {
@@ -74,8 +73,8 @@ TEST(ImuPreintegrationTest, NoiseFreePredictionMatchesAnalyticTrajectory) {
   EXPECT_EQ(pre.num_samples(), 1000u);
   EXPECT_NEAR(pre.sum_dt(), 1.0, 1e-12);  // sum of 1000 x 1 ms up to rounding
   const PredictionError e = PredictError(pre, 1.0);
-  std::printf("1 kHz prediction error: rotation %.3e rad, velocity %.3e m/s, position %.3e m\n",
-              e.rotation, e.velocity, e.position);
+  std::printf("1 kHz prediction error: rotation %.3e rad, velocity %.3e m/s, position %.3e m\n", e.rotation,
+              e.velocity, e.position);
   // The midpoint step is second order: the global error is O(dt^2) times the trajectory's
   // third derivatives (~1-10 here), i.e. ~1e-6 at 1 ms; the bounds leave a factor ~10.
   EXPECT_LT(e.rotation, 1e-6);
@@ -94,8 +93,7 @@ TEST(ImuPreintegrationTest, NoiseFreePredictionMatchesAnalyticTrajectory) {
 }
 
 TEST(ImuPreintegrationTest, FactorResidualVanishesAtTrueStates) {
-  auto pre = std::make_shared<ImuPreintegration>(
-      IntegrateTruth(1000.0, 1.0, kGyroBias, kAccelBias));
+  auto pre = std::make_shared<ImuPreintegration>(IntegrateTruth(1000.0, 1.0, kGyroBias, kAccelBias));
   const TrueState s0 = Truth(0.0), s1 = Truth(1.0);
   double pose_i[7], pose_j[7], sb_i[9], sb_j[9];
   SetPoseBlock(Rigid3d(s0.R, s0.p), pose_i);
@@ -108,10 +106,11 @@ TEST(ImuPreintegrationTest, FactorResidualVanishesAtTrueStates) {
   const double* blocks[] = {pose_i, sb_i, pose_j, sb_j};
   Eigen::Matrix<double, 15, 1> whitened;
   ASSERT_TRUE(cost->Evaluate(blocks, whitened.data(), nullptr));
-  std::printf("residual at truth: raw |r_p| %.3e m, |r_phi| %.3e rad, |r_v| %.3e m/s; "
-              "whitened |r| %.3e\n",
-              raw.segment<3>(kImuDp).norm(), raw.segment<3>(kImuDphi).norm(),
-              raw.segment<3>(kImuDv).norm(), whitened.norm());
+  std::printf(
+      "residual at truth: raw |r_p| %.3e m, |r_phi| %.3e rad, |r_v| %.3e m/s; "
+      "whitened |r| %.3e\n",
+      raw.segment<3>(kImuDp).norm(), raw.segment<3>(kImuDphi).norm(), raw.segment<3>(kImuDv).norm(),
+      whitened.norm());
   // Same integration error as the prediction above (~1e-6), with the same margin.
   EXPECT_LT(raw.segment<3>(kImuDp).norm(), 1e-5);
   EXPECT_LT(raw.segment<3>(kImuDphi).norm(), 1e-6);
@@ -123,8 +122,8 @@ TEST(ImuPreintegrationTest, FactorResidualVanishesAtTrueStates) {
 }
 
 // Largest error of the first-order corrected deltas against re-integration.
-double CorrectionError(const ImuPreintegration& pre, const Eigen::Vector3d& bg,
-                       const Eigen::Vector3d& ba, double* first_order_change) {
+double CorrectionError(const ImuPreintegration& pre, const Eigen::Vector3d& bg, const Eigen::Vector3d& ba,
+                       double* first_order_change) {
   ImuPreintegration rep = pre;
   rep.Repropagate(bg, ba);
   const double e_phi = QuaternionLog<double>(pre.CorrectedDeltaQ(bg).conjugate() * rep.delta_q()).norm();
@@ -147,9 +146,8 @@ TEST(ImuPreintegrationTest, BiasJacobiansMatchRepropagation) {
     ImuPreintegration plus = pre, minus = pre;
     plus.Repropagate(bg0 + d.head<3>(), ba0 + d.tail<3>());
     minus.Repropagate(bg0 - d.head<3>(), ba0 - d.tail<3>());
-    const Eigen::Vector3d num_phi =
-        QuaternionLog<double>(pre.delta_q().conjugate() * plus.delta_q()) -
-        QuaternionLog<double>(pre.delta_q().conjugate() * minus.delta_q());
+    const Eigen::Vector3d num_phi = QuaternionLog<double>(pre.delta_q().conjugate() * plus.delta_q()) -
+                                    QuaternionLog<double>(pre.delta_q().conjugate() * minus.delta_q());
     const Eigen::Vector3d num_v = plus.delta_v() - minus.delta_v();
     const Eigen::Vector3d num_p = plus.delta_p() - minus.delta_p();
     const Eigen::Vector3d ana_phi = c < 3 ? Eigen::Vector3d(pre.dR_dbg().col(c)) : Eigen::Vector3d::Zero();
@@ -170,8 +168,10 @@ TEST(ImuPreintegrationTest, BiasJacobiansMatchRepropagation) {
   double change1, change2;
   const double e1 = CorrectionError(pre, bg0 + dbg, ba0 + dba, &change1);
   const double e2 = CorrectionError(pre, bg0 + 0.5 * dbg, ba0 + 0.5 * dba, &change2);
-  std::printf("first-order correction error: %.3e (full step, change %.3e), %.3e (half), "
-              "ratio %.3f\n", e1, change1, e2, e2 / e1);
+  std::printf(
+      "first-order correction error: %.3e (full step, change %.3e), %.3e (half), "
+      "ratio %.3f\n",
+      e1, change1, e2, e2 / e1);
   // Quadratic remainder: ratio 1/4 up to the O(d^3) term; a wrong Jacobian would leave a
   // linear error and a ratio near 1/2.
   EXPECT_GT(e2 / e1, 0.22);
@@ -245,8 +245,10 @@ TEST(ImuPreintegrationTest, CovarianceMatchesMonteCarlo) {
       EXPECT_LT(corr_error, 0.1) << "entry (" << i << ", " << j << ")";
     }
   }
-  std::printf("Monte Carlo (%d runs): worst diagonal ratio MC / predicted %.3f, worst "
-              "correlation error %.3f\n", kRuns, worst_ratio, worst_corr);
+  std::printf(
+      "Monte Carlo (%d runs): worst diagonal ratio MC / predicted %.3f, worst "
+      "correlation error %.3f\n",
+      kRuns, worst_ratio, worst_corr);
 }
 
 TEST(ImuNoiseOptionsTest, FromCalibrationReadsKeysAndKeepsDefaults) {
@@ -284,8 +286,7 @@ TEST(ImuNoiseOptionsTest, IsValidRejectsNonPositiveAndNonFinite) {
 
 TEST(ImuPreintegrationTest, IntegrateRejectsBadInput) {
   ImuPreintegration pre(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), ImuNoiseOptions());
-  EXPECT_THROW(pre.Integrate(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()),
-               std::invalid_argument);
+  EXPECT_THROW(pre.Integrate(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), std::invalid_argument);
   EXPECT_THROW(pre.Integrate(1e-3, Eigen::Vector3d::Constant(NAN), Eigen::Vector3d::Zero()),
                std::invalid_argument);
   EXPECT_EQ(pre.num_samples(), 0u);

@@ -8,9 +8,9 @@
 
 #include "estimation/prior_factors.h"
 #include "estimation/state_blocks.h"
-#include "tests/estimation/jacobian_check.h"
 #include "kinematics/leg_kinematics.h"
 #include "kinematics/robot_model.h"
+#include "tests/estimation/jacobian_check.h"
 
 namespace freedog {
 namespace {
@@ -29,8 +29,10 @@ TEST(LegKinematicsFactorTest, ZeroAtTheTrueFootholdAndWhitened) {
     const Eigen::Vector3d q = LegJoints<double>(robot, k, robot.NominalStanceJoints());
     const LegKinematicsMeasurement m = MakeLegKinematicsMeasurement(robot.leg(k), q, noise);
     // L^T L must be Sigma^-1 (to rounding).
-    EXPECT_LT((m.sqrt_information.transpose() * m.sqrt_information * m.covariance -
-               Eigen::Matrix3d::Identity()).norm(), 1e-9);
+    EXPECT_LT(
+        (m.sqrt_information.transpose() * m.sqrt_information * m.covariance - Eigen::Matrix3d::Identity())
+            .norm(),
+        1e-9);
     const Rigid3d T = RandomPose(&rng);
     double pose[kPoseSize];
     SetPoseBlock(T, pose);
@@ -57,7 +59,8 @@ TEST(LegKinematicsFactorTest, CovarianceGrowsWithBacklashAndHasTheFootFloor) {
   none.backlash_rad = 0.0;
   const LegKinematicsMeasurement floor = MakeLegKinematicsMeasurement(robot.leg(0), q, none);
   // Only the foot term is left: sigma_foot^2 I exactly.
-  EXPECT_LT((floor.covariance - none.foot_sigma_m * none.foot_sigma_m * Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  EXPECT_LT((floor.covariance - none.foot_sigma_m * none.foot_sigma_m * Eigen::Matrix3d::Identity()).norm(),
+            1e-15);
   const LegKinematicsMeasurement with = MakeLegKinematicsMeasurement(robot.leg(0), q, LegNoiseOptions());
   const Eigen::Matrix3d J = FootJacobian<double>(robot.leg(0), q);
   const double var = (1e-4 * 1e-4 + 0.035 * 0.035) / 12.0;

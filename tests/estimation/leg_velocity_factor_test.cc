@@ -28,7 +28,8 @@ Scene RestingFootScene(const RobotModel& robot, int leg, std::mt19937* rng) {
   s.v_w_b = 0.1 * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
   s.w_b = 0.3 * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
   s.gyro_bias = 0.01 * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
-  s.q_leg = LegJoints<double>(robot, leg, robot.NominalStanceJoints()) + 0.05 * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
+  s.q_leg = LegJoints<double>(robot, leg, robot.NominalStanceJoints()) +
+            0.05 * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
   const Eigen::Vector3d p = FootPosition<double>(robot.leg(leg), s.q_leg);
   const Eigen::Vector3d v_f_b = -(s.T_w_b.q.conjugate() * s.v_w_b + s.w_b.cross(p));
   s.dq_leg = FootJacobian<double>(robot.leg(leg), s.q_leg).inverse() * v_f_b;
@@ -49,8 +50,10 @@ TEST(LegVelocityFactorTest, ZeroForAFootAtRestAndWhitened) {
     const Scene s = RestingFootScene(robot, k, &rng);
     const LegVelocityMeasurement m =
         MakeLegVelocityMeasurement(robot.leg(k), s.q_leg, s.dq_leg, 0.01, s.w_b + s.gyro_bias, noise);
-    EXPECT_LT((m.sqrt_information.transpose() * m.sqrt_information * m.covariance - Eigen::Matrix3d::Identity()).norm(),
-              1e-9);
+    EXPECT_LT(
+        (m.sqrt_information.transpose() * m.sqrt_information * m.covariance - Eigen::Matrix3d::Identity())
+            .norm(),
+        1e-9);
     double pose[kPoseSize], sb[kSpeedBiasSize];
     Blocks(s, pose, sb);
     std::unique_ptr<ceres::CostFunction> cost(MakeLegVelocityFactor(m));
@@ -61,7 +64,8 @@ TEST(LegVelocityFactorTest, ZeroForAFootAtRestAndWhitened) {
     // The body 1 cm/s faster along W x than the legs say: r = L (R^T e).
     sb[0] += 0.01;
     ASSERT_TRUE(cost->Evaluate(blocks, r, nullptr));
-    const Eigen::Vector3d expected = m.sqrt_information * (s.T_w_b.q.conjugate() * Eigen::Vector3d(0.01, 0, 0));
+    const Eigen::Vector3d expected =
+        m.sqrt_information * (s.T_w_b.q.conjugate() * Eigen::Vector3d(0.01, 0, 0));
     EXPECT_LT((Eigen::Map<Eigen::Vector3d>(r) - expected).norm(), 1e-9);
   }
 }
@@ -82,7 +86,9 @@ TEST(LegVelocityFactorTest, CovarianceHasItsThreeTerms) {
   const Eigen::Matrix3d P = Hat<double>(FootPosition<double>(robot.leg(1), q));
   const double rate_var = 2.0 * 1e-8 / 12.0 / 1e-4;  // 2 s^2/12/dt^2, s = 1e-4 rad, dt = 10 ms
   const double gyro_var = 1.7e-3 * 1.7e-3 * 100.0;
-  EXPECT_LT((m.covariance - f.covariance - rate_var * J * J.transpose() - gyro_var * P * P.transpose()).norm(), 1e-15);
+  EXPECT_LT(
+      (m.covariance - f.covariance - rate_var * J * J.transpose() - gyro_var * P * P.transpose()).norm(),
+      1e-15);
 }
 
 TEST(LegVelocityFactorTest, JacobiansMatchNumericalDerivatives) {
@@ -95,8 +101,8 @@ TEST(LegVelocityFactorTest, JacobiansMatchNumericalDerivatives) {
   for (int trial = 0; trial < 20; ++trial) {
     const int k = trial % 4;
     Scene s = RestingFootScene(robot, k, &rng);
-    const LegVelocityMeasurement m =
-        MakeLegVelocityMeasurement(robot.leg(k), s.q_leg, s.dq_leg * 1.3, 0.01, s.w_b, LegVelocityNoiseOptions());
+    const LegVelocityMeasurement m = MakeLegVelocityMeasurement(robot.leg(k), s.q_leg, s.dq_leg * 1.3, 0.01,
+                                                                s.w_b, LegVelocityNoiseOptions());
     std::unique_ptr<ceres::CostFunction> cost(MakeLegVelocityFactor(m));
     double pose[kPoseSize], sb[kSpeedBiasSize];
     Blocks(s, pose, sb);

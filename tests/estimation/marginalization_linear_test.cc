@@ -84,12 +84,10 @@ TEST(MarginalizationTest, LinearChainMatchesFullSolveAndCovariance) {
   // the corresponding block of the full covariance. 1e-9 relative: round-off only.
   const Eigen::MatrixXd C_full =
       CeresCovariance(&full_problem, {full[2].data(), full[3].data(), full[4].data()});
-  const Eigen::MatrixXd C_red =
-      CeresCovariance(&red_problem, {red[2].data(), red[3].data(), red[4].data()});
+  const Eigen::MatrixXd C_red = CeresCovariance(&red_problem, {red[2].data(), red[3].data(), red[4].data()});
   EXPECT_LT(RelativeError(C_red, C_full), 1e-9);
-  std::cout << "linear chain: |dx|max ~ "
-            << (red[4] - full[4]).norm() << ", covariance rel. error " << RelativeError(C_red, C_full)
-            << "\n";
+  std::cout << "linear chain: |dx|max ~ " << (red[4] - full[4]).norm() << ", covariance rel. error "
+            << RelativeError(C_red, C_full) << "\n";
 }
 
 // ---------------------------------------------------------------------------------------
@@ -120,7 +118,8 @@ TEST(MarginalizationTest, ChainedPriorEqualsJointMarginalization) {
   for (auto& v : x) second.AddParameterBlock(v.data(), 3);
   second.AddResidualBlock(p1_cost.get(), nullptr, p1->blocks());
   for (const Factor& f : factors)
-    if (Touches(f, {1}) && !Touches(f, {0})) second.AddResidualBlock(f.cost.get(), nullptr, Ptrs(f.blocks, &x));
+    if (Touches(f, {1}) && !Touches(f, {0}))
+      second.AddResidualBlock(f.cost.get(), nullptr, Ptrs(f.blocks, &x));
   const auto chained = second.Marginalize({x[1].data()});
 
   Marginalizer joint;

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include <ceres/ceres.h>
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include "estimation/marginalization.h"
 #include "estimation/state_blocks.h"
@@ -44,7 +44,8 @@ Eigen::MatrixXd NumericalTangentJacobian(const ceres::CostFunction& cost, const 
   return N;
 }
 // Analytic tangent Jacobian = ambient Jacobian * PlusJacobian.
-std::vector<Eigen::MatrixXd> AnalyticTangentJacobians(const ceres::CostFunction& cost, const ceres::Manifold& m,
+std::vector<Eigen::MatrixXd> AnalyticTangentJacobians(const ceres::CostFunction& cost,
+                                                      const ceres::Manifold& m,
                                                       const std::vector<double*>& blocks) {
   const int rows = cost.num_residuals();
   std::vector<RowMajorMatrix> amb(blocks.size(), RowMajorMatrix(rows, 7));
@@ -123,7 +124,8 @@ TEST(MarginalizationTest, PoseChainOptimumUnchangedAndJacobianMatchesNumerical) 
     for (size_t k = 0; k < 2; ++k) {
       const Eigen::MatrixXd N = NumericalTangentJacobian(*prior_cost, manifold, prior->blocks(), k, 1e-5);
       EXPECT_LT(RelativeError(A[k], N), 1e-6) << "block " << k;
-      std::cout << "prior Jacobian at x_lin, block " << k << ": rel. error " << RelativeError(A[k], N) << "\n";
+      std::cout << "prior Jacobian at x_lin, block " << k << ": rel. error " << RelativeError(A[k], N)
+                << "\n";
     }
   }
   // Away from x_lin: translation-only displacement keeps the Jacobian exact (the Minus is a
@@ -165,7 +167,8 @@ TEST(MarginalizationTest, ChainedPosePriorEqualsJointMarginalization) {
   for (auto& p : x) second.AddParameterBlock(p.data(), kPoseSize, &manifold);
   second.AddResidualBlock(p1_cost.get(), nullptr, p1->blocks());
   for (const Factor& f : chain.factors)
-    if (Touches(f, {1}) && !Touches(f, {0})) second.AddResidualBlock(f.cost.get(), nullptr, PosePtrs(f.blocks, &x));
+    if (Touches(f, {1}) && !Touches(f, {0}))
+      second.AddResidualBlock(f.cost.get(), nullptr, PosePtrs(f.blocks, &x));
   const auto chained = second.Marginalize({x[1].data()});
 
   Marginalizer joint;

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include <ceres/ceres.h>
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include "estimation/marginalization.h"
 #include "tests/estimation/marginalization_test_problems.h"

@@ -141,7 +141,9 @@ inline void Polish(ceres::Problem* problem, int max_steps) {
       for (int k = crs.rows[static_cast<size_t>(r)]; k < crs.rows[static_cast<size_t>(r) + 1]; ++k)
         J(r, crs.cols[static_cast<size_t>(k)]) = crs.values[static_cast<size_t>(k)];
     const Eigen::VectorXd dx =
-        -(J.transpose() * J).ldlt().solve(Eigen::Map<const Eigen::VectorXd>(g.data(), static_cast<int>(g.size())));
+        -(J.transpose() * J)
+             .ldlt()
+             .solve(Eigen::Map<const Eigen::VectorXd>(g.data(), static_cast<int>(g.size())));
     int at = 0;
     for (double* b : blocks) {
       const ceres::Manifold* m = problem->GetManifold(b);
@@ -171,7 +173,6 @@ inline ceres::Solver::Summary SolveTight(ceres::Problem* problem) {
   Polish(problem, 100);
   return s;
 }
-
 
 // ---------------------------------------------------------------------------------------
 // Pose-graph helpers for the nonlinear tests.
@@ -244,20 +245,25 @@ inline PoseChain MakePoseChain(bool with_prior, std::mt19937* rng) {
   auto relative = [&](int a, int b) {
     const Eigen::Quaterniond qa = Q(c.truth[static_cast<size_t>(a)]), qb = Q(c.truth[static_cast<size_t>(b)]);
     RelativePoseError e;
-    e.p_ab = qa.conjugate() * (c.truth[static_cast<size_t>(b)].head<3>() - c.truth[static_cast<size_t>(a)].head<3>()) +
+    e.p_ab = qa.conjugate() *
+                 (c.truth[static_cast<size_t>(b)].head<3>() - c.truth[static_cast<size_t>(a)].head<3>()) +
              RandomVector(3, 0.05, rng);
     e.q_ab = (qa.conjugate() * qb * SmallRotation(0.03, rng)).normalized();
     e.sqrt_info = S_rel;
-    c.factors.push_back({std::make_shared<ceres::AutoDiffCostFunction<RelativePoseError, 6, 7, 7>>(
-                             new RelativePoseError(e)),
-                         {a, b}, nullptr});
+    c.factors.push_back(
+        {std::make_shared<ceres::AutoDiffCostFunction<RelativePoseError, 6, 7, 7>>(new RelativePoseError(e)),
+         {a, b},
+         nullptr});
   };
   if (with_prior) {
     AbsolutePoseError e;
-    e.x0 = MakePose(c.truth[0].head<3>() + RandomVector(3, 0.05, rng), Q(c.truth[0]) * SmallRotation(0.03, rng));
+    e.x0 =
+        MakePose(c.truth[0].head<3>() + RandomVector(3, 0.05, rng), Q(c.truth[0]) * SmallRotation(0.03, rng));
     e.sqrt_info = RandomSqrtInfo(6, 30.0, rng);
     c.factors.push_back(
-        {std::make_shared<ceres::AutoDiffCostFunction<AbsolutePoseError, 6, 7>>(new AbsolutePoseError(e)), {0}, nullptr});
+        {std::make_shared<ceres::AutoDiffCostFunction<AbsolutePoseError, 6, 7>>(new AbsolutePoseError(e)),
+         {0},
+         nullptr});
   }
   for (int i = 0; i + 1 < 5; ++i) relative(i, i + 1);
   for (int i = 0; i + 2 < 5; ++i) relative(i, i + 2);
@@ -316,25 +322,30 @@ struct WindowProblem {
     }
     // IMU-like factor: a dense 15-row linear residual over sb0, sb1 stands in for it.
     auto imu = std::make_shared<LinearResidual>(
-        std::vector<Eigen::MatrixXd>{RandomSqrtInfo(15, 3.0, &rng).leftCols(9), RandomSqrtInfo(15, 3.0, &rng).leftCols(9)},
+        std::vector<Eigen::MatrixXd>{RandomSqrtInfo(15, 3.0, &rng).leftCols(9),
+                                     RandomSqrtInfo(15, 3.0, &rng).leftCols(9)},
         RandomVector(15, 1.0, &rng));
     keep.push_back(imu);
     marg.AddResidualBlock(imu.get(), nullptr, {sb[0].data(), sb[1].data()});
     // A previous prior over everything Euclidean (dense).
     auto old_prior = std::make_shared<LinearResidual>(
-        std::vector<Eigen::MatrixXd>{RandomSqrtInfo(24, 1.0, &rng).leftCols(9), RandomSqrtInfo(24, 1.0, &rng).leftCols(9),
-                                     RandomSqrtInfo(24, 1.0, &rng).leftCols(3), RandomSqrtInfo(24, 1.0, &rng).leftCols(3)},
+        std::vector<Eigen::MatrixXd>{
+            RandomSqrtInfo(24, 1.0, &rng).leftCols(9), RandomSqrtInfo(24, 1.0, &rng).leftCols(9),
+            RandomSqrtInfo(24, 1.0, &rng).leftCols(3), RandomSqrtInfo(24, 1.0, &rng).leftCols(3)},
         RandomVector(24, 1.0, &rng));
     keep.push_back(old_prior);
-    marg.AddResidualBlock(old_prior.get(), nullptr, {sb[0].data(), sb[1].data(), feet[0].data(), feet[1].data()});
+    marg.AddResidualBlock(old_prior.get(), nullptr,
+                          {sb[0].data(), sb[1].data(), feet[0].data(), feet[1].data()});
     for (int p = 0; p < 3; ++p) {
       for (int f = 0; f < 2; ++f) {
         FootholdError e;
-        e.f_b = Q(poses[static_cast<size_t>(p)]).conjugate() * (feet[static_cast<size_t>(f)] - poses[static_cast<size_t>(p)].head<3>()) +
+        e.f_b = Q(poses[static_cast<size_t>(p)]).conjugate() *
+                    (feet[static_cast<size_t>(f)] - poses[static_cast<size_t>(p)].head<3>()) +
                 RandomVector(3, 0.01, &rng);
         auto c = std::make_shared<ceres::AutoDiffCostFunction<FootholdError, 3, 7, 3>>(new FootholdError(e));
         keep.push_back(c);
-        marg.AddResidualBlock(c.get(), &huber, {poses[static_cast<size_t>(p)].data(), feet[static_cast<size_t>(f)].data()});
+        marg.AddResidualBlock(c.get(), &huber,
+                              {poses[static_cast<size_t>(p)].data(), feet[static_cast<size_t>(f)].data()});
       }
     }
     gone = {poses[0].data(), sb[0].data()};

@@ -37,7 +37,8 @@ inline const Dataset& ShortTrot() {
 
 // Drives `estimator` through `ds` from its true start (truth/body.csv's first pose), calling
 // after_each (if any) after every measurement.
-inline void RunThrough(const Dataset& ds, Estimator* estimator, const std::function<void()>& after_each = nullptr) {
+inline void RunThrough(const Dataset& ds, Estimator* estimator,
+                       const std::function<void()>& after_each = nullptr) {
   static const RobotModel robot = RobotModel::LittleDog();
   EstimatorSetup setup;
   setup.robot = &robot;

@@ -66,8 +66,9 @@ TEST(SlidingWindowSmootherTest, StaticBlockIsEstimatedThroughMarginalisation) {
                          {smoother.newest_pose_block()});
       const Eigen::Vector3d z = guess.T_w_b.t + c_true + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
       sum += z - guess.T_w_b.t;
-      smoother.AddFactor(new ceres::AutoDiffCostFunction<OffsetResidual, 3, kPoseSize, 3>(new OffsetResidual{z, 0.01}),
-                         nullptr, {smoother.newest_pose_block(), c});
+      smoother.AddFactor(
+          new ceres::AutoDiffCostFunction<OffsetResidual, 3, kPoseSize, 3>(new OffsetResidual{z, 0.01}),
+          nullptr, {smoother.newest_pose_block(), c});
       const WindowSolveSummary summary = smoother.Solve();
       ASSERT_TRUE(summary.usable) << summary.message;
       EXPECT_LE(smoother.num_window_nodes(), 5u);
@@ -102,15 +103,16 @@ TEST(SlidingWindowSmootherTest, LandmarkStaysUntilItsLastObserverIsMarginalised)
     guess.t_ns = k * 100000000LL;
     guess.T_w_b = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.05 * k, 0.0, 0.0));
     smoother.AddNode(guess, nullptr);
-    smoother.AddFactor(MakePosePriorFactor(guess.T_w_b, Diagonal6(1e-3)), nullptr, {smoother.newest_pose_block()});
+    smoother.AddFactor(MakePosePriorFactor(guess.T_w_b, Diagonal6(1e-3)), nullptr,
+                       {smoother.newest_pose_block()});
     return guess.T_w_b.t;
   };
   int64_t last_observation = -1;
   for (int k = 1; k <= 4; ++k) {
     const Eigen::Vector3d p_w_b = add_node(k);
-    last_observation = smoother.AddFactor(
-        new ceres::AutoDiffCostFunction<LandmarkResidual, 3, kPoseSize, 3>(new LandmarkResidual{p_true - p_w_b, 0.01}),
-        nullptr, {smoother.newest_pose_block()}, {id});
+    last_observation = smoother.AddFactor(new ceres::AutoDiffCostFunction<LandmarkResidual, 3, kPoseSize, 3>(
+                                              new LandmarkResidual{p_true - p_w_b, 0.01}),
+                                          nullptr, {smoother.newest_pose_block()}, {id});
     if (k == 1) {
       // Before any solve the whitened residual is at the initial guess: |p_initial - p_true| / sigma.
       const std::optional<double> norm = smoother.ResidualNorm(last_observation);

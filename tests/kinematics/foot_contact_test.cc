@@ -21,10 +21,12 @@ TEST(FootContactTest, ContactPointInFootMapsBackToBody) {
   EXPECT_NEAR(p_f.norm(), r, 1e-15);  // on the sphere
   EXPECT_LT((ContactPointInFoot<double>(T_b_f.Rotation(), n_b, r) - p_f).norm(), 1e-16);
   // Round-off on numbers of order 0.2 m.
-  EXPECT_LT((ContactPointInBody<double>(T_b_f, n_b, r) - ContactPoint<double>(T_b_f.t, n_b, r)).norm(), 1e-15);
+  EXPECT_LT((ContactPointInBody<double>(T_b_f, n_b, r) - ContactPoint<double>(T_b_f.t, n_b, r)).norm(),
+            1e-15);
   // Rolling without slip about +y by 0.1 rad on flat ground (the top of the sphere moving
   // forward) carries the centre forward by the arc length 0.1 r: phi x (r n).
-  const Eigen::Vector3d d = RollingCentreDisplacement<double>(Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d::UnitZ(), r);
+  const Eigen::Vector3d d =
+      RollingCentreDisplacement<double>(Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d::UnitZ(), r);
   EXPECT_LT((d - Eigen::Vector3d(0.1 * r, 0, 0)).norm(), 1e-17);
 }
 

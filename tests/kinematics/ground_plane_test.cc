@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 namespace freedog {
 namespace {
@@ -34,9 +34,11 @@ TEST(GroundPlane, ExactOnFourCoplanarPoints) {
 
 TEST(GroundPlane, DegenerateInputsAreReported) {
   EXPECT_FALSE(FitGroundPlane({Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()}).ok);
-  EXPECT_FALSE(FitGroundPlane({Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), 2 * Eigen::Vector3d::UnitX()}).ok);
-  EXPECT_FALSE(FitGroundPlane({Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(),
-                               Eigen::Vector3d(std::nan(""), 0, 0)}).ok);
+  EXPECT_FALSE(
+      FitGroundPlane({Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), 2 * Eigen::Vector3d::UnitX()}).ok);
+  EXPECT_FALSE(
+      FitGroundPlane({Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), Eigen::Vector3d(std::nan(""), 0, 0)})
+          .ok);
 }
 
 }  // namespace

@@ -13,8 +13,8 @@
 namespace freedog {
 namespace {
 
-using testing_util::Sci;
 using testing_util::RandomInLimits;
+using testing_util::Sci;
 
 bool InLimits(const LegModel& leg, const Eigen::Vector3d& q, double slack) {
   for (int i = 0; i < 3; ++i) {

@@ -13,8 +13,8 @@
 namespace freedog {
 namespace {
 
-using testing_util::Sci;
 using testing_util::RandomInLimits;
+using testing_util::Sci;
 
 class LegKinematicsTest : public ::testing::Test {
  protected:
@@ -32,7 +32,8 @@ TEST_F(LegKinematicsTest, ZeroPoseMatchesHandComputation) {
   };
   double worst = 0.0;
   for (int l = 0; l < 4; ++l) {
-    worst = std::max(worst, (FootPosition<double>(robot_.leg(l), Eigen::Vector3d::Zero()) - expected[l]).norm());
+    worst =
+        std::max(worst, (FootPosition<double>(robot_.leg(l), Eigen::Vector3d::Zero()) - expected[l]).norm());
   }
   // Sums of a few numbers of order 0.1: round-off 1e-16; the brief's bound 1e-9 m.
   EXPECT_LT(worst, 1e-9);
@@ -70,18 +71,20 @@ TEST_F(LegKinematicsTest, NominalStanceMatchesHandComputation) {
   }
   EXPECT_LT(worst, 1e-9);  // IK polished to 1e-12 m; bound from the brief
   RecordProperty("nominal_fk_error_m", Sci(worst));
-  std::printf("[ figures  ] nominal-stance FK error %.3g m; fl (hx hy k) = (%.4f %.4f %.4f), "
-              "hl = (%.4f %.4f %.4f)\n", worst, q(0), q(1), q(2), q(6), q(7), q(8));
+  std::printf(
+      "[ figures  ] nominal-stance FK error %.3g m; fl (hx hy k) = (%.4f %.4f %.4f), "
+      "hl = (%.4f %.4f %.4f)\n",
+      worst, q(0), q(1), q(2), q(6), q(7), q(8));
   // The knees bend (not a straight leg) and front/hind bend opposite ways, inside limits.
   const Eigen::VectorXd lo = robot_.joint_lower_limits(), hi = robot_.joint_upper_limits();
   for (int j = 0; j < 12; ++j) {
     EXPECT_GE(q(j), lo(j));
     EXPECT_LE(q(j), hi(j));
   }
-  EXPECT_LT(q(2), -0.5);  // fl knee
-  EXPECT_LT(q(5), -0.5);  // fr knee
-  EXPECT_GT(q(8), 0.5);   // hl knee
-  EXPECT_GT(q(11), 0.5);  // hr knee
+  EXPECT_LT(q(2), -0.5);         // fl knee
+  EXPECT_LT(q(5), -0.5);         // fr knee
+  EXPECT_GT(q(8), 0.5);          // hl knee
+  EXPECT_GT(q(11), 0.5);         // hr knee
   EXPECT_NEAR(q(0), 0.0, 1e-9);  // hip roll zero: foot straight below
 }
 
@@ -106,7 +109,8 @@ TEST_F(LegKinematicsTest, JacobianMatchesCentralDifferences) {
       for (int i = 0; i < 3; ++i) {
         const Eigen::Vector3d d = Eigen::Vector3d::Unit(i) * h;
         J_num.col(i) = (FootPosition<double>(leg, Eigen::Vector3d(q + d)) -
-                        FootPosition<double>(leg, Eigen::Vector3d(q - d))) / (2 * h);
+                        FootPosition<double>(leg, Eigen::Vector3d(q - d))) /
+                       (2 * h);
       }
       worst = std::max(worst, (J_num - FootJacobian<double>(leg, q)).cwiseAbs().maxCoeff());
     }

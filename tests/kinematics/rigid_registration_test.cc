@@ -100,7 +100,8 @@ TEST(RigidRegistration, NoisyRecoveryIsBounded) {
 }
 
 TEST(RigidRegistration, DegenerateInputsAreReported) {
-  std::vector<Eigen::Vector3d> line = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.2, 0, 0)};
+  std::vector<Eigen::Vector3d> line = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0, 0),
+                                       Eigen::Vector3d(0.2, 0, 0)};
   EXPECT_FALSE(RegisterPointsLeastSquares(line, line).ok);
   EXPECT_FALSE(RegisterThreePoints(line.data(), line.data()).ok);
   std::vector<Eigen::Vector3d> two(line.begin(), line.begin() + 2);

@@ -33,7 +33,9 @@ std::string LoadError(const std::string& xml) {
   return "";
 }
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 TEST(RobotModelTest, LoadsLittleDog) {
   const RobotModel robot = RobotModel::LittleDog();

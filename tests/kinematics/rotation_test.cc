@@ -33,8 +33,8 @@ TEST(RotationTest, HatVeeAreInverse) {
 TEST(RotationTest, ExpLogRoundTripAllAngles) {
   std::mt19937 rng(7);
   // Angles from 1e-12 (Taylor branch) through pi - 1e-9 (near-pi branch).
-  const std::vector<double> angles = {0.0, 1e-12, 1e-8, 1e-5, 1e-4, 0.1, 1.0, 2.0, 3.0,
-                                      kPi - 1e-3, kPi - 1e-6, kPi - 1e-9};
+  const std::vector<double> angles = {0.0, 1e-12, 1e-8, 1e-5,       1e-4,       0.1,
+                                      1.0, 2.0,   3.0,  kPi - 1e-3, kPi - 1e-6, kPi - 1e-9};
   double worst = 0.0;
   for (double angle : angles) {
     for (int k = 0; k < 20; ++k) {
@@ -87,17 +87,21 @@ TEST(RotationTest, JacobiansMatchCentralDifferences) {
       const Eigen::Matrix3d Rp = ExpSO3<double>(Eigen::Vector3d(w + d));
       const Eigen::Matrix3d Rm = ExpSO3<double>(Eigen::Vector3d(w - d));
       Jr_num.col(i) = (LogSO3<double>(Eigen::Matrix3d(R.transpose() * Rp)) -
-                       LogSO3<double>(Eigen::Matrix3d(R.transpose() * Rm))) / (2 * h);
+                       LogSO3<double>(Eigen::Matrix3d(R.transpose() * Rm))) /
+                      (2 * h);
       Jl_num.col(i) = (LogSO3<double>(Eigen::Matrix3d(Rp * R.transpose())) -
-                       LogSO3<double>(Eigen::Matrix3d(Rm * R.transpose()))) / (2 * h);
+                       LogSO3<double>(Eigen::Matrix3d(Rm * R.transpose()))) /
+                      (2 * h);
     }
     worst = std::max(worst, (Jr_num - RightJacobianSO3<double>(w)).cwiseAbs().maxCoeff());
     worst = std::max(worst, (Jl_num - LeftJacobianSO3<double>(w)).cwiseAbs().maxCoeff());
     // Inverses: products with the Jacobians are the identity to round-off.
-    EXPECT_LT((RightJacobianInverseSO3<double>(w) * RightJacobianSO3<double>(w) -
-               Eigen::Matrix3d::Identity()).norm(), 1e-12);
-    EXPECT_LT((LeftJacobianInverseSO3<double>(w) * LeftJacobianSO3<double>(w) -
-               Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    EXPECT_LT((RightJacobianInverseSO3<double>(w) * RightJacobianSO3<double>(w) - Eigen::Matrix3d::Identity())
+                  .norm(),
+              1e-12);
+    EXPECT_LT(
+        (LeftJacobianInverseSO3<double>(w) * LeftJacobianSO3<double>(w) - Eigen::Matrix3d::Identity()).norm(),
+        1e-12);
   }
   // Central differences with h = 1e-6: truncation O(h^2) ~ 1e-12, round-off eps / h ~ 1e-10.
   EXPECT_LT(worst, 1e-8);
@@ -118,8 +122,10 @@ TEST(RotationTest, SlerpEndpointsAndMidpoint) {
   // Shortest arc: b and -b give the same path.
   Eigen::Quaterniond b_neg = b;
   b_neg.coeffs() = -b.coeffs();
-  EXPECT_LT((QuaternionSlerp(a, b_neg, 0.3).toRotationMatrix() - QuaternionSlerp(a, b, 0.3).toRotationMatrix()).norm(),
-            1e-14);
+  EXPECT_LT(
+      (QuaternionSlerp(a, b_neg, 0.3).toRotationMatrix() - QuaternionSlerp(a, b, 0.3).toRotationMatrix())
+          .norm(),
+      1e-14);
 }
 
 TEST(RotationTest, AverageRecoversMeanOfSymmetricPerturbations) {
@@ -127,7 +133,8 @@ TEST(RotationTest, AverageRecoversMeanOfSymmetricPerturbations) {
   std::vector<Eigen::Quaterniond> samples;
   for (int i = 0; i < 3; ++i) {
     for (double sign : {1.0, -1.0}) {
-      Eigen::Quaterniond q = mean * QuaternionExp<double>(Eigen::Vector3d(Eigen::Vector3d::Unit(i) * 0.3 * sign));
+      Eigen::Quaterniond q =
+          mean * QuaternionExp<double>(Eigen::Vector3d(Eigen::Vector3d::Unit(i) * 0.3 * sign));
       if (i == 1) q.coeffs() = -q.coeffs();  // sign ambiguity must not matter
       samples.push_back(q);
     }
@@ -141,7 +148,8 @@ TEST(RotationTest, AverageRecoversMeanOfSymmetricPerturbations) {
   EXPECT_LT((karcher.toRotationMatrix() - mean.toRotationMatrix()).norm(), 1e-12);
   // Weights: a single weighted sample dominates.
   const std::vector<double> weights = {1, 0, 0, 0, 0, 0};
-  EXPECT_LT((AverageRotations(samples, weights).toRotationMatrix() - samples[0].toRotationMatrix()).norm(), 1e-12);
+  EXPECT_LT((AverageRotations(samples, weights).toRotationMatrix() - samples[0].toRotationMatrix()).norm(),
+            1e-12);
   EXPECT_THROW(AverageRotations({}), std::invalid_argument);
 }
 

@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/marker_scenario.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "kinematics/rotation.h"
 #include "vision/apriltag_detector.h"
 
@@ -31,8 +31,9 @@ void CheckFamily(AprilTagFamily family, const std::vector<int>& ids) {
                         Eigen::Vector3d(0, 0, 0.5));
     const Eigen::Matrix3d R_w_tag_upright = (Eigen::Matrix3d() << 1, 0, 0, 0, 0, -1, 0, 1, 0).finished();
     const double tilt = 0.3 * (static_cast<double>(k) - 1.0);
-    const Rigid3d T_w_tag(Eigen::Matrix3d(R_w_tag_upright * ExpSO3<double>(Eigen::Vector3d(0.4 * tilt, tilt, 0.2 * k))),
-                          Eigen::Vector3d(0.03 * k, 0.5, 0.5 + 0.02 * k));
+    const Rigid3d T_w_tag(
+        Eigen::Matrix3d(R_w_tag_upright * ExpSO3<double>(Eigen::Vector3d(0.4 * tilt, tilt, 0.2 * k))),
+        Eigen::Vector3d(0.03 * k, 0.5, 0.5 + 0.02 * k));
     RenderScene scene;
     scene.plates.push_back(MakeCellPatternPlate(AprilTagCells(family, ids[k]), cell, T_w_tag, 0.01));
     PhotometricOptions photometric;

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "datasets/sim/simulation.h"
-#include "kinematics/robot_model.h"
 #include "kinematics/gravity.h"
+#include "kinematics/robot_model.h"
 
 namespace freedog {
 namespace {

@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/render/render_scene.h"
 #include "vision/camera_model.h"
 #include "vision/chessboard_detector.h"
@@ -65,7 +65,8 @@ TEST(CameraRendererTest, ChessboardCornersAreFoundAtTheirProjections) {
     std::vector<cv::Point2f> corners;
     ASSERT_TRUE(DetectChessboard(image, board, ChessboardDetectorOptions(), &corners)) << "view " << k;
     std::vector<Eigen::Vector2d> truth;
-    for (const Eigen::Vector3d& p : scene.chessboards[0].Corners()) truth.push_back(Project(options.camera, Eigen::Vector3d(poses[k] * p)));
+    for (const Eigen::Vector3d& p : scene.chessboards[0].Corners())
+      truth.push_back(Project(options.camera, Eigen::Vector3d(poses[k] * p)));
     const double rms = CornerRms(corners, truth);
     EXPECT_LT(rms, 0.3) << "view " << k;
     sum_squares += rms * rms * truth.size();

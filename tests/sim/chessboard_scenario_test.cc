@@ -84,11 +84,12 @@ TEST(ChessboardScenarioTest, CalibrationRecoversTrueIntrinsics) {
   const PinholeRadtand& truth = options.camera;
   const PinholeRadtand& c = result.camera;
   std::printf("%s", result.Report().c_str());
-  std::printf("relative errors: fx %.4f%% fy %.4f%% cx %.4f%% cy %.4f%%; k1 %+.5f k2 %+.5f p1 %+.6f p2 %+.6f\n",
-              100 * (c.fx / truth.fx - 1), 100 * (c.fy / truth.fy - 1), 100 * (c.cx / truth.cx - 1),
-              100 * (c.cy / truth.cy - 1), c.k1 - truth.k1, c.k2 - truth.k2, c.p1 - truth.p1, c.p2 - truth.p2);
-  std::printf("dataset %.2f s, detection + calibration %.2f s\n", std::chrono::duration<double>(t1 - t0).count(),
-              std::chrono::duration<double>(t2 - t1).count());
+  std::printf(
+      "relative errors: fx %.4f%% fy %.4f%% cx %.4f%% cy %.4f%%; k1 %+.5f k2 %+.5f p1 %+.6f p2 %+.6f\n",
+      100 * (c.fx / truth.fx - 1), 100 * (c.fy / truth.fy - 1), 100 * (c.cx / truth.cx - 1),
+      100 * (c.cy / truth.cy - 1), c.k1 - truth.k1, c.k2 - truth.k2, c.p1 - truth.p1, c.p2 - truth.p2);
+  std::printf("dataset %.2f s, detection + calibration %.2f s\n",
+              std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count());
   EXPECT_EQ(result.NumGoodViews(), static_cast<int>(dataset.frames.size()));
   EXPECT_LT(result.rms_reprojection_error_px, 0.2);
   EXPECT_LT(std::abs(c.fx / truth.fx - 1.0), 0.002);
@@ -101,11 +102,15 @@ TEST(ChessboardScenarioTest, CalibrationRecoversTrueIntrinsics) {
   EXPECT_GT(result.camera_sigma.fx, 0.0);
 
 #ifdef FREEDOG_CALIBRATE_BIN
-  const fs::path dir = fs::temp_directory_path() / ("freedog_chessboard_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+  const fs::path dir =
+      fs::temp_directory_path() /
+      ("freedog_chessboard_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+       std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
   WriteDataset(dataset, (dir / "dataset").string());
   const fs::path out = dir / "camera.yaml";
-  const std::string command = std::string(FREEDOG_CALIBRATE_BIN) + " intrinsics --dataset " + (dir / "dataset").string() +
-                              " --board 9x6 --square 0.025 --out " + out.string() + " > " + (dir / "log.txt").string() + " 2>&1";
+  const std::string command = std::string(FREEDOG_CALIBRATE_BIN) + " intrinsics --dataset " +
+                              (dir / "dataset").string() + " --board 9x6 --square 0.025 --out " +
+                              out.string() + " > " + (dir / "log.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   cv::FileStorage file(out.string(), cv::FileStorage::READ);
   ASSERT_TRUE(file.isOpened());

@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/chessboard_scenario.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "kinematics/rotation.h"
 #include "vision/ground_mosaic.h"
 #include "vision/ground_rectification.h"
@@ -21,8 +21,8 @@ namespace {
 Rigid3d Camera(double x0, double y0, double yaw, double pitch) {
   Eigen::Matrix3d R_forward;  // C's z along W's x, C's x along -y, C's y along -z
   R_forward << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  const Eigen::Matrix3d R = ExpSO3<double>(Eigen::Vector3d(0, 0, yaw)) * R_forward *
-                            ExpSO3<double>(Eigen::Vector3d(-pitch, 0, 0));
+  const Eigen::Matrix3d R =
+      ExpSO3<double>(Eigen::Vector3d(0, 0, yaw)) * R_forward * ExpSO3<double>(Eigen::Vector3d(-pitch, 0, 0));
   return Rigid3d(R, Eigen::Vector3d(x0, y0, 0.3));
 }
 
@@ -102,10 +102,12 @@ TEST(GroundRectificationRender, PatchesLandWithinOneCellAtOneMetre) {
     worst = std::max(worst, e);
     EXPECT_LE(e, grid.resolution) << "patch at " << truth.transpose() << " range "
                                   << (Eigen::Vector3d(truth.x(), truth.y(), 0) - T_w_c.t).norm();
-    EXPECT_GT(cv::pointPolygonTest(outline, cv::Point2f(static_cast<float>(truth.x()), static_cast<float>(truth.y())), false), 0);
+    EXPECT_GT(cv::pointPolygonTest(
+                  outline, cv::Point2f(static_cast<float>(truth.x()), static_cast<float>(truth.y())), false),
+              0);
   }
-  std::printf("rectified patch centres at 0.85-1.25 m range: worst error %.2f mm (cell %.0f mm)\n", 1e3 * worst,
-              1e3 * grid.resolution);
+  std::printf("rectified patch centres at 0.85-1.25 m range: worst error %.2f mm (cell %.0f mm)\n",
+              1e3 * worst, 1e3 * grid.resolution);
   // Behind the camera and beyond max_range nothing is valid.
   EXPECT_EQ(overhead.valid.at<uint8_t>(0, 0), 0);
 
@@ -117,7 +119,8 @@ TEST(GroundRectificationRender, PatchesLandWithinOneCellAtOneMetre) {
   const Rigid3d T_w_c2 = Camera(0.15, 0.1, -0.2, 0.45);
   mosaic.Add(RectifyGround(renderer.Render(scene, T_w_c2, photometric), camera, T_w_c2, grid), 0.5);
   const std::vector<Eigen::Vector2d> blended = RedCentroids(mosaic.image(), grid);
-  for (const Eigen::Vector2d& truth : PatchCentres()) EXPECT_LE(NearestDistance(blended, truth), grid.resolution);
+  for (const Eigen::Vector2d& truth : PatchCentres())
+    EXPECT_LE(NearestDistance(blended, truth), grid.resolution);
   EXPECT_GT(mosaic.confidence().at<float>(70, 70), 0.0f);
   EXPECT_EQ(mosaic.confidence().at<float>(0, 0), 0.0f);
 }
@@ -130,8 +133,8 @@ TEST(GroundRectification, BadInput) {
   bad.resolution = 0.0;
   std::string error;
   EXPECT_FALSE(bad.IsValid(&error));
-  EXPECT_TRUE(VisibleGroundPolygon(camera, cv::Size(640, 480), Rigid3d::FromTranslation(Eigen::Vector3d(0, 0, -1)),
-                                   Grid())
+  EXPECT_TRUE(VisibleGroundPolygon(camera, cv::Size(640, 480),
+                                   Rigid3d::FromTranslation(Eigen::Vector3d(0, 0, -1)), Grid())
                   .empty());
   GroundMosaic mosaic(GroundMosaicOptions{});
   OverheadImage wrong;

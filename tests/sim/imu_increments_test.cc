@@ -17,7 +17,9 @@ TEST(SimImuIncrements, ConstantRateAndAccelerationAreRecovered) {
   const Eigen::Vector3d a_w(0.5, -0.1, 0.2);  // m/s^2, in W
   const Eigen::Vector3d g(0.0, 0.0, -kGravity);
   const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
-  auto q_at = [&](double t) { return q0 * Eigen::Quaterniond(Eigen::AngleAxisd(w_b.norm() * t, w_b.normalized())); };
+  auto q_at = [&](double t) {
+    return q0 * Eigen::Quaterniond(Eigen::AngleAxisd(w_b.norm() * t, w_b.normalized()));
+  };
   ImuIncrements inc;
   inc.set_gravity(g);
   EXPECT_FALSE(inc.has_interval());

@@ -36,8 +36,8 @@ TEST(SimImuModel, WhiteNoiseMatchesDensity) {
   std::vector<double> gyro, accel;
   const Eigen::Vector3d f(0.0, 0.0, kGravity);
   for (int i = 0; i < 20000; ++i) {
-    const ImuSample s = imu.Measure(i * 10000000LL, Eigen::Vector3d::Zero(), f,
-                                    Eigen::Quaterniond::Identity());
+    const ImuSample s =
+        imu.Measure(i * 10000000LL, Eigen::Vector3d::Zero(), f, Eigen::Quaterniond::Identity());
     for (int k = 0; k < 3; ++k) gyro.push_back(s.gyro[k] - g0[k]);
     for (int k = 0; k < 3; ++k) accel.push_back(s.accel[k] - f[k] - a0[k]);
   }
@@ -107,10 +107,10 @@ TEST(SimImuModel, OrientationEstimateDriftsSlowly) {
 TEST(SimImuModel, SameSeedSameSamples) {
   ImuModel a(ImuOptions(), 5), b(ImuOptions(), 5);
   for (int i = 0; i < 100; ++i) {
-    const ImuSample sa = a.Measure(i, Eigen::Vector3d::Ones(), Eigen::Vector3d::Ones(),
-                                   Eigen::Quaterniond::Identity());
-    const ImuSample sb = b.Measure(i, Eigen::Vector3d::Ones(), Eigen::Vector3d::Ones(),
-                                   Eigen::Quaterniond::Identity());
+    const ImuSample sa =
+        a.Measure(i, Eigen::Vector3d::Ones(), Eigen::Vector3d::Ones(), Eigen::Quaterniond::Identity());
+    const ImuSample sb =
+        b.Measure(i, Eigen::Vector3d::Ones(), Eigen::Vector3d::Ones(), Eigen::Quaterniond::Identity());
     EXPECT_EQ(sa.gyro, sb.gyro);
     EXPECT_EQ(sa.accel, sb.accel);
     EXPECT_EQ(sa.orientation->coeffs(), sb.orientation->coeffs());

@@ -40,7 +40,8 @@ Rigid3d BodyPoseAt(const std::vector<BodyStateSample>& body, int64_t t_ns) {
   const BodyStateSample& b = *it;
   const BodyStateSample& a = *(it - 1);
   const double s = b.t_ns > a.t_ns ? static_cast<double>(t_ns - a.t_ns) / (b.t_ns - a.t_ns) : 1.0;
-  return Rigid3d(a.q_w_b.normalized().slerp(s, b.q_w_b.normalized()).normalized(), a.p_w_b + s * (b.p_w_b - a.p_w_b));
+  return Rigid3d(a.q_w_b.normalized().slerp(s, b.q_w_b.normalized()).normalized(),
+                 a.p_w_b + s * (b.p_w_b - a.p_w_b));
 }
 
 // Signed distance of ground point p from the polyline (positive on its left), or nothing
@@ -121,8 +122,11 @@ TEST(LineCourseFollowing, SteeringCorrelatesWithTheTrueOffset) {
   const LineFollowerOptions follower_options;
   LineFollower follower(follower_options);
   // The band's centre row, as LineFollower::Process cuts it.
-  const int top = static_cast<int>(std::lround((follower_options.band_center - 0.5 * follower_options.band_height) * height));
-  const int bottom = std::max(top + 1, static_cast<int>(std::lround((follower_options.band_center + 0.5 * follower_options.band_height) * height)));
+  const int top = static_cast<int>(
+      std::lround((follower_options.band_center - 0.5 * follower_options.band_height) * height));
+  const int bottom =
+      std::max(top + 1, static_cast<int>(std::lround(
+                            (follower_options.band_center + 0.5 * follower_options.band_height) * height)));
   const double v_band = 0.5 * (top + bottom - 1);
   const double centre = 0.5 * (width - 1);
 
@@ -149,11 +153,13 @@ TEST(LineCourseFollowing, SteeringCorrelatesWithTheTrueOffset) {
   double lo = *std::min_element(true_offset.begin(), true_offset.end());
   double hi = *std::max_element(true_offset.begin(), true_offset.end());
   double mean_abs_error_px = 0.0;
-  for (size_t i = 0; i < offset.size(); ++i) mean_abs_error_px += std::abs(offset[i] - true_offset[i]) * 0.5 * width;
+  for (size_t i = 0; i < offset.size(); ++i)
+    mean_abs_error_px += std::abs(offset[i] - true_offset[i]) * 0.5 * width;
   mean_abs_error_px /= offset.size();
-  std::printf("line_course: %zu frames compared (%d with the line in the band, %d not found), true offset in "
-              "[%.3f, %.3f], correlation offset %.4f, steering %.4f, mean |error| %.2f px\n",
-              true_offset.size(), compared, not_found, lo, hi, c_offset, c_steering, mean_abs_error_px);
+  std::printf(
+      "line_course: %zu frames compared (%d with the line in the band, %d not found), true offset in "
+      "[%.3f, %.3f], correlation offset %.4f, steering %.4f, mean |error| %.2f px\n",
+      true_offset.size(), compared, not_found, lo, hi, c_offset, c_steering, mean_abs_error_px);
   EXPECT_LE(not_found, compared / 20);
   EXPECT_GE(c_offset, 0.95);
   EXPECT_GE(c_steering, 0.95);

@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "datasets/sim/render/camera_renderer.h"
-#include "datasets/sim/chessboard_scenario.h"
 #include "datasets/random_stream.h"
+#include "datasets/sim/chessboard_scenario.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "kinematics/rotation.h"
 #include "vision/line_follower.h"
 
@@ -30,7 +30,8 @@ double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
 
 TEST(LineFollowerRender, OffsetCorrelatesWithTruth) {
   PinholeRadtand camera = DefaultChessboardScenarioCamera();
-  camera.fx /= 2, camera.fy /= 2, camera.cx = (camera.cx + 0.5) / 2 - 0.5, camera.cy = (camera.cy + 0.5) / 2 - 0.5;
+  camera.fx /= 2, camera.fy /= 2, camera.cx = (camera.cx + 0.5) / 2 - 0.5,
+                                  camera.cy = (camera.cy + 0.5) / 2 - 0.5;
   CameraRendererOptions render_options;
   render_options.image_width = 320;
   render_options.image_height = 240;
@@ -39,12 +40,14 @@ TEST(LineFollowerRender, OffsetCorrelatesWithTruth) {
   // Camera 0.2 m above the ground looking along +x of W, pitched down by 0.5 rad.
   Eigen::Matrix3d R_forward;
   R_forward << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  const Rigid3d T_w_c(Eigen::Matrix3d(R_forward * ExpSO3<double>(Eigen::Vector3d(-0.5, 0, 0))), Eigen::Vector3d(0, 0, 0.2));
+  const Rigid3d T_w_c(Eigen::Matrix3d(R_forward * ExpSO3<double>(Eigen::Vector3d(-0.5, 0, 0))),
+                      Eigen::Vector3d(0, 0, 0.2));
   LineFollowerOptions options;
   LineFollower follower(options);
   // Where the band's centre row looks at on the ground (the look-ahead distance).
   Eigen::Vector3d ray;
-  ASSERT_TRUE(Unproject(camera, Eigen::Vector2d(camera.cx, options.band_center * render_options.image_height), &ray));
+  ASSERT_TRUE(
+      Unproject(camera, Eigen::Vector2d(camera.cx, options.band_center * render_options.image_height), &ray));
   const Eigen::Vector3d d_w = T_w_c.Rotation() * ray;
   const double look_ahead = T_w_c.t.z() / -d_w.z() * d_w.x();
   RandomStream random(5, "line_follower");
@@ -55,7 +58,8 @@ TEST(LineFollowerRender, OffsetCorrelatesWithTruth) {
     RenderScene scene;
     RenderPaintedLine line;
     line.width = 0.02;
-    line.points_xy = {Eigen::Vector2d(-1.0, y0 - std::tan(heading)), Eigen::Vector2d(3.0, y0 + 3.0 * std::tan(heading))};
+    line.points_xy = {Eigen::Vector2d(-1.0, y0 - std::tan(heading)),
+                      Eigen::Vector2d(3.0, y0 + 3.0 * std::tan(heading))};
     scene.lines.push_back(line);
     PhotometricOptions photometric;
     photometric.noise_sigma = 1.5;
@@ -71,7 +75,8 @@ TEST(LineFollowerRender, OffsetCorrelatesWithTruth) {
     if (std::abs(right) > 0.02 && (obs.steering > 0) == (right > 0)) ++wrong_sign;
   }
   const double r = Correlation(truth, measured);
-  std::printf("line following: correlation %.4f over %zu frames (look-ahead %.2f m)\n", r, truth.size(), look_ahead);
+  std::printf("line following: correlation %.4f over %zu frames (look-ahead %.2f m)\n", r, truth.size(),
+              look_ahead);
   EXPECT_GE(r, 0.95);
   EXPECT_EQ(wrong_sign, 0);  // line on the right -> steer right (negative)
 }

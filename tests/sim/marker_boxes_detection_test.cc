@@ -38,7 +38,8 @@ void ScoreFrame(const MarkerBoxesFrame& f, const std::vector<MarkerDetection>& d
   std::map<int, bool> found;
   for (const MarkerDetection& d : detections) {
     const auto it = truth.find(d.id);
-    bool correct = it != truth.end() && it->second->in_front && d.corners.size() == it->second->corners.size();
+    bool correct =
+        it != truth.end() && it->second->in_front && d.corners.size() == it->second->corners.size();
     double sq = 0.0, worst = 0.0;
     if (correct) {
       for (size_t i = 0; i < d.corners.size(); ++i) {
@@ -50,7 +51,8 @@ void ScoreFrame(const MarkerBoxesFrame& f, const std::vector<MarkerDetection>& d
     }
     if (!correct) {
       ++s->false_positives;
-      if (misses) misses->push_back("frame " + std::to_string(f.index) + ": false positive id " + std::to_string(d.id));
+      if (misses)
+        misses->push_back("frame " + std::to_string(f.index) + ": false positive id " + std::to_string(d.id));
       continue;
     }
     const MarkerTruth& t = *it->second;
@@ -71,8 +73,8 @@ void ScoreFrame(const MarkerBoxesFrame& f, const std::vector<MarkerDetection>& d
       ++s->detected;
     } else if (misses) {
       char buf[160];
-      std::snprintf(buf, sizeof(buf), "frame %d: missed id %d (height %.1f px, view angle %.1f deg)", f.index, t.id,
-                    t.height_px, t.view_angle * 180.0 / M_PI);
+      std::snprintf(buf, sizeof(buf), "frame %d: missed id %d (height %.1f px, view angle %.1f deg)", f.index,
+                    t.id, t.height_px, t.view_angle * 180.0 / M_PI);
       misses->push_back(buf);
     }
   }
@@ -92,10 +94,12 @@ Score ScoreFrames(int first, int count, std::vector<std::string>* misses) {
 }
 
 void Print(const char* what, const Score& s) {
-  std::printf("%s: %d eligible, %d detected (%.2f %%), %d false positives, corner RMS %.3f px over %d corners "
-              "(max %.3f px); %d further detections of partly occluded, oblique or small markers (worst corner %.2f px)\n",
-              what, s.eligible, s.detected, 100.0 * s.Rate(), s.false_positives, s.RmsPx(), s.corners,
-              s.max_corner_error, s.other_detections, s.max_other_corner_error);
+  std::printf(
+      "%s: %d eligible, %d detected (%.2f %%), %d false positives, corner RMS %.3f px over %d corners "
+      "(max %.3f px); %d further detections of partly occluded, oblique or small markers (worst corner %.2f "
+      "px)\n",
+      what, s.eligible, s.detected, 100.0 * s.Rate(), s.false_positives, s.RmsPx(), s.corners,
+      s.max_corner_error, s.other_detections, s.max_other_corner_error);
 }
 
 TEST(MarkerBoxesDetection, RenderedSubsetMeetsTargets) {

@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "datasets/sim/render/camera_renderer.h"
+#include "datasets/random_stream.h"
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/marker_scenario.h"
-#include "datasets/random_stream.h"
+#include "datasets/sim/render/camera_renderer.h"
 #include "kinematics/rotation.h"
 #include "vision/color_band_detector.h"
 #include "vision/marker_pose.h"
@@ -39,7 +39,8 @@ TEST(MarkerPoseRender, OneMetreMedianErrors) {
     const ColorBandMarker& marker = library.markers[k % library.markers.size()];
     const double azimuth = random.Uniform(0.0, 2.0 * M_PI), tilt = random.Uniform(0.0, 0.7);
     const Eigen::Matrix3d R_w_m =
-        R_w_m0 * ExpSO3<double>(Eigen::Vector3d(tilt * std::cos(azimuth), tilt * std::sin(azimuth), random.Uniform(-0.4, 0.4)));
+        R_w_m0 * ExpSO3<double>(Eigen::Vector3d(tilt * std::cos(azimuth), tilt * std::sin(azimuth),
+                                                random.Uniform(-0.4, 0.4)));
     const Eigen::Vector3d direction(random.Uniform(-0.25, 0.25), 1.0, random.Uniform(-0.2, 0.2));
     const Rigid3d T_w_m(R_w_m, Eigen::Vector3d(T_w_c.t + direction.normalized()));  // 1 m from the camera
     RenderScene scene;
@@ -69,7 +70,8 @@ TEST(MarkerPoseRender, OneMetreMedianErrors) {
   const double median_t = Median(translation_errors), median_r = Median(rotation_errors);
   std::printf("marker pose at 1 m over %zu views: median error %.2f mm (max %.2f), %.3f deg (max %.3f)\n",
               translation_errors.size(), 1e3 * median_t,
-              1e3 * *std::max_element(translation_errors.begin(), translation_errors.end()), median_r * 180.0 / M_PI,
+              1e3 * *std::max_element(translation_errors.begin(), translation_errors.end()),
+              median_r * 180.0 / M_PI,
               *std::max_element(rotation_errors.begin(), rotation_errors.end()) * 180.0 / M_PI);
   EXPECT_LE(median_t, 0.005);
   EXPECT_LE(median_r, M_PI / 180.0);

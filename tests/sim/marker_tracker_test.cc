@@ -22,7 +22,7 @@ TEST(MarkerTrackerRender, TracksAndRedetectsAfterOcclusion) {
   options.renderer.image_height = 240;
   options.renderer.supersampling = 2;
   options.camera.fx /= 2, options.camera.fy /= 2, options.camera.cx = (options.camera.cx + 0.5) / 2 - 0.5,
-      options.camera.cy = (options.camera.cy + 0.5) / 2 - 0.5;
+                                                  options.camera.cy = (options.camera.cy + 0.5) / 2 - 0.5;
   options.noise_sigma = 1.0;
   const MarkerBoxesScenario scenario(options);
   const CameraRenderer renderer(options.camera, options.renderer);
@@ -38,7 +38,8 @@ TEST(MarkerTrackerRender, TracksAndRedetectsAfterOcclusion) {
   int corners = 0, frames_with_marker = 0;
   for (int i = 0; i < num_frames; ++i) {
     const double yaw = -0.3 + 0.02 * i;
-    const Eigen::Vector3d dir = (ExpSO3<double>(Eigen::Vector3d(0, 0, yaw)) * n_w + Eigen::Vector3d(0, 0, 0.35)).normalized();
+    const Eigen::Vector3d dir =
+        (ExpSO3<double>(Eigen::Vector3d(0, 0, yaw)) * n_w + Eigen::Vector3d(0, 0, 0.35)).normalized();
     const Eigen::Vector3d p = T_w_m.t + 0.5 * dir;
     const Eigen::Vector3d z = (T_w_m.t - p).normalized(), x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
     Eigen::Matrix3d R;
@@ -75,8 +76,9 @@ TEST(MarkerTrackerRender, TracksAndRedetectsAfterOcclusion) {
   }
   const MarkerTrackerStats& stats = tracker.stats();
   const double rms = std::sqrt(sum_sq / corners);
-  std::printf("tracker: %d frames, %d detector runs, %d tracked, %d lost; corner RMS %.3f px over %d frames\n",
-              stats.frames, stats.detector_runs, stats.tracked_frames, stats.lost, rms, frames_with_marker);
+  std::printf(
+      "tracker: %d frames, %d detector runs, %d tracked, %d lost; corner RMS %.3f px over %d frames\n",
+      stats.frames, stats.detector_runs, stats.tracked_frames, stats.lost, rms, frames_with_marker);
   // Start, frame 10, loss at the occlusion, one empty re-detection while hidden, recovery, 27.
   EXPECT_LE(stats.detector_runs, 6);
   EXPECT_GE(stats.lost, 1);

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include "datasets/sim/mujoco_robot.h"
+#include "kinematics/gravity.h"
 #include "kinematics/leg_kinematics.h"
 #include "kinematics/robot_model.h"
-#include "kinematics/gravity.h"
 
 namespace freedog {
 namespace {
@@ -87,8 +87,8 @@ TEST(SimMjcfBuilder, MujocoFootCentresMatchForwardKinematics) {
     Eigen::VectorXd q(robot.num_joints());
     for (int j = 0; j < q.size(); ++j) q[j] = lower[j] + (upper[j] - lower[j]) * u(rng);
     const Eigen::Vector3d p_w_b(u(rng) - 0.5, u(rng) - 0.5, 0.3 + u(rng));
-    const Eigen::Quaterniond q_w_b =
-        Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * u(rng), Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized()));
+    const Eigen::Quaterniond q_w_b = Eigen::Quaterniond(Eigen::AngleAxisd(
+        2.0 * u(rng), Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized()));
     sim.SetState(p_w_b, q_w_b, q);
     const Eigen::VectorXd q_sim = sim.JointAngles();
     ASSERT_EQ(q_sim, q);

@@ -35,8 +35,7 @@ TEST(SimMocapModel, NoiseMatchesOptions) {
   }
   EXPECT_LT((mean / n).norm(), 1e-5);
   EXPECT_NEAR(std::sqrt(sp / (3 * n)), options.position_sigma_m, 0.03 * options.position_sigma_m);
-  EXPECT_NEAR(std::sqrt(sq / (3 * n)), options.orientation_sigma_rad,
-              0.03 * options.orientation_sigma_rad);
+  EXPECT_NEAR(std::sqrt(sq / (3 * n)), options.orientation_sigma_rad, 0.03 * options.orientation_sigma_rad);
 }
 
 }  // namespace

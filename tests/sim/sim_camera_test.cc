@@ -71,9 +71,9 @@ TEST(SimCameraSchedule, FirewireRunsAheadAndRedeliversOldFramesWithTheirOldStamp
     }
     ++stale;
     // The old frame: same stamp and image as its first delivery, up to a second old.
-    const CameraFrameTiming& original = *std::find_if(frames.begin(), frames.end(), [&](const CameraFrameTiming& g) {
-      return !g.redelivered && g.source == f.source;
-    });
+    const CameraFrameTiming& original =
+        *std::find_if(frames.begin(), frames.end(),
+                      [&](const CameraFrameTiming& g) { return !g.redelivered && g.source == f.source; });
     EXPECT_EQ(f.t_stamp_ns, original.t_stamp_ns);
     const double age_s = (f.t_arrival_ns - original.t_arrival_ns) * 1e-9;
     EXPECT_GE(age_s, fw.stale_min_age_s);
@@ -120,7 +120,8 @@ TEST(SimCameraInTheLoop, ImagesShowTheSceneAtStampPlusTd) {
   const Rigid3d T_b_c = robot.T_b_c();
   EXPECT_LT((d.truth.calibration->T_b_c->translation - T_b_c.t).norm(), 1e-12);
   EXPECT_NE(*d.calibration.td_s, *d.truth.calibration->td_s);
-  EXPECT_LE(std::abs(*d.calibration.td_s - *d.truth.calibration->td_s), options.camera_options.nominal_td_error_s);
+  EXPECT_LE(std::abs(*d.calibration.td_s - *d.truth.calibration->td_s),
+            options.camera_options.nominal_td_error_s);
   EXPECT_LE((d.calibration.T_b_c->translation - T_b_c.t).cwiseAbs().maxCoeff(),
             options.camera_options.nominal_translation_error_m);
   EXPECT_LE(std::abs(d.calibration.camera->fx / d.truth.calibration->camera->fx - 1.0),
@@ -159,7 +160,10 @@ TEST(SimCameraInTheLoop, ImagesShowTheSceneAtStampPlusTd) {
     const BodyStateSample* b = a;
     for (const BodyStateSample& s : d.truth.body) {
       if (s.t_ns <= t_ns) a = &s;
-      if (s.t_ns >= t_ns) { b = &s; break; }
+      if (s.t_ns >= t_ns) {
+        b = &s;
+        break;
+      }
     }
     const double u = b->t_ns > a->t_ns ? static_cast<double>(t_ns - a->t_ns) / (b->t_ns - a->t_ns) : 0.0;
     return Rigid3d(a->q_w_b.slerp(u, b->q_w_b).normalized(), a->p_w_b + u * (b->p_w_b - a->p_w_b)) * T_b_c;

@@ -32,8 +32,7 @@ std::map<std::string, std::string> Snapshot(const fs::path& dir) {
 class SimDataset : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("freedog_sim_dataset_test_" + std::to_string(::getpid()));
+    root_ = fs::temp_directory_path() / ("freedog_sim_dataset_test_" + std::to_string(::getpid()));
     fs::remove_all(root_);
     fs::create_directories(root_);
   }
@@ -56,8 +55,7 @@ TEST_F(SimDataset, WritesAVersionOneDatasetThatReadsBack) {
   const fs::path dir = root_ / "walk";
   WriteDataset(result.dataset, dir.string());
   for (const char* file : {"dataset.yaml", "calibration.yaml", "joints.csv", "imu.csv", "feet.csv",
-                           "mocap.csv", "truth/body.csv", "truth/contacts.csv",
-                           "truth/calibration.yaml"}) {
+                           "mocap.csv", "truth/body.csv", "truth/contacts.csv", "truth/calibration.yaml"}) {
     EXPECT_TRUE(fs::exists(dir / file)) << file;
   }
   const Dataset read = ReadDataset(dir.string());

@@ -46,7 +46,8 @@ TEST(SimScenarios, SwayLatencySeesTheWholeChessboard) {
   const SimResult r = RunSimulation(RobotModel::LittleDog(), options, 0);
   ASSERT_GT(r.dataset.frames.size(), 30u);
   const RobotModel robot = RobotModel::LittleDog();
-  const Rigid3d T_w_c0 = Rigid3d(Eigen::Quaterniond::Identity(), r.dataset.truth.body.front().p_w_b) * robot.T_b_c();
+  const Rigid3d T_w_c0 =
+      Rigid3d(Eigen::Quaterniond::Identity(), r.dataset.truth.body.front().p_w_b) * robot.T_b_c();
   const RenderScene scene = MakeSimScene(options.scene, T_w_c0, 0);
   ASSERT_EQ(scene.chessboards.size(), 1u);
   const RenderChessboard& board = scene.chessboards[0];

@@ -77,8 +77,8 @@ TEST(SimTrotGait, SteeringTurnsThePathButNotTheFeetOnTheGround) {
   EXPECT_GT(end.p_w_b.y(), 0.02);
   // Commands beyond the clamp are clamped.
   gait.SetTurnRate(t_steer + 0.5, 100.0);
-  const double yaw_clamped = 2.0 * std::atan2(gait.PlanAt(gait.duration_s()).q_w_b.z(),
-                                              gait.PlanAt(gait.duration_s()).q_w_b.w());
+  const double yaw_clamped =
+      2.0 * std::atan2(gait.PlanAt(gait.duration_s()).q_w_b.z(), gait.PlanAt(gait.duration_s()).q_w_b.w());
   EXPECT_LT(yaw_clamped, yaw + options.max_turn_rate_rad_s * full_speed_time);
 }
 

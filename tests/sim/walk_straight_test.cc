@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "datasets/sim/simulation.h"
-#include "kinematics/robot_model.h"
 #include "kinematics/gravity.h"
+#include "kinematics/robot_model.h"
 
 namespace freedog {
 namespace {
@@ -12,8 +12,7 @@ namespace {
 // The thesis §4.4 odometry trial: 40 crawl steps of 8 cm, ~55 s, the body travels ~0.8 m.
 // One run shared by the tests below (about 1-2 s in Release).
 const SimResult& WalkStraightSeed0() {
-  static const SimResult result =
-      RunSimulation(RobotModel::LittleDog(), ScenarioPreset("walk_straight"), 0);
+  static const SimResult result = RunSimulation(RobotModel::LittleDog(), ScenarioPreset("walk_straight"), 0);
   return result;
 }
 
@@ -149,8 +148,8 @@ TEST(SimWalkStraight, LowFrictionSlipsMore) {
   const SimSummary grippy = RunSimulation(robot, options, 0).summary;
   options.physics.friction = 0.1;
   const SimSummary slippery = RunSimulation(robot, options, 0).summary;
-  std::cout << "friction 0.8: " << grippy.BriefReport() << "\nfriction 0.1: "
-            << slippery.BriefReport() << "\n";
+  std::cout << "friction 0.8: " << grippy.BriefReport() << "\nfriction 0.1: " << slippery.BriefReport()
+            << "\n";
   EXPECT_EQ(slippery.steps_completed, 8);
   EXPECT_FALSE(slippery.body_touched_ground);
   EXPECT_GT(slippery.slip_m.sum(), 2.0 * grippy.slip_m.sum());

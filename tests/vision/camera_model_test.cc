@@ -117,7 +117,8 @@ TEST(CameraModelTest, JacobiansMatchCentralDifferences) {
       for (int j = 0; j < 3; ++j) {
         const double h = 1e-6 * p.z();
         const Eigen::Vector3d dp = Eigen::Vector3d::Unit(j) * h;
-        const Eigen::Vector2d num = (Project(camera, Eigen::Vector3d(p + dp)) - Project(camera, Eigen::Vector3d(p - dp))) / (2 * h);
+        const Eigen::Vector2d num =
+            (Project(camera, Eigen::Vector3d(p + dp)) - Project(camera, Eigen::Vector3d(p - dp))) / (2 * h);
         EXPECT_NEAR((J_p.col(j) - num).norm(), 0.0, 1e-5 * (1.0 + num.norm()));
       }
       const Eigen::Matrix<double, 9, 1> k = camera.ToVector();
@@ -127,7 +128,8 @@ TEST(CameraModelTest, JacobiansMatchCentralDifferences) {
         kp(j) += h;
         km(j) -= h;
         const Eigen::Vector2d num = (Project(PinholeRadtand::FromArray(kp.data()), p) -
-                                     Project(PinholeRadtand::FromArray(km.data()), p)) / (2 * h);
+                                     Project(PinholeRadtand::FromArray(km.data()), p)) /
+                                    (2 * h);
         EXPECT_NEAR((J_k.col(j) - num).norm(), 0.0, 1e-5 * (1.0 + num.norm())) << "parameter " << j;
       }
     }
@@ -152,7 +154,8 @@ TEST(CameraModelTest, JetProjectionMatchesAnalyticJacobian) {
     for (int r = 0; r < 2; ++r) {
       EXPECT_NEAR(pixel(r).a, value(r), 1e-12);
       for (int c = 0; c < 9; ++c) EXPECT_NEAR(pixel(r).v(c), J_k(r, c), 1e-9 * (1.0 + std::abs(J_k(r, c))));
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(pixel(r).v(9 + c), J_p(r, c), 1e-9 * (1.0 + std::abs(J_p(r, c))));
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(pixel(r).v(9 + c), J_p(r, c), 1e-9 * (1.0 + std::abs(J_p(r, c))));
     }
   }
 }

@@ -54,8 +54,8 @@ TEST(ColorBandMarker, IdSpaceAndCorners) {
   EXPECT_NEAR(m.Length(), 3 * 0.03 + 2 * 0.03, 1e-12);
   const std::vector<Eigen::Vector3d> c = m.Corners();
   ASSERT_EQ(c.size(), 12u);
-  EXPECT_TRUE(c[0].isApprox(Eigen::Vector3d(-0.075, 0.045, 0)));   // band 0 top-left
-  EXPECT_TRUE(c[6].isApprox(Eigen::Vector3d(0.015, -0.045, 0)));   // band 1 bottom-right
+  EXPECT_TRUE(c[0].isApprox(Eigen::Vector3d(-0.075, 0.045, 0)));  // band 0 top-left
+  EXPECT_TRUE(c[6].isApprox(Eigen::Vector3d(0.015, -0.045, 0)));  // band 1 bottom-right
   bool reversed = true;
   const std::string order = m.ColorOrder();
   EXPECT_EQ(library.FindByColorOrder(std::string(order.rbegin(), order.rend()), &reversed), &m);
@@ -71,14 +71,16 @@ TEST(ColorBandMarker, LibraryRejectsAmbiguousOrders) {
   library.markers.push_back(palindrome);
   EXPECT_FALSE(library.IsValid(&error));
   EXPECT_NE(error.find("palindromic"), std::string::npos) << error;
-  library.markers.back().bands = {ColorBand{BandColor::kRed}, ColorBand{BandColor::kBlue}, ColorBand{BandColor::kBlue}};
+  library.markers.back().bands = {ColorBand{BandColor::kRed}, ColorBand{BandColor::kBlue},
+                                  ColorBand{BandColor::kBlue}};
   EXPECT_FALSE(library.IsValid(&error));  // "BBR" reversed is in the library
   EXPECT_NE(error.find("reverse"), std::string::npos) << error;
 }
 
 TEST(ColorBandMarker, YamlRoundTripAndErrors) {
   ColorBandMarkerLibrary library = Library();
-  library.markers[2].T_marker_object = Rigid3d(QuaternionExp<double>(Eigen::Vector3d(0.1, -0.2, 0.3)), Eigen::Vector3d(0.01, 0.02, -0.12));
+  library.markers[2].T_marker_object =
+      Rigid3d(QuaternionExp<double>(Eigen::Vector3d(0.1, -0.2, 0.3)), Eigen::Vector3d(0.01, 0.02, -0.12));
   library.markers[2].bands[1].width = 0.041;
   const std::string path = ::testing::TempDir() + "/markers.yaml";
   SaveColorBandMarkerLibrary(library, path);
@@ -97,14 +99,17 @@ TEST(ColorBandMarker, YamlRoundTripAndErrors) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message("markers:\n  - id: 1\n    colors: RGX\n    band_sizes: [[0.03, 0.09], [0.03, 0.09], [0.03, 0.09]]\n")
+  EXPECT_NE(message("markers:\n  - id: 1\n    colors: RGX\n    band_sizes: [[0.03, 0.09], [0.03, 0.09], "
+                    "[0.03, 0.09]]\n")
                 .find("lib.yaml:3: markers[0].colors"),
             std::string::npos);
-  EXPECT_NE(message("markers:\n  - id: 1\n    colors: RG\n    band_sizes: [[0.03, 0.09], [0.03, 0.09]]\n    colour: x\n")
+  EXPECT_NE(message("markers:\n  - id: 1\n    colors: RG\n    band_sizes: [[0.03, 0.09], [0.03, 0.09]]\n    "
+                    "colour: x\n")
                 .find("unknown key"),
             std::string::npos);
-  EXPECT_NE(message("markers:\n  - id: 1\n    colors: RG\n    band_sizes: [[0.03, 0.09]]\n").find("band_sizes"),
-            std::string::npos);
+  EXPECT_NE(
+      message("markers:\n  - id: 1\n    colors: RG\n    band_sizes: [[0.03, 0.09]]\n").find("band_sizes"),
+      std::string::npos);
   EXPECT_NE(message("markers:\n  - id: 1\n    colors: RG\n    band_sizes: [[0.03, -0.09], [0.03, 0.09]]\n")
                 .find("positive"),
             std::string::npos);
@@ -151,19 +156,23 @@ Scene TwoMarkers() {
   Scene s;
   const std::vector<ColorBandMarker> markers = {library.markers[0], library.markers[5]};
   std::vector<Eigen::Matrix3d> H = {
-      testing_util::PlaneHomography(K(), FrontalRotation(Eigen::Vector3d(0.3, 0.4, 0.2)), Eigen::Vector3d(-0.12, -0.02, 0.7)),
-      testing_util::PlaneHomography(K(), FrontalRotation(Eigen::Vector3d(-0.2, -0.5, -2.8)), Eigen::Vector3d(0.15, 0.08, 0.9))};
+      testing_util::PlaneHomography(K(), FrontalRotation(Eigen::Vector3d(0.3, 0.4, 0.2)),
+                                    Eigen::Vector3d(-0.12, -0.02, 0.7)),
+      testing_util::PlaneHomography(K(), FrontalRotation(Eigen::Vector3d(-0.2, -0.5, -2.8)),
+                                    Eigen::Vector3d(0.15, 0.08, 0.9))};
   s.image = testing_util::DrawBandMarkers(markers, H, cv::Size(640, 480), 3);
   for (size_t i = 0; i < markers.size(); ++i) {
     std::vector<cv::Point2f> t;
-    for (const Eigen::Vector3d& c : markers[i].Corners()) t.push_back(testing_util::Apply(H[i], c.x(), c.y()));
+    for (const Eigen::Vector3d& c : markers[i].Corners())
+      t.push_back(testing_util::Apply(H[i], c.x(), c.y()));
     s.truth.push_back(t);
     s.ids.push_back(markers[i].id);
   }
   return s;
 }
 
-void ExpectDetected(const ColorBandDetector& detector, const cv::Mat& image, const Scene& s, double tolerance_px) {
+void ExpectDetected(const ColorBandDetector& detector, const cv::Mat& image, const Scene& s,
+                    double tolerance_px) {
   const std::vector<MarkerDetection> detections = detector.Detect(image);
   ASSERT_EQ(detections.size(), s.ids.size());
   for (size_t i = 0; i < s.ids.size(); ++i) {
@@ -172,7 +181,8 @@ void ExpectDetected(const ColorBandDetector& detector, const cv::Mat& image, con
     EXPECT_EQ(d.family, "color_band");
     ASSERT_EQ(d.corners.size(), 12u);
     ASSERT_EQ(d.corners_marker.size(), 12u);
-    for (size_t k = 0; k < 12; ++k) EXPECT_LT(cv::norm(d.corners[k] - s.truth[i][k]), tolerance_px) << "marker " << d.id << " corner " << k;
+    for (size_t k = 0; k < 12; ++k)
+      EXPECT_LT(cv::norm(d.corners[k] - s.truth[i][k]), tolerance_px) << "marker " << d.id << " corner " << k;
   }
 }
 

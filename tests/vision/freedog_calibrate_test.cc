@@ -42,8 +42,8 @@ cv::Mat BoardImage(const Eigen::Vector3d& w, const Eigen::Vector3d& centre_c) {
   const cv::Matx33d Rt(R(0, 0), R(0, 1), t.x(), R(1, 0), R(1, 1), t.y(), R(2, 0), R(2, 1), t.z());
   const cv::Matx33d K(300, 0, 159.5, 0, 300, 119.5, 0, 0, 1);
   cv::Mat image;
-  cv::warpPerspective(flat, image, cv::Mat(K * Rt * A), cv::Size(320, 240), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-                      cv::Scalar(128));
+  cv::warpPerspective(flat, image, cv::Mat(K * Rt * A), cv::Size(320, 240), cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT, cv::Scalar(128));
   return image;
 }
 
@@ -51,9 +51,10 @@ class FreedogCalibrateTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("freedog_calibrate_test_" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+           ("freedog_calibrate_test_" +
+            std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
     fs::create_directories(dir_ / "images");
-    const double tilts[8][3] = {{0.3, 0, 0},  {-0.3, 0, 0}, {0, 0.35, 0},   {0, -0.35, 0.1},
+    const double tilts[8][3] = {{0.3, 0, 0},     {-0.3, 0, 0},       {0, 0.35, 0},       {0, -0.35, 0.1},
                                 {0.2, 0.2, 0.2}, {-0.25, 0.2, -0.1}, {0.25, -0.25, 0.3}, {0, 0, 0}};
     for (int k = 0; k < 8; ++k) {
       const Eigen::Vector3d centre(0.03 * ((k % 3) - 1), 0.02 * ((k % 2) * 2 - 1), 0.5 + 0.03 * (k % 3));
@@ -66,7 +67,8 @@ class FreedogCalibrateTest : public ::testing::Test {
   // Runs the tool with `args`; returns the exit status and fills `output` (stdout + stderr).
   int Run(const std::string& args, std::string* output = nullptr) {
     const fs::path log = dir_ / "log.txt";
-    const std::string command = std::string(FREEDOG_CALIBRATE_BIN) + " " + args + " > " + log.string() + " 2>&1";
+    const std::string command =
+        std::string(FREEDOG_CALIBRATE_BIN) + " " + args + " > " + log.string() + " 2>&1";
     const int status = std::system(command.c_str());
     std::ifstream in(log);
     std::stringstream text;
@@ -81,8 +83,8 @@ class FreedogCalibrateTest : public ::testing::Test {
 TEST_F(FreedogCalibrateTest, WritesOpenCvYamlOnSuccess) {
   const fs::path out = dir_ / "camera.yaml";
   std::string output;
-  ASSERT_EQ(Run("intrinsics --images " + (dir_ / "images").string() + " --board 9x6 --square 0.025 --fix-aspect --out " +
-                    out.string(),
+  ASSERT_EQ(Run("intrinsics --images " + (dir_ / "images").string() +
+                    " --board 9x6 --square 0.025 --fix-aspect --out " + out.string(),
                 &output),
             0)
       << output;
@@ -114,18 +116,23 @@ TEST_F(FreedogCalibrateTest, WritesOpenCvYamlOnSuccess) {
 
   // A glob pattern selects the same images.
   const fs::path out2 = dir_ / "camera2.yaml";
-  EXPECT_EQ(Run("intrinsics --images '" + (dir_ / "images" / "view*.png").string() + "' --out " + out2.string()), 0);
+  EXPECT_EQ(
+      Run("intrinsics --images '" + (dir_ / "images" / "view*.png").string() + "' --out " + out2.string()),
+      0);
   EXPECT_TRUE(fs::exists(out2));
   // Unquoted, the shell expands the pattern into one argument per file.
   const fs::path out3 = dir_ / "camera3.yaml";
-  EXPECT_EQ(Run("intrinsics --images " + (dir_ / "images" / "view*.png").string() + " --out " + out3.string()), 0);
+  EXPECT_EQ(
+      Run("intrinsics --images " + (dir_ / "images" / "view*.png").string() + " --out " + out3.string()), 0);
   EXPECT_TRUE(fs::exists(out3));
 }
 
 TEST_F(FreedogCalibrateTest, WrongBoardSizeFailsAndWritesNothing) {
   const fs::path out = dir_ / "camera.yaml";
   std::string output;
-  EXPECT_NE(Run("intrinsics --images " + (dir_ / "images").string() + " --board 7x5 --out " + out.string(), &output), 0);
+  EXPECT_NE(Run("intrinsics --images " + (dir_ / "images").string() + " --board 7x5 --out " + out.string(),
+                &output),
+            0);
   EXPECT_NE(output.find("check the board size"), std::string::npos) << output;
   EXPECT_FALSE(fs::exists(out));
 }
@@ -142,7 +149,8 @@ TEST_F(FreedogCalibrateTest, TooFewViewsFailsAndWritesNothing) {
 TEST_F(FreedogCalibrateTest, BadInputIsNamed) {
   const fs::path out = dir_ / "camera.yaml";
   std::string output;
-  EXPECT_NE(Run("intrinsics --images '" + (dir_ / "nothing" / "*.png").string() + "' --out " + out.string(), &output),
+  EXPECT_NE(Run("intrinsics --images '" + (dir_ / "nothing" / "*.png").string() + "' --out " + out.string(),
+                &output),
             0);
   EXPECT_NE(output.find("no files match"), std::string::npos) << output;
   {
@@ -151,7 +159,8 @@ TEST_F(FreedogCalibrateTest, BadInputIsNamed) {
   }
   EXPECT_NE(Run("intrinsics --images " + (dir_ / "images").string() + " --out " + out.string(), &output), 0);
   EXPECT_NE(output.find("broken.png"), std::string::npos) << output;
-  EXPECT_NE(Run("intrinsics --images " + (dir_ / "images").string() + " --board nine --out " + out.string(), &output),
+  EXPECT_NE(Run("intrinsics --images " + (dir_ / "images").string() + " --board nine --out " + out.string(),
+                &output),
             0);
   EXPECT_NE(output.find("--board"), std::string::npos) << output;
   EXPECT_NE(Run("intrinsics --dataset " + (dir_ / "images").string() + " --out " + out.string(), &output), 0);

@@ -38,7 +38,8 @@ cv::Mat SyntheticBoardImage(const ChessboardGeometry& board, const cv::Matx33d& 
   const cv::Matx33d Rt(R(0, 0), R(0, 1), T_c_board.t.x(), R(1, 0), R(1, 1), T_c_board.t.y(), R(2, 0), R(2, 1),
                        T_c_board.t.z());
   cv::Mat image;
-  cv::warpPerspective(flat, image, cv::Mat(K * Rt * A), size, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(128));
+  cv::warpPerspective(flat, image, cv::Mat(K * Rt * A), size, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                      cv::Scalar(128));
   return image;
 }
 
@@ -77,7 +78,8 @@ TEST(ChessboardDetectorTest, RejectsImagesWithoutTheBoard) {
   std::vector<cv::Point2f> corners;
   EXPECT_FALSE(DetectChessboard(cv::Mat(240, 320, CV_8UC1, cv::Scalar(128)), board, {}, &corners));
   const cv::Matx33d K(300, 0, 159.5, 0, 300, 119.5, 0, 0, 1);
-  const cv::Mat image = SyntheticBoardImage(board, K, BoardPose(0, 0, 0, {-0.1, -0.06, 0.5}), cv::Size(320, 240));
+  const cv::Mat image =
+      SyntheticBoardImage(board, K, BoardPose(0, 0, 0, {-0.1, -0.06, 0.5}), cv::Size(320, 240));
   ChessboardGeometry wrong = board;
   wrong.cols = 7;
   wrong.rows = 5;
@@ -90,13 +92,15 @@ TEST(ChessboardDetectorTest, RejectsImagesWithoutTheBoard) {
 }
 
 // Corners of `num_views` board poses projected through `camera`, with Gaussian noise.
-std::vector<CalibrationViewResult> SyntheticViews(const PinholeRadtand& camera, const ChessboardGeometry& board,
-                                                  int num_views, double noise_px, uint64_t seed) {
+std::vector<CalibrationViewResult> SyntheticViews(const PinholeRadtand& camera,
+                                                  const ChessboardGeometry& board, int num_views,
+                                                  double noise_px, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> noise(0.0, noise_px);
   std::vector<CalibrationViewResult> views;
-  const Eigen::Vector3d centre((board.cols - 1) * board.square_size / 2, (board.rows - 1) * board.square_size / 2, 0);
+  const Eigen::Vector3d centre((board.cols - 1) * board.square_size / 2,
+                               (board.rows - 1) * board.square_size / 2, 0);
   for (int k = 0; k < num_views; ++k) {
     const Eigen::Matrix3d R = ExpSO3<double>(Eigen::Vector3d(0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng)));
     const Eigen::Vector3d p(0.12 * u(rng), 0.08 * u(rng), 0.45 + 0.1 * u(rng));
@@ -158,8 +162,8 @@ TEST(IntrinsicCalibrationTest, FixAspectRatioAndK3) {
   IntrinsicCalibrationOptions options;
   options.fix_aspect_ratio = true;
   options.estimate_k3 = true;
-  const IntrinsicCalibrationResult r =
-      CalibrateIntrinsicsFromCorners(SyntheticViews(truth, options.board, 15, 0.02, 2), cv::Size(640, 480), options);
+  const IntrinsicCalibrationResult r = CalibrateIntrinsicsFromCorners(
+      SyntheticViews(truth, options.board, 15, 0.02, 2), cv::Size(640, 480), options);
   EXPECT_DOUBLE_EQ(r.camera.fx, r.camera.fy);
   EXPECT_NEAR(r.camera.fx, truth.fx, 0.001 * truth.fx);
   EXPECT_NE(r.camera.k3, 0.0);

@@ -38,7 +38,8 @@ MarkerDetection Synthetic(const Rigid3d& T_c_m, double noise_px, std::mt19937* r
 Rigid3d TruePose() {
   Eigen::Matrix3d R0;
   R0 << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  return Rigid3d(Eigen::Matrix3d(R0 * ExpSO3<double>(Eigen::Vector3d(0.3, -0.4, 0.2))), Eigen::Vector3d(0.1, -0.05, 0.8));
+  return Rigid3d(Eigen::Matrix3d(R0 * ExpSO3<double>(Eigen::Vector3d(0.3, -0.4, 0.2))),
+                 Eigen::Vector3d(0.1, -0.05, 0.8));
 }
 
 TEST(MarkerPose, RecoversExactPose) {
@@ -60,10 +61,12 @@ TEST(MarkerPose, JacobianMatchesCentralDifferences) {
   for (int k = 0; k < 6; ++k) {
     Vector6<double> xi = Vector6<double>::Zero();
     xi(k) = h;
-    const Rigid3d plus = ExpSE3<double>(xi) * TruePose(), minus = ExpSE3<double>(Vector6<double>(-xi)) * TruePose();
+    const Rigid3d plus = ExpSE3<double>(xi) * TruePose(),
+                  minus = ExpSE3<double>(Vector6<double>(-xi)) * TruePose();
     for (size_t i = 0; i < corners.size(); ++i) {
       const Eigen::Vector2d d = (Project(Camera(), Eigen::Vector3d(plus * corners[i])) -
-                                 Project(Camera(), Eigen::Vector3d(minus * corners[i]))) / (2 * h);
+                                 Project(Camera(), Eigen::Vector3d(minus * corners[i]))) /
+                                (2 * h);
       EXPECT_NEAR(J(2 * i, k), d.x(), 1e-4 * (1.0 + std::abs(d.x())));
       EXPECT_NEAR(J(2 * i + 1, k), d.y(), 1e-4 * (1.0 + std::abs(d.y())));
     }
@@ -87,7 +90,8 @@ TEST(MarkerPose, CovarianceMatchesMonteCarloSpread) {
   }
   // Per-axis standard deviations within 20 % (300 samples give about 4 % sampling error).
   for (int k = 0; k < 6; ++k) {
-    EXPECT_NEAR(std::sqrt(scatter(k, k)), std::sqrt(predicted(k, k)), 0.2 * std::sqrt(predicted(k, k))) << "axis " << k;
+    EXPECT_NEAR(std::sqrt(scatter(k, k)), std::sqrt(predicted(k, k)), 0.2 * std::sqrt(predicted(k, k)))
+        << "axis " << k;
   }
 }
 

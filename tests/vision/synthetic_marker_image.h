@@ -19,7 +19,8 @@ namespace testing_util {
 constexpr int kSupersample = 4;
 
 // Homography from the marker plane (x, y of M [m]) to pixels for a pinhole camera K at T_c_m.
-inline Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_c_m, const Eigen::Vector3d& t_c_m) {
+inline Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_c_m,
+                                       const Eigen::Vector3d& t_c_m) {
   Eigen::Matrix3d M;
   M << R_c_m.col(0), R_c_m.col(1), t_c_m;
   return K * M;
@@ -36,7 +37,8 @@ inline cv::Mat Background(cv::Size size, uint64_t seed) {
   cv::Mat small(size.height / 16 + 2, size.width / 16 + 2, CV_8UC3);
   rng.fill(small, cv::RNG::UNIFORM, cv::Scalar(100, 105, 110), cv::Scalar(160, 165, 175));
   cv::Mat canvas;
-  cv::resize(small, canvas, cv::Size(size.width * kSupersample, size.height * kSupersample), 0, 0, cv::INTER_CUBIC);
+  cv::resize(small, canvas, cv::Size(size.width * kSupersample, size.height * kSupersample), 0, 0,
+             cv::INTER_CUBIC);
   return canvas;
 }
 
@@ -49,14 +51,16 @@ inline void FillQuad(cv::Mat* canvas, const Eigen::Matrix3d& H, const std::vecto
     const cv::Point2f p = Apply(H, q.x(), q.y());
     // Canvas pixel centre k sits at image coordinate (k + 0.5) / 4 - 0.5.
     const double u = kSupersample * (p.x + 0.5) - 0.5, v = kSupersample * (p.y + 0.5) - 0.5;
-    points.emplace_back(static_cast<int>(std::lround(u * (1 << kShift))), static_cast<int>(std::lround(v * (1 << kShift))));
+    points.emplace_back(static_cast<int>(std::lround(u * (1 << kShift))),
+                        static_cast<int>(std::lround(v * (1 << kShift))));
   }
   cv::fillConvexPoly(*canvas, points, color, cv::LINE_8, kShift);
 }
 
 inline cv::Mat Downsample(const cv::Mat& canvas) {
   cv::Mat out;
-  cv::resize(canvas, out, cv::Size(canvas.cols / kSupersample, canvas.rows / kSupersample), 0, 0, cv::INTER_AREA);
+  cv::resize(canvas, out, cv::Size(canvas.cols / kSupersample, canvas.rows / kSupersample), 0, 0,
+             cv::INTER_AREA);
   return out;
 }
 
@@ -66,23 +70,27 @@ inline std::vector<Eigen::Vector2d> Rect(double x0, double y0, double x1, double
 
 inline cv::Scalar BandBgr(BandColor c) {
   switch (c) {
-    case BandColor::kRed: return cv::Scalar(40, 40, 200);
-    case BandColor::kGreen: return cv::Scalar(60, 170, 50);
-    case BandColor::kBlue: return cv::Scalar(200, 70, 30);
+    case BandColor::kRed:
+      return cv::Scalar(40, 40, 200);
+    case BandColor::kGreen:
+      return cv::Scalar(60, 170, 50);
+    case BandColor::kBlue:
+      return cv::Scalar(200, 70, 30);
   }
   return cv::Scalar::all(0);
 }
 
 // Draws band markers (each with its plate-to-image homography) on a background.
-inline cv::Mat DrawBandMarkers(const std::vector<ColorBandMarker>& markers, const std::vector<Eigen::Matrix3d>& H,
-                               cv::Size size, uint64_t seed) {
+inline cv::Mat DrawBandMarkers(const std::vector<ColorBandMarker>& markers,
+                               const std::vector<Eigen::Matrix3d>& H, cv::Size size, uint64_t seed) {
   cv::Mat canvas = Background(size, seed);
   for (size_t i = 0; i < markers.size(); ++i) {
     const ColorBandMarker& m = markers[i];
     double h = 0.0;
     for (const ColorBand& b : m.bands) h = std::max(h, b.height);
     const double margin = 0.01, half = 0.5 * m.Length() + margin;
-    FillQuad(&canvas, H[i], Rect(-half, -0.5 * h - margin, half, 0.5 * h + margin), cv::Scalar(235, 235, 235));
+    FillQuad(&canvas, H[i], Rect(-half, -0.5 * h - margin, half, 0.5 * h + margin),
+             cv::Scalar(235, 235, 235));
     for (int b = 0; b < static_cast<int>(m.bands.size()); ++b) {
       const double cx = m.BandCenterX(b), hw = 0.5 * m.bands[b].width, hh = 0.5 * m.bands[b].height;
       FillQuad(&canvas, H[i], Rect(cx - hw, -hh, cx + hw, hh), BandBgr(m.bands[b].color));
@@ -93,8 +101,8 @@ inline cv::Mat DrawBandMarkers(const std::vector<ColorBandMarker>& markers, cons
 
 // Draws a cell pattern (CV_8UC1, 0 black / 255 white, row 0 on top) of `cell` [m] cells,
 // centred on the marker origin, with `margin` [m] of white around it.
-inline cv::Mat DrawCells(const cv::Mat& cells, double cell, double margin, const Eigen::Matrix3d& H, cv::Size size,
-                         uint64_t seed) {
+inline cv::Mat DrawCells(const cv::Mat& cells, double cell, double margin, const Eigen::Matrix3d& H,
+                         cv::Size size, uint64_t seed) {
   cv::Mat canvas = Background(size, seed);
   const double hw = 0.5 * cells.cols * cell, hh = 0.5 * cells.rows * cell;
   FillQuad(&canvas, H, Rect(-hw - margin, -hh - margin, hw + margin, hh + margin), cv::Scalar(235, 235, 235));

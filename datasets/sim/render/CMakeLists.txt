@@ -4,9 +4,11 @@
 freedog_add_library(sim_render
   SOURCES
     camera_renderer.cc
+    photometric_effects.cc
     render_scene.cc
   DEPS
     freedog::kinematics
+    freedog::datasets
     freedog::vision
     Eigen3::Eigen
     ${OpenCV_LIBS}

@@ -1,17 +1,18 @@
+// The ray caster of CameraRenderer (camera_renderer.h). About 600 lines on purpose: the
+// per-ray tracer, the ground's texture lattice and the scene intersections stay in one
+// translation unit so that the compiler inlines the per-ray path (a 640x480 frame is 307k
+// rays, 11 ms); the per-frame sensor effects are in photometric_effects.cc.
 #include "datasets/sim/render/camera_renderer.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 #include <opencv2/core/utility.hpp>
+
+#include "datasets/random_stream.h"
 
 namespace freedog {
 
@@ -27,43 +28,16 @@ bool CameraRendererOptions::IsValid(std::string* error) const {
   return true;
 }
 
-bool PhotometricOptions::IsValid(std::string* error) const {
-  if (!(gain > 0.0) || !std::isfinite(gain)) {
-    if (error) *error = "PhotometricOptions.gain must be positive";
-    return false;
-  }
-  if (!white_balance_bgr.allFinite() || !(white_balance_bgr.minCoeff() > 0.0)) {
-    if (error) *error = "PhotometricOptions.white_balance_bgr must be positive";
-    return false;
-  }
-  if (!(noise_sigma >= 0.0) || !std::isfinite(noise_sigma)) {
-    if (error) *error = "PhotometricOptions.noise_sigma must be non-negative";
-    return false;
-  }
-  if (!(gamma > 0.0) || !std::isfinite(gamma)) {
-    if (error) *error = "PhotometricOptions.gamma must be positive";
-    return false;
-  }
-  return true;
-}
-
 namespace {
 
 constexpr double kNoHit = std::numeric_limits<double>::infinity();
 // Hits closer than this along the ray are ignored (the ray starts at the optical centre).
 constexpr double kMinRayDistance = 1e-6;
 
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
 // Value in [-1, 1] at an integer lattice point.
 double LatticeValue(int64_t ix, int64_t iy, uint64_t seed) {
-  const uint64_t h = SplitMix64(seed ^ SplitMix64(static_cast<uint64_t>(ix) * 0x9E3779B1ull ^
-                                                  SplitMix64(static_cast<uint64_t>(iy))));
+  const uint64_t h = SplitMix64(
+      seed ^ SplitMix64(static_cast<uint64_t>(ix) * 0x9E3779B1ull ^ SplitMix64(static_cast<uint64_t>(iy))));
   return static_cast<double>(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
 }
 
@@ -80,7 +54,8 @@ double ValueNoise(double x, double y, uint64_t seed) {
 
 // Two octaves (coarse at `scale`, fine at scale / 4), in [-1, 1].
 double Texture(double u, double v, double scale, uint64_t seed) {
-  return 0.7 * ValueNoise(u / scale, v / scale, seed) + 0.3 * ValueNoise(4.0 * u / scale, 4.0 * v / scale, seed + 1);
+  return 0.7 * ValueNoise(u / scale, v / scale, seed) +
+         0.3 * ValueNoise(4.0 * u / scale, 4.0 * v / scale, seed + 1);
 }
 
 // Lattice values of one noise octave on an n x n window of lattice points, so that the
@@ -106,10 +81,12 @@ struct LatticeWindow {
     iy0 = cy - size / 2;
     values.resize(static_cast<size_t>(n) * n);
     for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < n; ++i) values[static_cast<size_t>(j) * n + i] = LatticeValue(ix0 + i, iy0 + j, seed);
+      for (int i = 0; i < n; ++i)
+        values[static_cast<size_t>(j) * n + i] = LatticeValue(ix0 + i, iy0 + j, seed);
     }
   }
-  __attribute__((noinline)) void Corners(int64_t ix, int64_t iy, double* a, double* b, double* c, double* d) const {
+  __attribute__((noinline)) void Corners(int64_t ix, int64_t iy, double* a, double* b, double* c,
+                                         double* d) const {
     *a = LatticeValue(ix, iy, seed);
     *b = LatticeValue(ix + 1, iy, seed);
     *c = LatticeValue(ix, iy + 1, seed);
@@ -271,7 +248,8 @@ class FrameTracer {
     }
     BuildLineGrid();
     BuildPatchGrid();
-    ground_only_ = scene.ground.enabled && scene.chessboards.empty() && scene.boxes.empty() && scene.plates.empty();
+    ground_only_ =
+        scene.ground.enabled && scene.chessboards.empty() && scene.boxes.empty() && scene.plates.empty();
     ground_shade_up_ = Lambert(Eigen::Vector3d::UnitZ());
     ground_shade_down_ = Lambert(-Eigen::Vector3d::UnitZ());
   }
@@ -338,7 +316,8 @@ class FrameTracer {
       const double t = -o.p_o_c.z() / d.z();
       if (!(t > kMinRayDistance && t < hit->t)) continue;
       const double x = o.p_o_c.x() + t * d.x(), y = o.p_o_c.y() + t * d.y();
-      if (x < board_min_[i].x() || y < board_min_[i].y() || x > board_max_[i].x() || y > board_max_[i].y()) continue;
+      if (x < board_min_[i].x() || y < board_min_[i].y() || x > board_max_[i].x() || y > board_max_[i].y())
+        continue;
       hit->t = t;
       hit->color = BoardColor(scene_.chessboards[i], x, y);
       hit->normal_w = o.R_w_o.col(2);
@@ -375,8 +354,10 @@ class FrameTracer {
       hit->t = t_enter;
       const Eigen::Vector3d p = o.p_o_c + t_enter * d;
       const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-      const uint64_t face = static_cast<uint64_t>(i) * 6 + static_cast<uint64_t>(axis) * 2 + (d(axis) > 0 ? 1 : 0);
-      const double n = box.noise_amplitude == 0.0 ? 0.0 : Texture(p(a), p(b), box.noise_scale, SplitMix64(face));
+      const uint64_t face =
+          static_cast<uint64_t>(i) * 6 + static_cast<uint64_t>(axis) * 2 + (d(axis) > 0 ? 1 : 0);
+      const double n =
+          box.noise_amplitude == 0.0 ? 0.0 : Texture(p(a), p(b), box.noise_scale, SplitMix64(face));
       hit->color = box.color_bgr * (1.0 + box.noise_amplitude * n);
       hit->normal_w = o.R_w_o.col(axis);
     }
@@ -425,7 +406,8 @@ class FrameTracer {
         seg.line = l;
         const Eigen::Vector2d lo = line.points_xy[i].cwiseMin(line.points_xy[i + 1]);
         const Eigen::Vector2d hi = line.points_xy[i].cwiseMax(line.points_xy[i + 1]);
-        boxes.push_back({(lo.array() - r).matrix(), (hi.array() + r).matrix(), static_cast<int>(segments_.size())});
+        boxes.push_back(
+            {(lo.array() - r).matrix(), (hi.array() + r).matrix(), static_cast<int>(segments_.size())});
         segments_.push_back(seg);
       }
     }
@@ -475,7 +457,8 @@ class FrameTracer {
     }
     const RenderGround& g = scene_.ground;
     if (g.noise_amplitude == 0.0) return g.color_bgr;
-    const double n = ground_noise_ ? ground_noise_->Texture(x, y) : Texture(x, y, g.noise_scale, g.noise_seed);
+    const double n =
+        ground_noise_ ? ground_noise_->Texture(x, y) : Texture(x, y, g.noise_scale, g.noise_seed);
     return g.color_bgr * (1.0 + g.noise_amplitude * n);
   }
 
@@ -590,122 +573,11 @@ void CameraRenderer::RenderLinearInto(const RenderScene& scene, const Rigid3d& T
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         for (int k = 0; k < per_pixel; ++k) sum += tracer.Trace(rays[k]);
         sum /= per_pixel;
-        row[u] = cv::Vec3f(static_cast<float>(sum(0)), static_cast<float>(sum(1)), static_cast<float>(sum(2)));
+        row[u] =
+            cv::Vec3f(static_cast<float>(sum(0)), static_cast<float>(sum(1)), static_cast<float>(sum(2)));
       }
     }
   });
-}
-
-namespace {
-
-// Acklam's rational approximation of the standard normal quantile (relative error 1.2e-9),
-// polished by one Halley step on erfc: exact to double precision for the table below.
-double NormalQuantile(double p) {
-  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
-                             1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
-  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                             6.680131188771972e+01, -1.328068155288572e+01};
-  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                             -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
-  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
-                             3.754408661907416e+00};
-  double x;
-  if (p < 0.02425) {
-    const double q = std::sqrt(-2.0 * std::log(p));
-    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
-        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
-  } else if (p > 1.0 - 0.02425) {
-    return -NormalQuantile(1.0 - p);
-  } else {
-    const double q = p - 0.5, r = q * q;
-    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
-        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
-  }
-  const double e = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
-  const double u = e * std::sqrt(2.0 * M_PI) * std::exp(0.5 * x * x);
-  return x - u / (1.0 + 0.5 * x * u);
-}
-
-// Standard normal deviates by inverse-CDF lookup: a 16-bit uniform (sign bit + 15 bits)
-// picks the quantile at the midpoint of one of 65536 equiprobable cells. cv::RNG's per-pixel
-// ziggurat took ~3 ms of a 640x480 frame; this takes a quarter of a 64-bit hash per sample.
-// The distribution is N(0, 1) discretised to 65536 levels (steps of < 1e-4 sigma near 0) and
-// truncated at 4.17 sigma (probability 3e-5 beyond): invisible after 8-bit rounding.
-struct NormalTable {
-  static constexpr int kBits = 15;
-  float z[1 << kBits];  // quantiles of the upper half, cell midpoints
-  NormalTable() {
-    const int n = 1 << kBits;
-    for (int i = 0; i < n; ++i) z[i] = static_cast<float>(NormalQuantile(0.5 + 0.5 * (i + 0.5) / n));
-  }
-  // The sign bit goes straight into the float (a branch on it mispredicts every other time).
-  float operator()(uint32_t bits16) const {
-    const float v = z[bits16 & ((1u << kBits) - 1)];
-    uint32_t u;
-    std::memcpy(&u, &v, 4);
-    u ^= (bits16 >> kBits & 1u) << 31;
-    float r;
-    std::memcpy(&r, &u, 4);
-    return r;
-  }
-};
-
-// Round to nearest, ties to even, like cvRound in convertTo (v within int range). The SSE
-// conversion inline: std::nearbyint is a libm call per value.
-inline int RoundToInt(float v) {
-#if defined(__SSE2__)
-  return _mm_cvtss_si32(_mm_set_ss(v));
-#else
-  return static_cast<int>(std::nearbyint(v));
-#endif
-}
-
-}  // namespace
-
-cv::Mat ApplyPhotometricEffects(const cv::Mat& linear_bgr, const PhotometricOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument(error);
-  if (linear_bgr.type() != CV_32FC3) throw std::invalid_argument("ApplyPhotometricEffects: expected CV_32FC3");
-  static const NormalTable normal;
-  // One pass over the image (gain, noise, clipping, gamma, rounding) instead of five OpenCV
-  // passes with a noise image in between.
-  const float gain[3] = {static_cast<float>(options.gain * options.white_balance_bgr(0)),
-                         static_cast<float>(options.gain * options.white_balance_bgr(1)),
-                         static_cast<float>(options.gain * options.white_balance_bgr(2))};
-  const float sigma = static_cast<float>(options.noise_sigma);
-  const bool with_noise = options.noise_sigma > 0.0;
-  const bool with_gamma = options.gamma != 1.0;
-  const double inv_gamma = 1.0 / options.gamma;
-  // Noise stream: SplitMix64 of a counter from the seed, four 16-bit uniforms per hash,
-  // generated a row at a time so that both loops stay branch-free.
-  uint64_t counter = SplitMix64(options.noise_seed ^ 0x6e6f697365ull);
-  cv::Mat out(linear_bgr.size(), CV_8UC3);
-  const int n = linear_bgr.cols * 3;
-  std::vector<float> noise(with_noise ? n + 3 : 0, 0.0f);
-  for (int v = 0; v < linear_bgr.rows; ++v) {
-    if (with_noise) {
-      for (int k = 0; k < n; k += 4) {
-        const uint64_t r = SplitMix64(counter++);
-        noise[k] = sigma * normal(static_cast<uint32_t>(r & 0xFFFF));
-        noise[k + 1] = sigma * normal(static_cast<uint32_t>((r >> 16) & 0xFFFF));
-        noise[k + 2] = sigma * normal(static_cast<uint32_t>((r >> 32) & 0xFFFF));
-        noise[k + 3] = sigma * normal(static_cast<uint32_t>(r >> 48));
-      }
-    }
-    const float* in = linear_bgr.ptr<float>(v);
-    const float* z = noise.data();
-    uint8_t* o = out.ptr<uint8_t>(v);
-    for (int u = 0; u < n; u += 3) {
-      for (int c = 0; c < 3; ++c) {
-        float x = in[u + c] * gain[c];
-        if (with_noise) x += z[u + c];
-        x = std::min(std::max(x, 0.0f), 255.0f);
-        if (with_gamma) x = static_cast<float>(255.0 * std::pow(x / 255.0, inv_gamma));
-        o[u + c] = static_cast<uint8_t>(RoundToInt(x));
-      }
-    }
-  }
-  return out;
 }
 
 cv::Mat CameraRenderer::Render(const RenderScene& scene, const Rigid3d& T_w_c,

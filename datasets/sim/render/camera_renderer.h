@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "datasets/sim/render/photometric_effects.h"
 #include "datasets/sim/render/render_scene.h"
 #include "kinematics/rigid_transform.h"
 #include "vision/camera_model.h"
@@ -36,26 +37,6 @@ struct CameraRendererOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Per-frame sensor effects, applied in this order to the linear image: gain and white
-// balance, additive Gaussian noise, clipping to [0, 255], gamma encoding, rounding to 8 bit.
-// The defaults give the ideal linear image (no effect).
-struct PhotometricOptions {
-  // Exposure / analogue gain multiplying all channels (auto-exposure drifts like this).
-  double gain = 1.0;
-  // Per-channel gains in B, G, R order (a camera's white balance is never exact).
-  Eigen::Vector3d white_balance_bgr = Eigen::Vector3d::Ones();
-  // Standard deviation of the additive sensor noise [8-bit grey levels]; 0 = none. Typical
-  // small CMOS sensors: 1–3.
-  double noise_sigma = 0.0;
-  // Seed of the noise; give each frame its own seed so that frames differ but a dataset is
-  // reproducible.
-  uint64_t noise_seed = 0;
-  // Display gamma: out = 255 (v / 255)^(1 / gamma). 1 = linear (off); 2.2 mimics sRGB.
-  double gamma = 1.0;
-
-  bool IsValid(std::string* error) const;
-};
-
 class CameraRenderer {
  public:
   // Precomputes the rays of every subsample. Throws std::invalid_argument for invalid
@@ -67,7 +48,8 @@ class CameraRenderer {
   // The 8-bit BGR image (CV_8UC3, image_height x image_width) seen by a camera at T_w_c
   // (camera frame C, OpenCV axes, to world W). Throws std::invalid_argument for an invalid
   // scene or photometric options.
-  cv::Mat Render(const RenderScene& scene, const Rigid3d& T_w_c, const PhotometricOptions& photometric = {}) const;
+  cv::Mat Render(const RenderScene& scene, const Rigid3d& T_w_c,
+                 const PhotometricOptions& photometric = {}) const;
 
   // The linear, noise-free image (CV_32FC3, values in [0, 255]) before photometric effects.
   cv::Mat RenderLinear(const RenderScene& scene, const Rigid3d& T_w_c) const;
@@ -92,9 +74,6 @@ class CameraRenderer {
   struct NoiseCache;
   std::shared_ptr<NoiseCache> noise_cache_;
 };
-
-// Applies PhotometricOptions to a linear CV_32FC3 image; returns CV_8UC3.
-cv::Mat ApplyPhotometricEffects(const cv::Mat& linear_bgr, const PhotometricOptions& options);
 
 }  // namespace freedog
 

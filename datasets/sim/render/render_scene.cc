@@ -20,7 +20,9 @@ bool Fail(std::string* error, const std::string& what) {
   return false;
 }
 
-bool IsColor(const Eigen::Vector3d& c) { return c.allFinite() && c.minCoeff() >= 0.0 && c.maxCoeff() <= 255.0; }
+bool IsColor(const Eigen::Vector3d& c) {
+  return c.allFinite() && c.minCoeff() >= 0.0 && c.maxCoeff() <= 255.0;
+}
 
 }  // namespace
 
@@ -37,7 +39,8 @@ bool RenderScene::IsValid(std::string* error) const {
     }
   }
   for (const RenderGroundPatch& p : patches) {
-    if (p.polygon_xy.size() < 3 || !IsColor(p.color_bgr)) return Fail(error, "a patch needs >= 3 vertices and a colour");
+    if (p.polygon_xy.size() < 3 || !IsColor(p.color_bgr))
+      return Fail(error, "a patch needs >= 3 vertices and a colour");
   }
   for (const RenderPaintedLine& l : lines) {
     if (l.points_xy.size() < 2 || !(l.width > 0.0) || !IsColor(l.color_bgr)) {

@@ -64,16 +64,18 @@ struct RenderBox {
 // light quiet zone around the outer squares). Square (i, j) with i in [0, cols], j in
 // [0, rows] spans x in [(i-1) s, i s], y in [(j-1) s, j s] and is dark when i + j is even.
 struct RenderChessboard {
-  int cols = 9;               // inner corners along x
-  int rows = 6;               // inner corners along y
-  double square_size = 0.025; // [m]
-  double border = 0.02;       // white margin around the squares [m]
+  int cols = 9;                // inner corners along x
+  int rows = 6;                // inner corners along y
+  double square_size = 0.025;  // [m]
+  double border = 0.02;        // white margin around the squares [m]
   Rigid3d T_w_board;
   Eigen::Vector3d dark_bgr = Eigen::Vector3d(25, 25, 25);
   Eigen::Vector3d light_bgr = Eigen::Vector3d(235, 235, 235);
 
   // Inner corner (c, r), c in [0, cols), r in [0, rows), in the board frame.
-  Eigen::Vector3d Corner(int c, int r) const { return Eigen::Vector3d(c * square_size, r * square_size, 0.0); }
+  Eigen::Vector3d Corner(int c, int r) const {
+    return Eigen::Vector3d(c * square_size, r * square_size, 0.0);
+  }
   // All inner corners, row by row (OpenCV's order), in the board frame.
   std::vector<Eigen::Vector3d> Corners() const;
 };
@@ -91,8 +93,8 @@ struct RenderPaintedRect {
 
 struct RenderPlate {
   Rigid3d T_w_plate;
-  double width = 0.1;   // along x of P [m]
-  double height = 0.1;  // along y of P [m]
+  double width = 0.1;                                          // along x of P [m]
+  double height = 0.1;                                         // along y of P [m]
   Eigen::Vector3d color_bgr = Eigen::Vector3d(235, 235, 235);  // white paper
   std::vector<RenderPaintedRect> rects;
 };

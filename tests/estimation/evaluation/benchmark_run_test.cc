@@ -2,6 +2,7 @@
 // it echoes the mocap body pose with a drift growing at 1 cm/s along y.
 #include "estimation/evaluation/benchmark_run.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -9,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "datasets/example_dataset.h"
+#include "estimation/estimator_registry.h"
 #include "estimation/evaluation/benchmark_report.h"
 
 namespace freedog {
@@ -103,11 +105,52 @@ TEST(BenchmarkReportTest, JsonAndMarkdownCarryTheFigures) {
   EXPECT_NE(md.find("4.00 (4.00–4.00)"), std::string::npos) << md;
   EXPECT_NE(md.find("| 14 |"), std::string::npos) << md;
 
-  const std::filesystem::path png = std::filesystem::temp_directory_path() /
-                                    ("freedog_bench_plot_" + std::to_string(::getpid()) + ".png");
+  const std::filesystem::path png =
+      std::filesystem::temp_directory_path() / ("freedog_bench_plot_" + std::to_string(::getpid()) + ".png");
   WriteErrorPlot(Example(4.0, 1), "example_1", {runs.front()}, png.string());
   EXPECT_GT(std::filesystem::file_size(png), 1000u);
   std::filesystem::remove(png);
+}
+
+}  // namespace
+}  // namespace freedog
+
+namespace freedog {
+namespace {
+
+// The boundary (datasets/robot_order.h): a recording whose columns are in another order gives
+// the same estimate as the robot-ordered one, bit for bit, and an estimator handed columns
+// out of order refuses them instead of misreading them.
+TEST(BenchmarkRunTest, ColumnsInAnotherOrderGiveTheSameEstimate) {
+  const RobotModel robot = RobotModel::LittleDog();
+  const Dataset ordered = Example(2.0, 7);
+  Dataset reversed = ordered;
+  std::reverse(reversed.joint_names.begin(), reversed.joint_names.end());
+  for (JointSample& s : reversed.joints) {
+    s.q.reverseInPlace();
+    s.dq.reverseInPlace();
+    s.tau.reverseInPlace();
+  }
+  std::reverse(reversed.foot_names.begin(), reversed.foot_names.end());
+  for (FootForceSample& f : reversed.feet) f.force.reverseInPlace();
+  for (ContactSample& c : reversed.truth.contacts) {
+    std::reverse(c.contact.begin(), c.contact.end());
+    c.slip_m.reverseInPlace();
+  }
+  for (const std::string name : {"naive", "fused_leg_imu"}) {
+    const BenchmarkRun a = RunBenchmark(ordered, "a", robot, name, *MakeEstimator(name));
+    const BenchmarkRun b = RunBenchmark(reversed, "b", robot, name, *MakeEstimator(name));
+    ASSERT_EQ(a.trajectory.size(), b.trajectory.size()) << name;
+    ASSERT_FALSE(a.trajectory.empty()) << name;
+    for (size_t i = 0; i < a.trajectory.size(); ++i) {
+      ASSERT_EQ(a.trajectory[i].p, b.trajectory[i].p) << name << " pose " << i;
+    }
+  }
+  EstimatorSetup setup;
+  setup.robot = &robot;
+  setup.joint_names = reversed.joint_names;
+  EXPECT_THROW(MakeEstimator("naive")->Initialize(setup), std::invalid_argument);
+  EXPECT_THROW(MakeEstimator("fused_leg_imu")->Initialize(setup), std::invalid_argument);
 }
 
 }  // namespace

@@ -32,11 +32,10 @@ std::vector<StampedPose> Line(double speed, double rate, double duration) {
 }
 
 TEST(AssociatePosesTest, InterpolatesTheReferenceAndDropsWhatItCannotCover) {
-  const std::vector<StampedPose> reference = {Pose(0, 0, 0, 0), Pose(1, 1, 0, 0, 0.2),
-                                              Pose(2, 2, 0, 0), Pose(5, 5, 0, 0)};
-  const std::vector<StampedPose> estimate = {Pose(-0.5, 0, 0, 0), Pose(0.5, 7, 0, 0),
-                                             Pose(1, 1, 0, 0), Pose(3, 3, 0, 0),
-                                             Pose(6, 6, 0, 0)};
+  const std::vector<StampedPose> reference = {Pose(0, 0, 0, 0), Pose(1, 1, 0, 0, 0.2), Pose(2, 2, 0, 0),
+                                              Pose(5, 5, 0, 0)};
+  const std::vector<StampedPose> estimate = {Pose(-0.5, 0, 0, 0), Pose(0.5, 7, 0, 0), Pose(1, 1, 0, 0),
+                                             Pose(3, 3, 0, 0), Pose(6, 6, 0, 0)};
   AssociationOptions options;
   options.max_reference_gap_s = 1.5;  // bridges the 1 s spacing, not the 3 s gap at 2..5 s
   const std::vector<PosePair> pairs = AssociatePoses(estimate, reference, options);
@@ -104,8 +103,7 @@ TEST(AbsoluteErrorTest, Se3AlignmentRecoversAKnownRigidTransform) {
     const Rigid3d moved = T_est_ref * Rigid3d(r.q, r.p);
     estimate.push_back({r.t_ns, moved.t, moved.q});
   }
-  const AbsoluteError ate =
-      ComputeAbsoluteError(AssociatePoses(estimate, reference), Alignment::kSE3);
+  const AbsoluteError ate = ComputeAbsoluteError(AssociatePoses(estimate, reference), Alignment::kSE3);
   EXPECT_NEAR(ate.translation.rmse, 0.0, 1e-9);
   EXPECT_NEAR(ate.rotation.max, 0.0, 1e-9);
   const Rigid3d T_ref_est = T_est_ref.Inverse();
@@ -154,7 +152,6 @@ TEST(DriftTest, ThesisStyleFinalErrorAndPercentOfDistance) {
   EXPECT_NEAR(d.final_yaw_error_rad, 0.05, 1e-9);
   EXPECT_THROW(ComputeDrift({}), std::invalid_argument);
 }
-
 
 TEST(PathLengthTest, NoiseDoesNotInflateTheDistance) {
   // 0.8 m straight in 55 s sampled at 120 Hz with 0.3 mm mocap noise: summing every step

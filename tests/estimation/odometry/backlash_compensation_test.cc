@@ -54,7 +54,7 @@ TEST(BacklashCompensationTest, SoftFlankIsTheExpectationUnderTorqueNoise) {
   EXPECT_EQ(c.q[0], 0.0);
   EXPECT_NEAR(c.variance[0], quant + 0.02 * 0.02, 1e-15);
   EXPECT_NEAR(c.q[1], -0.02 * std::erf(1.0 / std::sqrt(2.0)), 1e-15);  // one sigma: 68 %
-  EXPECT_NEAR(c.q[2], -0.02, 1e-12);                                    // ten sigma: hard
+  EXPECT_NEAR(c.q[2], -0.02, 1e-12);                                   // ten sigma: hard
   EXPECT_NEAR(c.q[3], 0.02, 1e-12);
   EXPECT_EQ(c.compensated, 2);
   double previous = 1.0;

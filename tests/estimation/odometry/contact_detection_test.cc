@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/kinematics/kinematics_test_util.h"
 #include "tests/estimation/odometry/trials_for_tests.h"
+#include "tests/kinematics/kinematics_test_util.h"
 
 namespace freedog {
 namespace testing_util {
@@ -60,7 +60,8 @@ std::array<Counts, 4> RunDetector(const ContactDetectorOptions& options, const C
     const ContactEstimate& estimate = detector.Update(evidence);
     for (int i = 0; i < 4; ++i) {
       const bool truth = tick.stance[i];
-      const bool said = cues.force && !cues.kinematics && !cues.schedule ? estimate.force_contact[i] : estimate.contact[i];
+      const bool said =
+          cues.force && !cues.kinematics && !cues.schedule ? estimate.force_contact[i] : estimate.contact[i];
       Counts& c = counts[i];
       if (truth && said) ++c.tp;
       if (!truth && said) ++c.fp;
@@ -73,10 +74,12 @@ std::array<Counts, 4> RunDetector(const ContactDetectorOptions& options, const C
 
 void ExpectAtLeast(const std::array<Counts, 4>& counts, double bound, const char* name) {
   for (int i = 0; i < 4; ++i) {
-    std::printf("%s leg %d: precision %.4f recall %.4f\n", name, i, counts[i].precision(), counts[i].recall());
+    std::printf("%s leg %d: precision %.4f recall %.4f\n", name, i, counts[i].precision(),
+                counts[i].recall());
     ::testing::Test::RecordProperty(std::string(name) + "_leg" + std::to_string(i) + "_precision",
                                     Sci(counts[i].precision()));
-    ::testing::Test::RecordProperty(std::string(name) + "_leg" + std::to_string(i) + "_recall", Sci(counts[i].recall()));
+    ::testing::Test::RecordProperty(std::string(name) + "_leg" + std::to_string(i) + "_recall",
+                                    Sci(counts[i].recall()));
     EXPECT_GE(counts[i].precision(), bound) << name << " leg " << i;
     EXPECT_GE(counts[i].recall(), bound) << name << " leg " << i;
   }
@@ -123,7 +126,8 @@ TEST(ContactDetector, KinematicEvidenceFromTruePoses) {
   for (size_t k = 1; k < 1500; ++k) {
     const SyntheticTick& a = trial.ticks[k - 1];
     const SyntheticTick& b = trial.ticks[k];
-    const ContactEvidence e = KinematicContactEvidence(TestRobot(), a.T_w_b, a.q, b.T_w_b, b.q, 0.01, centres);
+    const ContactEvidence e =
+        KinematicContactEvidence(TestRobot(), a.T_w_b, a.q, b.T_w_b, b.q, 0.01, centres);
     for (int i = 0; i < 4; ++i) {
       if (b.stance[i] && a.stance[i]) {
         max_stance_height = std::max(max_stance_height, std::abs(e[i].height_m));
@@ -136,9 +140,9 @@ TEST(ContactDetector, KinematicEvidenceFromTruePoses) {
   EXPECT_LT(max_stance_height, 1e-8);
   EXPECT_LT(max_stance_speed, 0.01);
   EXPECT_NEAR(max_swing_height, 0.03, 1e-3);
-  EXPECT_FALSE(std::isfinite(
-      KinematicContactEvidence(TestRobot(), Rigid3d(), Eigen::VectorXd::Zero(3), Rigid3d(), Eigen::VectorXd::Zero(3),
-                               0.01, centres)[0].height_m));
+  EXPECT_FALSE(std::isfinite(KinematicContactEvidence(TestRobot(), Rigid3d(), Eigen::VectorXd::Zero(3),
+                                                      Rigid3d(), Eigen::VectorXd::Zero(3), 0.01, centres)[0]
+                                 .height_m));
 }
 
 TEST(ContactDetector, MissingCuesLeaveThePrior) {
@@ -152,7 +156,6 @@ TEST(ContactDetector, MissingCuesLeaveThePrior) {
   bad.probability_on = 0.2;  // below probability_off
   EXPECT_THROW(ContactDetector{bad}, std::invalid_argument);
 }
-
 
 TEST(ContactDetector, RelativeEvidenceNeedsNoPositionEstimate) {
   // Nominal stance with the front-left foot lifted 2 cm and moved 1 cm forward between the

@@ -78,8 +78,8 @@ TEST(JointVelocityFilter, FiltersReduceNoise) {
 TEST(JointVelocityFilter, RejectsBadSamples) {
   JointVelocityFilter filter(2);
   EXPECT_TRUE(filter.Add(0, Eigen::VectorXd::Zero(2)));
-  EXPECT_FALSE(filter.Add(0, Eigen::VectorXd::Ones(2)));            // same time
-  EXPECT_FALSE(filter.Add(kDtNs, Eigen::VectorXd::Ones(3)));        // wrong size
+  EXPECT_FALSE(filter.Add(0, Eigen::VectorXd::Ones(2)));               // same time
+  EXPECT_FALSE(filter.Add(kDtNs, Eigen::VectorXd::Ones(3)));           // wrong size
   EXPECT_FALSE(filter.Add(kDtNs, Eigen::VectorXd::Constant(2, NAN)));  // not finite
   EXPECT_FALSE(filter.has_estimate());
   EXPECT_TRUE(filter.Add(kDtNs, Eigen::VectorXd::Ones(2)));
@@ -147,7 +147,7 @@ TEST(EncoderStepFilter, BoundsTotalRemovalAndForgetsOnLiftOff) {
     ASSERT_TRUE(filter.Add(reading(k), {true}));
     max_offset = std::max(max_offset, std::abs(filter.offset()(0)));
     if (k == 9) {
-      EXPECT_NEAR(filter.corrected()(0), 0.0, 1e-12);    // first step removed
+      EXPECT_NEAR(filter.corrected()(0), 0.0, 1e-12);  // first step removed
     }
     if (k == 10) {
       EXPECT_NEAR(filter.corrected()(0), 0.035, 1e-12);  // second passed on
@@ -167,7 +167,7 @@ TEST(EncoderStepFilter, DisabledAndBadInput) {
   ASSERT_TRUE(filter.Add(Eigen::VectorXd::Constant(1, 0.035), {true}));
   EXPECT_EQ(filter.corrected()(0), 0.035);
   EXPECT_EQ(filter.steps_removed(), 0);
-  EXPECT_FALSE(filter.Add(Eigen::VectorXd::Zero(2), {true}));          // wrong size
+  EXPECT_FALSE(filter.Add(Eigen::VectorXd::Zero(2), {true}));           // wrong size
   EXPECT_FALSE(filter.Add(Eigen::VectorXd::Constant(1, NAN), {true}));  // not finite
   EXPECT_FALSE(filter.Add(Eigen::VectorXd::Zero(1), {true, true}));     // mask size
   EncoderStepFilterOptions bad;

@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/SVD>
 #include <gtest/gtest.h>
+#include <Eigen/SVD>
 
-#include "tests/kinematics/kinematics_test_util.h"
 #include "tests/estimation/odometry/odometry_test_util.h"
 #include "tests/estimation/odometry/trials_for_tests.h"
+#include "tests/kinematics/kinematics_test_util.h"
 
 namespace freedog {
 namespace testing_util {
@@ -21,12 +21,12 @@ using Options = KinodynamicOdometryOptions;
 void Record(const std::string& name, const OdometryScore& s) {
   ::testing::Test::RecordProperty(name + "_final_m", Sci(s.final_error_m));
   ::testing::Test::RecordProperty(name + "_max_m", Sci(s.max_error_m));
-  std::printf("%s: final %.3g m, max %.3g m, rotation %.3g rad\n", name.c_str(), s.final_error_m, s.max_error_m,
-              s.final_rotation_error_rad);
+  std::printf("%s: final %.3g m, max %.3g m, rotation %.3g rad\n", name.c_str(), s.final_error_m,
+              s.max_error_m, s.final_rotation_error_rad);
 }
 
-OdometryScore RunModel(Options::Integrator integrator, Options::BodyPosition body, const SyntheticTrial& trial,
-                  const JointVelocityFilterOptions& filter = {}) {
+OdometryScore RunModel(Options::Integrator integrator, Options::BodyPosition body,
+                       const SyntheticTrial& trial, const JointVelocityFilterOptions& filter = {}) {
   Options options;
   options.integrator = integrator;
   options.body_position = body;
@@ -41,8 +41,10 @@ OdometryScore RunModel(Options::Integrator integrator, Options::BodyPosition bod
 // the trial; on this crawl it stays inside 1 mm (figure ~0.25 mm with the body placed on the
 // integrated feet). Bounds: midpoint 10 um, Euler 1 mm, and midpoint at least 100x closer.
 TEST(KinodynamicOdometry, BothIntegratorsWithinOneMillimetreOnRollingCrawl) {
-  const OdometryScore euler = RunModel(Options::Integrator::kEuler, Options::BodyPosition::kFromFootCentres, RollingFootCrawl());
-  const OdometryScore mid = RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, RollingFootCrawl());
+  const OdometryScore euler =
+      RunModel(Options::Integrator::kEuler, Options::BodyPosition::kFromFootCentres, RollingFootCrawl());
+  const OdometryScore mid =
+      RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, RollingFootCrawl());
   Record("kinodynamic_euler", euler);
   Record("kinodynamic_midpoint", mid);
   EXPECT_EQ(euler.not_ok_ticks, 0);
@@ -58,10 +60,10 @@ TEST(KinodynamicOdometry, BothIntegratorsWithinOneMillimetreOnRollingCrawl) {
 // Euler's first-order error now enters the position directly (figure ~2 mm, above the 1 mm
 // target, so asserted at 5 mm), while the midpoint rule stays exact (10 um).
 TEST(KinodynamicOdometry, BodyVelocityIntegration) {
-  const OdometryScore euler =
-      RunModel(Options::Integrator::kEuler, Options::BodyPosition::kIntegrateBodyVelocity, RollingFootCrawl());
-  const OdometryScore mid =
-      RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kIntegrateBodyVelocity, RollingFootCrawl());
+  const OdometryScore euler = RunModel(Options::Integrator::kEuler,
+                                       Options::BodyPosition::kIntegrateBodyVelocity, RollingFootCrawl());
+  const OdometryScore mid = RunModel(Options::Integrator::kMidpoint,
+                                     Options::BodyPosition::kIntegrateBodyVelocity, RollingFootCrawl());
   Record("kinodynamic_euler_body_velocity", euler);
   Record("kinodynamic_midpoint_body_velocity", mid);
   EXPECT_LT(euler.max_error_m, 5e-3);
@@ -80,7 +82,8 @@ TEST(KinodynamicChainSolver, ThesisSystemIsRankDeficient) {
   while (count(trial.ticks[index].stance) != 3) ++index;  // a three-foot tick
   const SyntheticTick& tick = trial.ticks[index];
   const Eigen::Vector3d n_b = tick.T_w_b.q.conjugate() * Eigen::Vector3d::UnitZ();
-  for (auto chains : {KinodynamicChainOptions::Chains::kThesis, KinodynamicChainOptions::Chains::kAllChains}) {
+  for (auto chains :
+       {KinodynamicChainOptions::Chains::kThesis, KinodynamicChainOptions::Chains::kAllChains}) {
     for (bool four : {false, true}) {
       KinodynamicChainOptions options;
       options.chains = chains;
@@ -93,8 +96,8 @@ TEST(KinodynamicChainSolver, ThesisSystemIsRankDeficient) {
       int rank = 0;
       for (int i = 0; i < sv.size(); ++i) rank += sv(i) > 1e-10 * sv(0);
       const bool thesis = chains == KinodynamicChainOptions::Chains::kThesis;
-      std::printf("%s, %d feet: %d unknowns, rank %d\n", thesis ? "thesis chains" : "all chains", four ? 4 : 3,
-                  static_cast<int>(N.rows()), rank);
+      std::printf("%s, %d feet: %d unknowns, rank %d\n", thesis ? "thesis chains" : "all chains",
+                  four ? 4 : 3, static_cast<int>(N.rows()), rank);
       if (thesis) {
         // Three feet: one foot spin + one body rotation free; four feet: two foot spins + one.
         EXPECT_EQ(rank, static_cast<int>(N.rows()) - (four ? 3 : 2));
@@ -148,10 +151,12 @@ TEST(KinodynamicChainSolver, BodyTwistMatchesTruth) {
     const Eigen::VectorXd q_mid = 0.5 * (a.q + b.q);
     const Eigen::VectorXd qdot = (b.q - a.q) / dt;
     const Eigen::Quaterniond q_mid_w_b = a.T_w_b.q.slerp(0.5, b.T_w_b.q);
-    const KinodynamicVelocities vel = solver.Solve(q_mid, qdot, support, q_mid_w_b.conjugate() * Eigen::Vector3d::UnitZ());
+    const KinodynamicVelocities vel =
+        solver.Solve(q_mid, qdot, support, q_mid_w_b.conjugate() * Eigen::Vector3d::UnitZ());
     ASSERT_TRUE(vel.ok) << vel.message;
     const Eigen::Vector3d v_true_b = q_mid_w_b.conjugate() * ((b.T_w_b.t - a.T_w_b.t) / dt);
-    const Eigen::Vector3d w_true_b = LogSO3<double>((a.T_w_b.q.conjugate() * b.T_w_b.q).toRotationMatrix()) / dt;
+    const Eigen::Vector3d w_true_b =
+        LogSO3<double>((a.T_w_b.q.conjugate() * b.T_w_b.q).toRotationMatrix()) / dt;
     max_v = std::max(max_v, (vel.v_b - v_true_b).norm());
     max_w = std::max(max_w, (vel.w_b - w_true_b).norm());
   }
@@ -171,15 +176,19 @@ TEST(KinodynamicChainSolver, BodyTwistMatchesTruth) {
 // Bound 0.2 m (a quarter of the 0.8 m travelled) and finite.
 TEST(KinodynamicOdometry, JointNoiseGivesBoundedError) {
   const SyntheticTrial noisy = WithJointNoise(RollingFootCrawl(), 0.01, 7);
-  const OdometryScore raw = RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, noisy);
+  const OdometryScore raw =
+      RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, noisy);
   JointVelocityFilterOptions sg;
   sg.method = JointVelocityFilterOptions::Method::kSavitzkyGolay;
   sg.window = 9;
-  const OdometryScore smooth = RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, noisy, sg);
+  const OdometryScore smooth =
+      RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, noisy, sg);
   JointVelocityFilterOptions lp;
   lp.method = JointVelocityFilterOptions::Method::kLowPass;
-  const OdometryScore low = RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, noisy, lp);
-  const OdometryScore euler = RunModel(Options::Integrator::kEuler, Options::BodyPosition::kFromFootCentres, noisy);
+  const OdometryScore low =
+      RunModel(Options::Integrator::kMidpoint, Options::BodyPosition::kFromFootCentres, noisy, lp);
+  const OdometryScore euler =
+      RunModel(Options::Integrator::kEuler, Options::BodyPosition::kFromFootCentres, noisy);
   Record("kinodynamic_noise_raw", raw);
   Record("kinodynamic_noise_savitzky_golay9", smooth);
   Record("kinodynamic_noise_low_pass10", low);
@@ -232,7 +241,8 @@ TEST(KinodynamicOdometry, FlankSwitchesRemovedForBothIntegrators) {
   const SyntheticTrial switching = WithFlankSwitches(RollingFootCrawl(), true);
   const SyntheticTrial offset_only = WithFlankSwitches(RollingFootCrawl(), false);
   for (auto integrator : {Options::Integrator::kEuler, Options::Integrator::kMidpoint}) {
-    const std::string name = integrator == Options::Integrator::kEuler ? "kinodynamic_euler" : "kinodynamic_midpoint";
+    const std::string name =
+        integrator == Options::Integrator::kEuler ? "kinodynamic_euler" : "kinodynamic_midpoint";
     Options options;
     options.integrator = integrator;
     KinodynamicOdometry removed(TestRobot(), options);

@@ -11,8 +11,8 @@
 
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
-#include "estimation/evaluation/benchmark_run.h"
 #include "estimation/estimator_registry.h"
+#include "estimation/evaluation/benchmark_run.h"
 #include "tests/estimation/short_runs.h"
 
 namespace freedog {
@@ -36,9 +36,11 @@ TEST(LegOdometryEstimatorTest, ContactsFromForceAndKinematicsMatchTheTruth) {
 TEST(LegOdometryEstimatorTest, EveryModelTracksTheShortWalk) {
   // Bounds: the 40-step figures (naive ~11 cm, rolling ~4 cm, kinodynamic ~11 cm on seed 0)
   // scaled to 8 steps, with a factor of two for the seed: the models must work, not win.
-  const std::map<std::string, double> bound_m = {
-      {"naive", 0.05}, {"rolling", 0.02}, {"rolling_mocap", 0.02},
-      {"kinodynamic_euler", 0.05}, {"kinodynamic", 0.05}};
+  const std::map<std::string, double> bound_m = {{"naive", 0.05},
+                                                 {"rolling", 0.02},
+                                                 {"rolling_mocap", 0.02},
+                                                 {"kinodynamic_euler", 0.05},
+                                                 {"kinodynamic", 0.05}};
   for (const auto& [name, bound] : bound_m) {
     const BenchmarkRecord r = RunOnShortWalk(name);
     EXPECT_TRUE(std::isfinite(r.final_error_m)) << name;

@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/kinematics/kinematics_test_util.h"
 #include "tests/estimation/odometry/odometry_test_util.h"
 #include "tests/estimation/odometry/trials_for_tests.h"
+#include "tests/kinematics/kinematics_test_util.h"
 
 namespace freedog {
 namespace testing_util {
@@ -55,8 +55,9 @@ TEST(NaiveOdometry, ReportsTooFewStanceFeetOnTrot) {
   options.support_rule = SupportRule::kStanceAtPreviousTick;
   NaiveOdometry odometry(TestRobot(), options);
   const SyntheticTrial& trial = RollingFootTrot();
-  ASSERT_EQ(odometry.Initialize(trial.ticks[0].t_ns, trial.ticks[0].T_w_b, trial.ticks[0].q, trial.ticks[0].stance),
-            LegOdometryStatus::kOk);
+  ASSERT_EQ(
+      odometry.Initialize(trial.ticks[0].t_ns, trial.ticks[0].T_w_b, trial.ticks[0].q, trial.ticks[0].stance),
+      LegOdometryStatus::kOk);
   for (size_t k = 1; k < 200; ++k) {
     EXPECT_EQ(odometry.Update(InputFor(trial.ticks[k], false)), LegOdometryStatus::kTooFewStanceFeet) << k;
   }

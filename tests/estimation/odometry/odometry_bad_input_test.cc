@@ -46,9 +46,11 @@ TEST(OdometryBadInput, BadJointsTimestampsAndOrientationAreReportedAndHeld) {
   for (auto& model : AllModels()) {
     SCOPED_TRACE(model->name());
     const SyntheticTick& t0 = trial.ticks[0];
-    EXPECT_EQ(model->Initialize(t0.t_ns, t0.T_w_b, Eigen::VectorXd::Zero(5), t0.stance), LegOdometryStatus::kBadJoints);
+    EXPECT_EQ(model->Initialize(t0.t_ns, t0.T_w_b, Eigen::VectorXd::Zero(5), t0.stance),
+              LegOdometryStatus::kBadJoints);
     ASSERT_EQ(model->Initialize(t0.t_ns, t0.T_w_b, t0.q, t0.stance), LegOdometryStatus::kOk);
-    for (int k = 1; k <= 10; ++k) ASSERT_EQ(model->Update(InputFor(trial.ticks[k], true)), LegOdometryStatus::kOk);
+    for (int k = 1; k <= 10; ++k)
+      ASSERT_EQ(model->Update(InputFor(trial.ticks[k], true)), LegOdometryStatus::kOk);
     const LegOdometryState before = model->state();
 
     LegOdometryInput nan_input = InputFor(trial.ticks[11], true);
@@ -83,7 +85,8 @@ TEST(OdometryBadInput, TickWithNoStanceFeet) {
   for (auto& model : AllModels(true)) {
     SCOPED_TRACE(model->name());
     const SyntheticTick& t0 = trial.ticks[0];
-    ASSERT_EQ(model->Initialize(t0.t_ns, t0.T_w_b, t0.q, {false, false, false, false}), LegOdometryStatus::kOk);
+    ASSERT_EQ(model->Initialize(t0.t_ns, t0.T_w_b, t0.q, {false, false, false, false}),
+              LegOdometryStatus::kOk);
     EXPECT_EQ(model->Update(InputFor(trial.ticks[1], true)), LegOdometryStatus::kTooFewStanceFeet);
     EXPECT_TRUE(model->state().T_w_b.t.allFinite());
     EXPECT_LT((model->state().T_w_b.t - t0.T_w_b.t).norm(), 1e-15);

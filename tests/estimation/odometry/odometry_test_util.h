@@ -12,8 +12,8 @@ namespace freedog {
 namespace testing_util {
 
 struct OdometryScore {
-  double final_error_m = 0.0;   // |p_w_b - truth| at the last tick
-  double max_error_m = 0.0;     // max over ticks
+  double final_error_m = 0.0;  // |p_w_b - truth| at the last tick
+  double max_error_m = 0.0;    // max over ticks
   double final_rotation_error_rad = 0.0;
   double max_foot_error_m = 0.0;  // stance-foot centres vs truth, max over ticks
   int not_ok_ticks = 0;
@@ -50,7 +50,8 @@ inline OdometryScore RunOdometry(LegOdometry* model, const SyntheticTrial& trial
     score.final_error_m = e;
     score.final_rotation_error_rad = tick.T_w_b.q.angularDistance(s.T_w_b.q);
     for (int i = 0; i < kOdometryLegs; ++i) {
-      if (tick.stance[i]) score.max_foot_error_m = std::max(score.max_foot_error_m, (s.p_w_f[i] - tick.p_w_f[i]).norm());
+      if (tick.stance[i])
+        score.max_foot_error_m = std::max(score.max_foot_error_m, (s.p_w_f[i] - tick.p_w_f[i]).norm());
     }
   }
   return score;

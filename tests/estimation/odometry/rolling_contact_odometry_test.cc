@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/kinematics/kinematics_test_util.h"
 #include "tests/estimation/odometry/odometry_test_util.h"
 #include "tests/estimation/odometry/trials_for_tests.h"
+#include "tests/kinematics/kinematics_test_util.h"
 
 namespace freedog {
 namespace testing_util {

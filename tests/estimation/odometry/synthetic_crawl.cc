@@ -79,7 +79,8 @@ class Generator {
   Eigen::Vector3d Ik(int leg, const Rigid3d& T_w_b, const Eigen::Vector3d& p_w_f) {
     const LegIkResult ik = SolveLegIk(robot_.leg(leg), T_w_b.Inverse() * p_w_f, q_[leg]);
     if (ik.status != LegIkStatus::kOk) {
-      throw std::runtime_error("synthetic crawl: IK failed for leg " + std::to_string(leg) + ": " + ik.message);
+      throw std::runtime_error("synthetic crawl: IK failed for leg " + std::to_string(leg) + ": " +
+                               ik.message);
     }
     q_[leg] = ik.q;
     return ik.q;
@@ -111,8 +112,8 @@ class Generator {
   // ~ r / leg length ~ 0.07 per iteration).
   // Also returns the foot orientation at the solution in *R_w_f1 (from the last iterate,
   // within the 1e-13 m tolerance).
-  Eigen::Vector3d RollFoot(int leg, const Rigid3d& T1, const Eigen::Vector3d& p0, const Eigen::Matrix3d& R_w_f0,
-                           Eigen::Matrix3d* R_w_f1) {
+  Eigen::Vector3d RollFoot(int leg, const Rigid3d& T1, const Eigen::Vector3d& p0,
+                           const Eigen::Matrix3d& R_w_f0, Eigen::Matrix3d* R_w_f1) {
     const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
     // Warm start from the previous sub-step's displacement (the roll rate changes slowly).
     Eigen::Vector3d p1 = p0 + last_roll_[leg];
@@ -180,7 +181,8 @@ class Generator {
                 have_rotation = true;
               }
               if (i == o_.slip_leg && t1 > o_.slip_start_s && t0 < o_.slip_start_s + o_.slip_duration_s) {
-                const double overlap = std::min(t1, o_.slip_start_s + o_.slip_duration_s) - std::max(t0, o_.slip_start_s);
+                const double overlap =
+                    std::min(t1, o_.slip_start_s + o_.slip_duration_s) - std::max(t0, o_.slip_start_s);
                 p[i].x() += o_.slip_distance_m * overlap / o_.slip_duration_s;
                 slipping[i] = true;
                 have_rotation = false;

@@ -38,7 +38,7 @@ struct SyntheticCrawlOptions {
   double step_duration_s = 1.375;  // one step (crawl: shift + swing; trot: one pair's swing)
   double shift_fraction = 0.35;    // crawl: part of each step with four feet down
   double lift_height_m = 0.03;
-  double body_shift_m = 0.015;     // crawl: lateral shift towards the support triangle
+  double body_shift_m = 0.015;  // crawl: lateral shift towards the support triangle
   double rate_hz = 100.0;
   // Rolling integration sub-steps per tick: the truth is integrated 4x finer than the
   // 100 Hz odometry, so the models are not graded against their own discretisation.
@@ -47,7 +47,7 @@ struct SyntheticCrawlOptions {
   double pitch_amplitude_rad = 0.0;
   double yaw_amplitude_rad = 0.0;
   double wiggle_period_s = 2.3;
-  double foot_depth_m = 0.14;      // nominal foot-centre depth below the body origin
+  double foot_depth_m = 0.14;  // nominal foot-centre depth below the body origin
   // Optional slip: stance foot `slip_leg` (-1: none) slides by slip_distance_m along +x at
   // constant speed over [slip_start_s, slip_start_s + slip_duration_s] (on top of rolling).
   int slip_leg = -1;
@@ -58,7 +58,7 @@ struct SyntheticCrawlOptions {
 
 struct SyntheticTick {
   int64_t t_ns = 0;
-  Eigen::VectorXd q;     // joint angles, robot order
+  Eigen::VectorXd q;  // joint angles, robot order
   FootFlags stance{};
   Rigid3d T_w_b;         // true body pose
   FootPositionsW p_w_f;  // true foot centres
