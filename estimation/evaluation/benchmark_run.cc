@@ -76,12 +76,13 @@ BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_na
                           const BenchmarkOptions& options) {
   // Estimators read robot order; a dataset in another order is mapped here, on a copy
   // (freedog-bench maps each dataset once when it reads it, so this is a no-op there).
+  const bool in_order = InRobotOrder(recorded, robot);
   Dataset mapped;
-  if (!InRobotOrder(recorded, robot)) {
+  if (!in_order) {
     mapped = recorded;
     MapToRobotOrder(robot, &mapped);
   }
-  const Dataset& dataset = InRobotOrder(recorded, robot) ? recorded : mapped;
+  const Dataset& dataset = in_order ? recorded : mapped;
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("BenchmarkOptions: " + error);
   if (dataset.joints.empty()) {
