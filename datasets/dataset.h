@@ -26,7 +26,8 @@ namespace freedog {
 //   mocap.csv             optional  t_ns, object, px, py, pz, qw, qx, qy, qz
 //   cam0/frames.csv       optional  t_ns, file [, t_arrival_ns]  (+ the PNG files, in cam0/)
 //   truth/body.csv        optional  t_ns, px, py, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz
-//   truth/contacts.csv    optional  t_ns, c_<foot>..., slip_<foot>...
+//   truth/contacts.csv    optional  t_ns, c_<foot>..., slip_<foot>..., [roll_<foot>...]
+//   truth/stances.csv     optional  foot, t_start_ns, t_end_ns, slide_m, roll_m, centre_motion_m, slip
 //   truth/calibration.yaml optional same schema as calibration.yaml
 //
 // Rules the reader enforces:
@@ -71,9 +72,10 @@ struct FrameImage {
 struct DatasetTruth {
   std::vector<BodyStateSample> body;
   std::vector<ContactSample> contacts;
+  std::vector<StanceSample> stances;
   std::optional<Calibration> calibration;
 
-  bool empty() const { return body.empty() && contacts.empty() && !calibration; }
+  bool empty() const { return body.empty() && contacts.empty() && stances.empty() && !calibration; }
 };
 
 struct Dataset {

@@ -177,6 +177,18 @@ std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b, siz
               d.Integer(w + ".t_ns", x.t_ns, y.t_ns);
               if (x.contact != y.contact) d.Add(w + ".contact", "differ", "");
               d.Vector(w + ".slip_m", x.slip_m, y.slip_m);
+              d.Vector(w + ".roll_m", x.roll_m, y.roll_m);
+            });
+  d.Samples("truth.stances", a.truth.stances, b.truth.stances,
+            [&](const std::string& w, const StanceSample& x, const StanceSample& y) {
+              if (x.foot != y.foot) d.Add(w + ".foot", x.foot, y.foot);
+              d.Integer(w + ".t_start_ns", x.t_start_ns, y.t_start_ns);
+              d.Integer(w + ".t_end_ns", x.t_end_ns, y.t_end_ns);
+              d.Vector(w + ".slide_m", Eigen::Matrix<double, 1, 1>(x.slide_m),
+                       Eigen::Matrix<double, 1, 1>(y.slide_m));
+              d.Vector(w + ".roll_m", Eigen::Matrix<double, 1, 1>(x.roll_m),
+                       Eigen::Matrix<double, 1, 1>(y.roll_m));
+              if (x.slip != y.slip) d.Add(w + ".slip", x.slip ? "1" : "0", y.slip ? "1" : "0");
             });
   d.Optional(
       "truth.calibration", a.truth.calibration, b.truth.calibration,

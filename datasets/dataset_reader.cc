@@ -371,7 +371,11 @@ std::vector<ContactSample> ReadTruthContacts(const fs::path& path, std::vector<s
   }
   const size_t n = names->size();
   ExpectNamedColumns(csv, 1 + n, "slip_", *names, "one slip_ per c_ column, same order");
-  if (1 + 2 * n < csv.header().size()) csv.FailHeader(csv.header()[1 + 2 * n], "unknown column");
+  // Optional roll_ columns (datasets written before they existed lack them).
+  const bool roll = csv.header().size() > 1 + 2 * n;
+  if (roll) ExpectNamedColumns(csv, 1 + 2 * n, "roll_", *names, "one roll_ per c_ column, same order");
+  const size_t columns = 1 + (roll ? 3 : 2) * n;
+  if (columns < csv.header().size()) csv.FailHeader(csv.header()[columns], "unknown column");
 
   std::vector<ContactSample> samples;
   StrictTime time;
@@ -388,9 +392,42 @@ std::vector<ContactSample> ReadTruthContacts(const fs::path& path, std::vector<s
       s.contact[k] = flag == "1";
       s.slip_m[k] = csv.Double(1 + n + k);
     }
+    if (roll) {
+      s.roll_m.resize(n);
+      for (size_t k = 0; k < n; ++k) s.roll_m[k] = csv.Double(1 + 2 * n + k);
+    }
     samples.push_back(std::move(s));
   }
   return samples;
+}
+
+std::vector<StanceSample> ReadTruthStances(const fs::path& path) {
+  CsvReader csv(path.string(), "truth/stances.csv");
+  const std::vector<std::string> expected = {"foot",   "t_start_ns",      "t_end_ns", "slide_m",
+                                             "roll_m", "centre_motion_m", "slip"};
+  for (size_t k = 0; k < expected.size(); ++k) {
+    if (k >= csv.header().size() || csv.header()[k] != expected[k]) {
+      csv.FailHeader(k < csv.header().size() ? csv.header()[k] : expected[k],
+                     "expected column '" + expected[k] + "'");
+    }
+  }
+  if (csv.header().size() > expected.size()) csv.FailHeader(csv.header()[expected.size()], "unknown column");
+  std::vector<StanceSample> stances;
+  while (csv.NextRow()) {
+    StanceSample s;
+    s.foot = std::string(csv.Field(0));
+    s.t_start_ns = csv.Int64(1);
+    s.t_end_ns = csv.Int64(2);
+    if (s.t_end_ns < s.t_start_ns) csv.Fail(2, "stance ends before it starts");
+    s.slide_m = csv.Double(3);
+    s.roll_m = csv.Double(4);
+    s.centre_motion_m = csv.Double(5);
+    const std::string_view flag = csv.Field(6);
+    if (flag != "0" && flag != "1") csv.Fail(6, "slip flag must be 0 or 1, got '" + std::string(flag) + "'");
+    s.slip = flag == "1";
+    stances.push_back(std::move(s));
+  }
+  return stances;
 }
 
 }  // namespace
@@ -437,6 +474,8 @@ Dataset ReadDataset(const std::string& dir_name, const ReadOptions& options) {
     if (fs::exists(truth_dir / "contacts.csv")) {
       dataset.truth.contacts = ReadTruthContacts(truth_dir / "contacts.csv", &contact_names);
     }
+    if (fs::exists(truth_dir / "stances.csv"))
+      dataset.truth.stances = ReadTruthStances(truth_dir / "stances.csv");
     if (fs::exists(truth_dir / "calibration.yaml")) {
       dataset.truth.calibration =
           ReadCalibrationYaml((truth_dir / "calibration.yaml").string(), "truth/calibration.yaml", tolerance);

@@ -243,6 +243,10 @@ void WriteTruthContacts(const Dataset& d, const fs::path& path) {
   csv.Add("t_ns");
   AddNamedHeader(&csv, "c_", d.foot_names);
   AddNamedHeader(&csv, "slip_", d.foot_names);
+  // roll_ columns when every sample carries them.
+  const bool roll = std::all_of(d.truth.contacts.begin(), d.truth.contacts.end(),
+                                [](const ContactSample& s) { return s.roll_m.size() > 0; });
+  if (roll) AddNamedHeader(&csv, "roll_", d.foot_names);
   csv.EndLine();
   for (const ContactSample& s : d.truth.contacts) {
     CheckSize(csv, "contact", static_cast<Eigen::Index>(s.contact.size()), d.foot_names.size());
@@ -250,6 +254,25 @@ void WriteTruthContacts(const Dataset& d, const fs::path& path) {
     csv.Add(s.t_ns);
     for (bool c : s.contact) csv.Add(c ? "1" : "0");
     csv.Add(s.slip_m);
+    if (roll) {
+      CheckSize(csv, "roll_m", s.roll_m.size(), d.foot_names.size());
+      csv.Add(s.roll_m);
+    }
+    csv.EndLine();
+  }
+  csv.Save(path);
+}
+
+void WriteTruthStances(const Dataset& d, const fs::path& path) {
+  CsvText csv("truth/stances.csv");
+  for (const char* name : {"foot", "t_start_ns", "t_end_ns", "slide_m", "roll_m", "centre_motion_m", "slip"})
+    csv.Add(name);
+  csv.EndLine();
+  for (const StanceSample& s : d.truth.stances) {
+    if (std::find(d.foot_names.begin(), d.foot_names.end(), s.foot) == d.foot_names.end())
+      csv.Fail("foot", "'" + s.foot + "' is not one of the dataset's feet");
+    csv.Add(s.foot).Add(s.t_start_ns).Add(s.t_end_ns).Add(s.slide_m).Add(s.roll_m).Add(s.centre_motion_m);
+    csv.Add(s.slip ? "1" : "0");
     csv.EndLine();
   }
   csv.Save(path);
@@ -267,6 +290,7 @@ void WriteAll(const Dataset& d, const fs::path& dir, const WriteOptions& options
     fs::create_directory(dir / "truth");
     if (!d.truth.body.empty()) WriteTruthBody(d.truth.body, dir / "truth" / "body.csv");
     if (!d.truth.contacts.empty()) WriteTruthContacts(d, dir / "truth" / "contacts.csv");
+    if (!d.truth.stances.empty()) WriteTruthStances(d, dir / "truth" / "stances.csv");
     if (d.truth.calibration) {
       WriteCalibrationYaml(*d.truth.calibration, (dir / "truth" / "calibration.yaml").string(),
                            "truth/calibration.yaml");

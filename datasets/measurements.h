@@ -90,11 +90,28 @@ struct BodyStateSample {
   Eigen::Vector3d w_b = Eigen::Vector3d::Zero();    // body angular velocity in B [rad/s]
 };
 
-// truth/contacts.csv: t_ns, c_<foot>... (0 or 1), slip_<foot>... [m]
+// truth/contacts.csv: t_ns, c_<foot>... (0 or 1), slip_<foot>... [m], roll_<foot>... [m]
+// (the roll_ columns are optional: datasets written before they existed lack them).
 struct ContactSample {
   int64_t t_ns = 0;
   std::vector<bool> contact;  // per foot: in contact with the ground
-  Eigen::VectorXd slip_m;     // per foot: cumulative slip distance since the start [m]
+  // Per foot, cumulative since the start [m]: the distance the foot's material contact point
+  // slid over the ground, and the distance the contact point rolled (datasets/sim/
+  // contact_truth.h defines both). roll_m is empty when the dataset does not carry it.
+  Eigen::VectorXd slip_m;
+  Eigen::VectorXd roll_m;
+};
+
+// truth/stances.csv: foot, t_start_ns, t_end_ns, slide_m, roll_m, centre_motion_m, slip.
+// One row per stance phase of a foot (touchdown to lift-off), in order of lift-off.
+struct StanceSample {
+  std::string foot;
+  int64_t t_start_ns = 0;
+  int64_t t_end_ns = 0;
+  double slide_m = 0.0;          // sliding distance of the material contact point
+  double roll_m = 0.0;           // rolled distance of the contact point
+  double centre_motion_m = 0.0;  // horizontal displacement of the foot centre, start to end
+  bool slip = false;             // a slip event: slide_m above the truth's threshold (2 mm)
 };
 
 }  // namespace freedog

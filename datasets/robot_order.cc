@@ -68,6 +68,7 @@ void MapToRobotOrder(const RobotModel& robot, Dataset* dataset) {
     }
     s.contact = std::move(contact);
     s.slip_m = Pick(s.slip_m, foot_column);
+    if (s.roll_m.size() > 0) s.roll_m = Pick(s.roll_m, foot_column);
   }
   dataset->foot_names = legs;
 }

@@ -32,6 +32,8 @@ freedog_add_library(sim
     body_motion.cc
     body_oscillation.cc
     crawl_gait.cc
+    heading_controller.cc
+    terrain.cc
     trot_gait.cc
     pure_pursuit_steering.cc
     sim_camera_options.cc

@@ -10,6 +10,21 @@ namespace {
 
 double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
+// How far a foothold may move from its nominal place to find flat ground on rough terrain [m]:
+// a quarter of the step, so the gait's support triangles keep their shape.
+constexpr double kFootholdSearchRadius = 0.02;
+
+Eigen::Vector2d Rotate2(double a, const Eigen::Vector2d& v) {
+  return Eigen::Vector2d(std::cos(a) * v.x() - std::sin(a) * v.y(),
+                         std::sin(a) * v.x() + std::cos(a) * v.y());
+}
+
+// Heading of a stance (hind-feet midpoint to front-feet midpoint), feet in FL, FR, HL, HR order.
+double StanceHeading(const std::vector<Eigen::Vector3d>& f) {
+  const Eigen::Vector2d d = 0.5 * (f[0] + f[1] - f[2] - f[3]).head<2>();
+  return std::atan2(d.y(), d.x());
+}
+
 // Smooth 0 -> 1 with zero velocity at both ends (cubic smoothstep).
 double Smooth(double s) {
   s = std::clamp(s, 0.0, 1.0);
@@ -68,6 +83,8 @@ bool CrawlGaitOptions::IsValid(std::string* error) const {
   if (!std::isfinite(stability_margin_m) || stability_margin_m < 0.0 || stability_margin_m > 0.05)
     return fail("stability_margin_m must be in [0, 0.05]");
   if (!std::isfinite(settle_s) || settle_s < 0.0) return fail("settle_s must be >= 0");
+  if (!(swing_lift_fraction >= 0.0 && swing_lift_fraction < 0.5))
+    return fail("swing_lift_fraction must be in [0, 0.5)");
   if (!std::isfinite(foot_depth_m) || foot_depth_m < 0.08 || foot_depth_m > 0.17)
     return fail("foot_depth_m must be in [0.08, 0.17]");
   if (leg_order.empty()) return fail("leg_order must name at least one leg");
@@ -78,8 +95,8 @@ bool CrawlGaitOptions::IsValid(std::string* error) const {
 }
 
 CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
-                     const Eigen::Vector3d& com_offset_b)
-    : robot_(robot), options_(options), com_offset_b_(com_offset_b) {
+                     const Eigen::Vector3d& com_offset_b, const Terrain* terrain)
+    : robot_(robot), options_(options), com_offset_b_(com_offset_b), terrain_(terrain) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument(error);
   std::vector<int> order;
@@ -99,29 +116,57 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
     options_.steps = static_cast<int>(order.size());
   }
   if (robot_.num_legs() != 4) throw std::invalid_argument("CrawlGait: needs a four-legged robot");
-  stance_b_ = robot_.NominalStanceFeet(options_.foot_depth_m);
-  const double radius = robot_.leg(0).foot_radius;
-  body_height_ = options_.foot_depth_m + radius;
-
-  // Feet start at the nominal stance under a body at the origin (in x, y).
-  std::vector<Eigen::Vector3d> feet;
-  for (const Eigen::Vector3d& p : stance_b_) feet.emplace_back(p.x(), p.y(), radius);
-  Eigen::Vector2d body = Eigen::Vector2d::Zero();
-  const Eigen::Vector2d com_offset = com_offset_b_.head<2>();
-  // Heading of the stance (hind-feet midpoint to front-feet midpoint), FL, FR, HL, HR order.
-  auto heading = [](const std::vector<Eigen::Vector3d>& f) {
-    const Eigen::Vector2d d = 0.5 * (f[0] + f[1] - f[2] - f[3]).head<2>();
-    return std::atan2(d.y(), d.x());
-  };
-  const double heading0 = heading(feet);
-  double yaw = 0.0;
-  auto rotate = [](double a, const Eigen::Vector2d& v) {
-    return Eigen::Vector2d(std::cos(a) * v.x() - std::sin(a) * v.y(),
-                           std::sin(a) * v.x() + std::cos(a) * v.y());
-  };
   for (int i = 0; i < options_.steps; ++i) {
+    order_.push_back(order[i % order.size()]);
+    order_slot_.push_back(given ? 0 : i % static_cast<int>(order.size()));
+  }
+  stance_b_ = robot_.NominalStanceFeet(options_.foot_depth_m);
+  body_height_ = options_.foot_depth_m + robot_.leg(0).foot_radius;
+  std::vector<Eigen::Vector3d> feet;
+  for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
+  heading0_ = StanceHeading(feet);
+  PlanSteps(0, 0.0);
+}
+
+Eigen::Vector3d CrawlGait::FootOnGround(const Eigen::Vector2d& p) const {
+  const double r = robot_.leg(0).foot_radius;
+  return Eigen::Vector3d(p.x(), p.y(), terrain_ ? terrain_->SphereCentreHeight(p, r) : r);
+}
+
+double CrawlGait::BodyHeightOver(const std::vector<Eigen::Vector3d>& feet) const {
+  // The legs keep their nominal length on average: the body rides the feet's mean height.
+  double mean = 0.0;
+  for (const Eigen::Vector3d& f : feet) mean += (f.z() - robot_.leg(0).foot_radius) / feet.size();
+  return body_height_ + mean;
+}
+
+void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
+  const bool given = !options_.footsteps.empty();
+  const double legs_in_order = static_cast<double>(options_.leg_order.size());
+  const double turn =
+      std::clamp(turn_rate_rad_s, -kCrawlMaxTurnRate, kCrawlMaxTurnRate) * options_.step_duration_s;
+  // The state after step first - 1 (or the initial stance at the origin).
+  std::vector<Eigen::Vector3d> feet;
+  Eigen::Vector2d body = Eigen::Vector2d::Zero();
+  double yaw = 0.0;
+  Eigen::Vector2d frame_origin = Eigen::Vector2d::Zero();
+  double frame_heading = 0.0;
+  if (first == 0) {
+    for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
+  } else {
+    const Step& last = steps_[first - 1];
+    feet = last.feet_before;
+    feet[last.leg] = last.foot_to;
+    body = last.body_to;
+    yaw = last.yaw_to;
+    frame_origin = last.frame_origin;
+    frame_heading = last.frame_heading;
+  }
+  steps_.resize(first);
+  const Eigen::Vector2d com_offset = com_offset_b_.head<2>();
+  for (int i = first; i < options_.steps; ++i) {
     Step step;
-    step.leg = order[i % order.size()];
+    step.leg = order_[i];
     step.feet_before = feet;
     step.body_from = body;
     // The centre of mass would ideally sit at the centroid of all four feet (the body then
@@ -138,18 +183,31 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
     step.foot_from = feet[step.leg];
     step.yaw_from = yaw;
     if (given) {
-      const Eigen::Vector2d& target = options_.footsteps[i].p_w;
-      step.foot_to = Eigen::Vector3d(target.x(), target.y(), radius);
-      std::vector<Eigen::Vector3d> after = feet;
-      after[step.leg] = step.foot_to;
-      // Unwrapped relative to the current yaw so that the body never turns the long way.
-      const double d = std::remainder(heading(after) - heading0 - yaw, 2.0 * M_PI);
-      yaw += d;
+      step.foot_to = FootOnGround(options_.footsteps[i].p_w);
     } else {
-      step.foot_to = feet[step.leg] + Eigen::Vector3d(options_.step_length_m, 0.0, 0.0);
+      // The gait frame advances by a step length per cycle along its heading; the foot of
+      // the k-th leg of the order lands (N - 1 - k) / N steps ahead of it, which puts every
+      // foot one step ahead of its last foothold when the heading does not turn.
+      frame_heading += i == first ? turn : 0.0;
+      frame_origin +=
+          options_.step_length_m / legs_in_order * Rotate2(frame_heading, Eigen::Vector2d::UnitX());
+      const double ahead = options_.step_length_m * (legs_in_order - 1.0 - order_slot_[i]) / legs_in_order;
+      Eigen::Vector2d target =
+          frame_origin + Rotate2(frame_heading, stance_b_[step.leg].head<2>() + Eigen::Vector2d(ahead, 0.0));
+      if (terrain_) target = terrain_->FlattestNear(target, kFootholdSearchRadius);
+      step.foot_to = FootOnGround(target);
     }
+    std::vector<Eigen::Vector3d> after = feet;
+    after[step.leg] = step.foot_to;
+    // The body's yaw follows the heading of the feet, unwrapped relative to the current yaw
+    // so that the body never turns the long way.
+    yaw += std::remainder(StanceHeading(after) - heading0_ - yaw, 2.0 * M_PI);
     step.yaw_to = yaw;
-    step.body_to = com - (given ? rotate(yaw, com_offset) : com_offset);
+    step.body_to = com - Rotate2(yaw, com_offset);
+    step.body_z_from = BodyHeightOver(feet);
+    step.body_z_to = BodyHeightOver(after);
+    step.frame_origin = frame_origin;
+    step.frame_heading = frame_heading;
     feet[step.leg] = step.foot_to;
     body = step.body_to;
     steps_.push_back(step);
@@ -160,15 +218,32 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const Eigen::Vector3d& f : feet) centroid += f.head<2>() / 4.0;
   final_yaw_ = yaw;
-  centred_body_ =
-      options_.steps > 0 ? Eigen::Vector2d(centroid - (given ? rotate(yaw, com_offset) : com_offset)) : body;
+  final_body_z_ = BodyHeightOver(feet);
+  centred_body_ = options_.steps > 0 ? Eigen::Vector2d(centroid - Rotate2(yaw, com_offset)) : body;
+}
+
+int CrawlGait::StepIndexAt(double t_s) const {
+  const double t = t_s - options_.settle_s;
+  return t < 0.0 ? -1 : static_cast<int>(std::floor(t / options_.step_duration_s));
+}
+
+void CrawlGait::SetTurnRate(double t_s, double turn_rate_rad_s) {
+  if (!options_.footsteps.empty()) return;
+  const int index = StepIndexAt(t_s);
+  if (index < 0 || index >= options_.steps || index <= latched_step_) return;
+  latched_step_ = index;
+  PlanSteps(index, turn_rate_rad_s);
 }
 
 double CrawlGait::duration_s() const {
   return 2.0 * options_.settle_s + options_.steps * options_.step_duration_s;
 }
 
-Eigen::Vector3d CrawlGait::initial_body_position() const { return Eigen::Vector3d(0.0, 0.0, body_height_); }
+Eigen::Vector3d CrawlGait::initial_body_position() const {
+  std::vector<Eigen::Vector3d> feet;
+  for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
+  return Eigen::Vector3d(0.0, 0.0, BodyHeightOver(feet));
+}
 
 int CrawlGait::StepsCompletedAt(double t_s) const {
   const double t = t_s - options_.settle_s;
@@ -182,14 +257,14 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
   const int index = t < 0.0 ? -1 : static_cast<int>(std::floor(t / options_.step_duration_s));
   if (index < 0 || steps_.empty()) {
     plan.p_w_b = initial_body_position();
-    for (const Eigen::Vector3d& p : stance_b_) plan.p_w_f.emplace_back(p.x(), p.y(), p.z() + body_height_);
+    for (const Eigen::Vector3d& p : stance_b_) plan.p_w_f.push_back(FootOnGround(p.head<2>()));
     return plan;
   }
   if (index >= options_.steps) {
     const double u =
         options_.settle_s > 0.0 ? (t - options_.steps * options_.step_duration_s) / options_.settle_s : 1.0;
     const Eigen::Vector2d body = final_body_ + Smooth(u) * (centred_body_ - final_body_);
-    plan.p_w_b = Eigen::Vector3d(body.x(), body.y(), body_height_);
+    plan.p_w_b = Eigen::Vector3d(body.x(), body.y(), final_body_z_);
     plan.q_w_b = Eigen::Quaterniond(Eigen::AngleAxisd(final_yaw_, Eigen::Vector3d::UnitZ()));
     plan.p_w_f = final_feet_;
     plan.step = options_.steps;
@@ -201,15 +276,19 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
   plan.p_w_f = step.feet_before;
   const double shift_end = options_.shift_fraction;
   const double swing_end = options_.shift_fraction + options_.swing_fraction;
-  const Eigen::Vector2d body = step.body_from + Smooth(s / shift_end) * (step.body_to - step.body_from);
-  plan.p_w_b = Eigen::Vector3d(body.x(), body.y(), body_height_);
+  const double shift = Smooth(s / shift_end);
+  const Eigen::Vector2d body = step.body_from + shift * (step.body_to - step.body_from);
+  plan.p_w_b =
+      Eigen::Vector3d(body.x(), body.y(), step.body_z_from + shift * (step.body_z_to - step.body_z_from));
   if (step.yaw_to != step.yaw_from) {
     const double yaw = step.yaw_from + Smooth(s / shift_end) * (step.yaw_to - step.yaw_from);
     plan.q_w_b = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   }
   if (s >= shift_end) {
     const double u = std::min(1.0, (s - shift_end) / options_.swing_fraction);
-    Eigen::Vector3d foot = step.foot_from + Smooth(u) * (step.foot_to - step.foot_from);
+    const double lift_part = options_.swing_lift_fraction;
+    const double forward = Smooth((u - lift_part) / (1.0 - 2.0 * lift_part));
+    Eigen::Vector3d foot = step.foot_from + forward * (step.foot_to - step.foot_from);
     // sin^2 lift: the foot leaves and lands with zero vertical velocity.
     const double lift = std::sin(M_PI * u);
     foot.z() += options_.step_height_m * lift * lift;

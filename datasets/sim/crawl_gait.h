@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "datasets/sim/body_motion.h"
+#include "datasets/sim/terrain.h"
 #include "kinematics/robot_model.h"
 
 namespace freedog {
@@ -37,6 +38,11 @@ struct CrawlGaitOptions {
   double shift_fraction = 0.36;
   // Fraction of a step spent swinging the foot; the rest is spent standing after touchdown.
   double swing_fraction = 0.52;
+  // Share of the swing at its start (and the same at its end) during which the foot only
+  // rises (lowers) before it moves forward: 0 moves it forward from lift-off on, which is
+  // fine on flat ground; on bumps a foot that moves forward at once drags over the slope
+  // ahead of it.
+  double swing_lift_fraction = 0.0;
   // Smallest distance kept between the centre of mass (projected on the ground) and the
   // edges of the support triangle [m]. The body only moves as far toward the triangle's
   // incentre as this requires (the triangles of this stance have inradii of about 4 cm).
@@ -66,7 +72,10 @@ class CrawlGait : public BodyMotion {
   // com_offset_b: centre of mass relative to the body origin, in B, at the nominal stance
   // (the camera boom and camera move it back; the gait compensates by shifting the body).
   // Throws std::invalid_argument for invalid options or an unknown leg in leg_order.
-  CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options, const Eigen::Vector3d& com_offset_b);
+  // `terrain` (optional, not owned, must outlive the gait): footholds are planned on its
+  // surface and the body's height follows the mean height of the feet's ground.
+  CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options, const Eigen::Vector3d& com_offset_b,
+            const Terrain* terrain = nullptr);
 
   // Total duration: settle + steps * step_duration + settle [s].
   double duration_s() const override;
@@ -77,6 +86,13 @@ class CrawlGait : public BodyMotion {
   // Steps whose time is over at t.
   int StepsCompletedAt(double t_s) const override;
   int steps_planned() const override { return options_.steps; }
+  // Steering (straight steps only; given footsteps ignore it). The first call in a step
+  // latches that step's turn: the gait's heading turns by turn_rate * step_duration (clamped
+  // to +-kCrawlMaxTurnRate), the swing foot lands at its place in the turned stance, the
+  // body's yaw follows the feet, and later steps go straight on until their own first call.
+  // Called within a control period of the step's start, the replanned body shift differs
+  // from the old one by micrometres so far, so the plan never jumps.
+  void SetTurnRate(double t_s, double turn_rate_rad_s) override;
   // JointTargetsForPlan(PlanAt(t)).
   Eigen::VectorXd JointTargetsAt(double t_s, const Eigen::VectorXd& q_seed, int* ik_failures = nullptr) const;
 
@@ -89,8 +105,18 @@ class CrawlGait : public BodyMotion {
     Eigen::Vector3d foot_to = Eigen::Vector3d::Zero();
     double yaw_from = 0.0;
     double yaw_to = 0.0;
+    double body_z_from = 0.0;
+    double body_z_to = 0.0;
     std::vector<Eigen::Vector3d> feet_before;  // all feet at the start of the step
+    // The gait frame after this step (straight steps): origin and heading in W.
+    Eigen::Vector2d frame_origin = Eigen::Vector2d::Zero();
+    double frame_heading = 0.0;
   };
+  // (Re)plans steps first..end, step `first` turning by turn_rate * step_duration and the
+  // rest straight on from it; then the final stance.
+  void PlanSteps(int first, double turn_rate_rad_s);
+  // Step index under way at t (-1 before the first).
+  int StepIndexAt(double t_s) const;
 
   RobotModel robot_;
   CrawlGaitOptions options_;
@@ -102,7 +128,19 @@ class CrawlGait : public BodyMotion {
   Eigen::Vector2d final_body_ = Eigen::Vector2d::Zero();    // body after the last step
   Eigen::Vector2d centred_body_ = Eigen::Vector2d::Zero();  // body recentred at the end
   double final_yaw_ = 0.0;
+  double final_body_z_ = 0.0;
+  const Terrain* terrain_ = nullptr;
+  // Foot centre on the ground at (x, y), and the body height over a set of feet.
+  Eigen::Vector3d FootOnGround(const Eigen::Vector2d& p_xy) const;
+  double BodyHeightOver(const std::vector<Eigen::Vector3d>& feet) const;
+  std::vector<int> order_;       // leg of each step
+  std::vector<int> order_slot_;  // position of each step's leg in leg_order
+  double heading0_ = 0.0;        // heading of the initial stance's feet
+  int latched_step_ = -1;        // last step whose turn was set by SetTurnRate
 };
+
+// Maximum turn of a crawl step [rad/s] x step duration: the steering clamp of the crawl.
+inline constexpr double kCrawlMaxTurnRate = 0.1;
 
 // Point that keeps at least `margin` from every edge of triangle (a, b, c), as close to
 // `preferred` as a move toward the incentre allows (the incentre itself if the triangle's

@@ -9,6 +9,8 @@
 
 namespace freedog {
 
+class Terrain;
+
 // Physics parameters of the generated MuJoCo model. Everything geometric and inertial comes
 // from the RobotModel (and so from the URDF) instead: the simulator and the kinematics the
 // estimators use cannot disagree.
@@ -38,16 +40,34 @@ struct MjcfOptions {
   // Contact stiffness as MuJoCo's solref time constant [s]: 5 ms (>= 2 timesteps, as MuJoCo
   // requires) keeps the foot penetration under a millimetre at stance loads.
   double contact_time_constant_s = 0.005;
-  // MuJoCo's impratio: ratio of frictional to normal contact impedance. MuJoCo's soft
-  // contacts let a loaded foot creep by a few mm/s; raising this stiffens friction and
-  // roughly halves that creep (10 -> about half the slip). 1 is MuJoCo's default.
-  double impratio = 1.0;
-  // MuJoCo's friction cone: pyramidal (MuJoCo's default) or elliptic. With the pyramid and
-  // impratio 1 a loaded foot creeps inside its friction limit, and more so at higher friction
-  // (a pyramid's softness grows with mu); elliptic cones with impratio 10-100 (as MuJoCo
-  // Menagerie's quadrupeds use) hold the feet, but the crawl then drifts sideways (0.16 m
-  // at 10, 0.2 m at 100 over 40 steps) until its gait is re-tuned. Kept at MuJoCo's default.
-  bool elliptic_cone = false;
+  // Friction model: MuJoCo's elliptic cone with a high impratio (frictional/normal impedance
+  // ratio), Newton's solver with a small tolerance and one noslip iteration, as MuJoCo's
+  // "Preventing slip" advice orders the remedies (docs/littledog.md, "MuJoCo contact facts").
+  // Chosen by the contact tests of tests/sim/contact_physics_test.cc (a foot sphere under a
+  // quarter of the robot's weight, MuJoCo 2.2.2, 1 ms):
+  //   cone / impratio / noslip     push at 50 % of muN, 10 s   roll against a 1 kN/m spring
+  //   pyramidal / 1 / 0            17 mm                        centre moves 0.36 r theta
+  //   elliptic / 10 / 0            1.0 mm                       0.94 r theta
+  //   elliptic / 100 / 0           0.10 mm                      0.993 r theta
+  //   elliptic / 100 / 1           0.000 mm                     0.999 r theta
+  // With the pyramid a loaded foot creeps inside its friction limit and a pitching foot skids
+  // instead of rolling; with elliptic / 100 it holds and rolls as a rubber foot does.
+  // impratio: 1 is MuJoCo's default; > 1 is meant for elliptic cones only.
+  double impratio = 100.0;
+  // Elliptic friction cone (true) or MuJoCo's default pyramid (false).
+  bool elliptic_cone = true;
+  // Constraint solver: "Newton" (MuJoCo's default, exact for small problems), "CG" or "PGS".
+  std::string solver = "Newton";
+  // Solver tolerance: MuJoCo's default is 1e-8; a smaller one leaves less residual creep.
+  double solver_tolerance = 1e-10;
+  // Solver iterations (MuJoCo's default 100).
+  int solver_iterations = 100;
+  // Noslip post-processing iterations (MuJoCo's default 0): removes the remaining creep of
+  // a sticking contact (0.10 mm in 10 s above) at about 10 % more physics time.
+  int noslip_iterations = 1;
+  // Integrator: "Euler" (semi-implicit, with joint damping implicit; MuJoCo's default) or
+  // "implicit" (also the actuators' velocity terms), "RK4".
+  std::string integrator = "Euler";
   // Half-extents of the body's collision box [m] (the URDF's 0.24 x 0.08 x 0.05 m box). It
   // exists only so that a fall shows up as a body-ground contact.
   Eigen::Vector3d body_box_half_size = Eigen::Vector3d(0.12, 0.04, 0.025);
@@ -63,7 +83,17 @@ struct MjcfOptions {
 // joints at 0 (the caller sets the initial state). Throws std::invalid_argument for invalid
 // options and RobotModelError if a link's mass cannot be placed on the tree (so that no
 // mass is dropped silently).
-std::string BuildMjcf(const RobotModel& robot, const MjcfOptions& options = {});
+// `terrain` (optional, not owned) adds its slippery mats or height field (terrain.h); the
+// height field's samples are filled in after compilation (MujocoRobot does).
+std::string BuildMjcf(const RobotModel& robot, const MjcfOptions& options = {},
+                      const Terrain* terrain = nullptr);
+
+// The <option .../> element of options (timestep, gravity, integrator, cone, impratio,
+// solver, tolerance, iterations, noslip), shared by BuildMjcf and the contact tests.
+std::string MjcfOptionElement(const MjcfOptions& options);
+// The contact attributes of a foot or ground geom of friction `friction` under options
+// (condim, friction, solref), shared by BuildMjcf and the contact tests.
+std::string MjcfContactAttributes(const MjcfOptions& options, double friction);
 
 }  // namespace freedog
 

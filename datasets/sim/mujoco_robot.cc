@@ -1,5 +1,6 @@
 #include "datasets/sim/mujoco_robot.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -32,9 +33,17 @@ mjModel* LoadFromString(const std::string& xml) {
 
 }  // namespace
 
-MujocoRobot::MujocoRobot(const RobotModel& robot, const MjcfOptions& options)
-    : robot_(robot), mjcf_(BuildMjcf(robot, options)) {
+MujocoRobot::MujocoRobot(const RobotModel& robot, const MjcfOptions& options, const Terrain* terrain)
+    : robot_(robot), mjcf_(BuildMjcf(robot, options, terrain)) {
   model_ = LoadFromString(mjcf_);
+  if (terrain && terrain->rough()) {
+    // The height field compiles with zero samples; its heights go in here.
+    const std::vector<float> samples = terrain->HeightFieldData();
+    if (model_->nhfield != 1 ||
+        static_cast<size_t>(model_->hfield_nrow[0] * model_->hfield_ncol[0]) != samples.size())
+      throw std::runtime_error("MujocoRobot: the height field does not match the terrain");
+    std::copy(samples.begin(), samples.end(), model_->hfield_data + model_->hfield_adr[0]);
+  }
   data_ = mj_makeData(model_);
   for (const std::string& name : robot_.joint_names()) {
     const int joint = RequireId(model_, mjOBJ_JOINT, name);
@@ -48,7 +57,7 @@ MujocoRobot::MujocoRobot(const RobotModel& robot, const MjcfOptions& options)
     lower_leg_body_.push_back(model_->body_parentid[foot_body_.back()]);
   }
   body_id_ = RequireId(model_, mjOBJ_BODY, "body");
-  floor_geom_ = RequireId(model_, mjOBJ_GEOM, "floor");
+  RequireId(model_, mjOBJ_GEOM, "floor");
   imu_site_ = RequireId(model_, mjOBJ_SITE, "imu");
   gyro_adr_ = model_->sensor_adr[RequireId(model_, mjOBJ_SENSOR, "imu_gyro")];
   accel_adr_ = model_->sensor_adr[RequireId(model_, mjOBJ_SENSOR, "imu_accel")];
@@ -145,9 +154,9 @@ std::vector<FootContactState> MujocoRobot::FootContacts() const {
   for (int i = 0; i < data_->ncon; ++i) {
     const mjContact& c = data_->contact[i];
     int other = -1;
-    if (c.geom1 == floor_geom_) other = c.geom2;
-    if (c.geom2 == floor_geom_) other = c.geom1;
-    if (other < 0) continue;
+    if (IsGround(c.geom1)) other = c.geom2;
+    if (IsGround(c.geom2)) other = c.geom1;
+    if (other < 0 || IsGround(other)) continue;
     for (size_t k = 0; k < foot_geom_.size(); ++k) {
       if (other != foot_geom_[k]) continue;
       mjtNum f6[6];
@@ -166,7 +175,7 @@ std::vector<FootContactState> MujocoRobot::FootContacts() const {
       s.force_w += f_w;
       s.normal_w = n_w;
       const Eigen::Vector3d centre = Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * foot_geom_[k]);
-      s.point_w = centre - robot_.leg(static_cast<int>(k)).foot_radius * n_w;
+      s.point_w = centre - FootRadius(static_cast<int>(k)) * n_w;
     }
   }
   return contacts;
@@ -176,9 +185,9 @@ bool MujocoRobot::BodyTouchesGround() const {
   for (int i = 0; i < data_->ncon; ++i) {
     const mjContact& c = data_->contact[i];
     int other = -1;
-    if (c.geom1 == floor_geom_) other = c.geom2;
-    if (c.geom2 == floor_geom_) other = c.geom1;
-    if (other < 0) continue;
+    if (IsGround(c.geom1)) other = c.geom2;
+    if (IsGround(c.geom2)) other = c.geom1;
+    if (other < 0 || IsGround(other)) continue;
     bool is_foot = false;
     for (int g : foot_geom_) is_foot = is_foot || g == other;
     if (!is_foot) return true;
@@ -195,6 +204,14 @@ Eigen::Vector3d MujocoRobot::FootPointVelocity(int foot, const Eigen::Vector3d& 
   const Eigen::Map<const Eigen::VectorXd> qvel(data_->qvel, model_->nv);
   return J * qvel;
 }
+
+Eigen::Vector3d MujocoRobot::FootAngularVelocity(int foot) const {
+  mjtNum v[6];  // [angular; linear] in W
+  mj_objectVelocity(model_, data_, mjOBJ_BODY, foot_body_[foot], v, 0);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+double MujocoRobot::FootRadius(int foot) const { return model_->geom_size[3 * foot_geom_[foot]]; }
 
 Eigen::Vector3d MujocoRobot::ImuAngularVelocity() const {
   return Eigen::Map<const Eigen::Vector3d>(data_->sensordata + gyro_adr_);

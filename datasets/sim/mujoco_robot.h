@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "datasets/sim/mjcf_builder.h"
+#include "datasets/sim/terrain.h"
 #include "kinematics/robot_model.h"
 
 namespace freedog {
@@ -29,7 +30,8 @@ class MujocoRobot {
  public:
   // Builds the MJCF from `robot`, loads it from memory (MuJoCo's VFS) and resets the state.
   // Throws std::runtime_error with MuJoCo's message if the model does not compile.
-  MujocoRobot(const RobotModel& robot, const MjcfOptions& options = {});
+  // `terrain` (optional, not owned, used only here): its mats or height field join the floor.
+  MujocoRobot(const RobotModel& robot, const MjcfOptions& options = {}, const Terrain* terrain = nullptr);
   ~MujocoRobot();
   MujocoRobot(const MujocoRobot&) = delete;
   MujocoRobot& operator=(const MujocoRobot&) = delete;
@@ -72,6 +74,10 @@ class MujocoRobot {
   std::vector<FootContactState> FootContacts() const;
   // True if any geom other than a foot touches the ground (a fall).
   bool BodyTouchesGround() const;
+  // Angular velocity of foot `foot`'s body, in W [rad/s].
+  Eigen::Vector3d FootAngularVelocity(int foot) const;
+  // Radius of foot `foot`'s collision sphere [m] (the model's, or MjcfOptions::foot_radius_m).
+  double FootRadius(int foot) const;
   // Velocity in W of the point of foot `foot`'s body that is at point_w now [m/s].
   Eigen::Vector3d FootPointVelocity(int foot, const Eigen::Vector3d& point_w) const;
   // IMU site readings from MuJoCo's sensors: angular rate and specific force in I, at the
@@ -99,7 +105,8 @@ class MujocoRobot {
   std::vector<int> foot_body_;       // per foot
   std::vector<int> lower_leg_body_;  // per foot: the knee's child body
   int body_id_ = -1;
-  int floor_geom_ = -1;
+  // The ground: every geom of the world body (floor, mats, height field).
+  bool IsGround(int geom) const { return model_->geom_bodyid[geom] == 0; }
   int imu_site_ = -1;
   int gyro_adr_ = -1;
   int accel_adr_ = -1;

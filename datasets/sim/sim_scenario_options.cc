@@ -60,13 +60,29 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("physics.armature", physics.armature, "reflected rotor inertia [kg m^2]");
   v.Field("physics.torque_limit", physics.torque_limit_nm, "actuator torque limit [N m]");
   v.Field("physics.impratio", physics.impratio, "frictional/normal contact impedance ratio");
-  v.Field("physics.elliptic_cone", physics.elliptic_cone,
-          "elliptic friction cone instead of MuJoCo's default pyramid");
+  v.Field("physics.elliptic_cone", physics.elliptic_cone, "elliptic friction cone (false: MuJoCo's pyramid)");
+  v.Field("physics.solver", physics.solver, "MuJoCo constraint solver: Newton, CG or PGS");
+  v.Field("physics.solver_tolerance", physics.solver_tolerance, "constraint solver tolerance");
+  v.Field("physics.solver_iterations", physics.solver_iterations, "constraint solver iterations");
+  v.Field("physics.noslip_iterations", physics.noslip_iterations, "noslip post-processing iterations");
+  v.Field("physics.integrator", physics.integrator, "MuJoCo integrator: Euler, implicit or RK4");
   v.Field("physics.contact_time_constant", physics.contact_time_constant_s,
           "contact solref time constant [s]");
+  // Terrain.
+  v.Field("terrain", terrain.kind, "ground: flat, slippery (low-friction mats) or rough (height field)");
+  v.Field("terrain.slippery_friction", terrain.slippery_friction, "friction of the slippery mats");
+  v.Field("terrain.slippery_min_length", terrain.slippery_min_length_m, "shortest mat along the walk [m]");
+  v.Field("terrain.slippery_max_length", terrain.slippery_max_length_m, "longest mat along the walk [m]");
+  v.Field("terrain.slippery_min_gap", terrain.slippery_min_gap_m, "shortest grippy stretch between mats [m]");
+  v.Field("terrain.slippery_max_gap", terrain.slippery_max_gap_m, "longest grippy stretch between mats [m]");
+  v.Field("terrain.rough_amplitude", terrain.rough_amplitude_m, "height of the bumps, +- [m]");
+  v.Field("terrain.rough_wavelength", terrain.rough_wavelength_m, "wavelength of the bumps [m]");
+  v.Field("terrain.rough_cell", terrain.rough_cell_m, "height-field sample spacing [m]");
   // Gait.
   v.Field("gait.shift_fraction", gait.shift_fraction, "fraction of a step shifting the body");
   v.Field("gait.swing_fraction", gait.swing_fraction, "fraction of a step swinging the foot");
+  v.Field("gait.swing_lift_fraction", gait.swing_lift_fraction,
+          "share of the swing spent only lifting (and lowering) the foot");
   v.Field("gait.stability_margin", gait.stability_margin_m, "centre of mass to support-edge margin [m]");
   v.Field("gait.settle", gait.settle_s, "standing time before and after walking [s]");
   v.Field("gait.foot_depth", gait.foot_depth_m, "foot centres below the body origin [m]");
@@ -133,7 +149,15 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("trot.max_turn_rate", trot.max_turn_rate_rad_s, "steering clamp [rad/s]");
   v.Field("trot.settle", trot.settle_s, "standing time before and after [s]");
   // Steering.
-  v.Field("steering", steering, "trot steering: none or line (pure pursuit of the painted line)");
+  v.Field(
+      "steering", steering,
+      "heading (hold the x axis on the mocap pose), none, or line (trot: pure pursuit of the painted line)");
+  v.Field("heading.lookahead", heading.lookahead_m,
+          "distance at which the heading aims back at the line [m]");
+  v.Field("heading.yaw_gain", heading.yaw_gain, "turn rate per heading error [1/s]");
+  v.Field("heading.integral_gain", heading.integral_gain, "integral gain [1/s^2]");
+  v.Field("heading.max_turn_rate", heading.max_turn_rate_rad_s, "turn rate limit [rad/s]");
+  v.Field("heading.latency", heading.latency_s, "latency of the mocap pose at the host [s]");
   v.Field("steering.lookahead", pursuit.lookahead_m, "pure-pursuit look-ahead [m]");
   v.Field("steering.gain", pursuit.gain, "pure-pursuit gain");
   // Camera.
@@ -199,11 +223,14 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
   if (motion == "stills") return stills.IsValid(error);
   if (motion == "markers") return markers.IsValid(error);
   if (!trot.IsValid(error) || !scene.IsValid(error) || !pursuit.IsValid(error)) return false;
-  if (steering != "none" && steering != "line")
-    return fail("steering must be 'none' or 'line', not '" + steering + "'");
+  if (steering != "none" && steering != "line" && steering != "heading")
+    return fail("steering must be 'heading', 'none' or 'line', not '" + steering + "'");
+  if (!heading.IsValid(error)) return false;
   if (steering == "line" && (motion != "trot" || scene.kind != "line"))
     return fail("steering=line needs motion=trot and scene=line");
   if (mocap_chessboard && scene.kind != "chessboard") return fail("mocap_chessboard needs scene=chessboard");
+  if (!terrain.IsValid(error)) return false;
+  if (terrain.kind == "rough" && motion != "crawl") return fail("terrain=rough needs motion=crawl");
   if (!physics.IsValid(error) || !gait.IsValid(error) || !oscillation.IsValid(error) ||
       !encoders.IsValid(error) || !imu.IsValid(error) || !foot_force.IsValid(error) ||
       !mocap.IsValid(error)) {
@@ -244,8 +271,8 @@ bool SetCameraPreset(SimScenarioOptions* options, const std::string& name, std::
 }
 
 std::vector<std::string> ScenarioNames() {
-  return {"walk_straight", "trot_straight",    "sway",       "sway_latency",
-          "wiggle",        "wiggle_extrinsic", "stand",      "chessboard_intrinsics",
+  return {"walk_straight", "walk_slippery",    "walk_rough",       "trot_straight", "sway",
+          "sway_latency",  "wiggle",           "wiggle_extrinsic", "stand",         "chessboard_intrinsics",
           "marker_boxes",  "planar_obstacles", "line_course"};
 }
 
@@ -254,6 +281,19 @@ SimScenarioOptions ScenarioPreset(const std::string& name) {
   options.scenario = name;
   if (name == "walk_straight") {
     // Thesis §4.4 odometry trial: 40 crawl steps of 8 cm in a straight line, ~55 s.
+    return options;
+  }
+  if (name == "walk_slippery") {
+    // The 40-step walk over low-friction mats (mu 0.15) under about a third of its
+    // footholds: slip events for the slip detector and the foothold release.
+    options.terrain.kind = "slippery";
+    return options;
+  }
+  if (name == "walk_rough") {
+    // The 40-step walk over +-1.5 cm bumps of about 10 cm wavelength (the host knows the
+    // terrain and plans footholds on it); higher swings clear the bumps.
+    options.terrain.kind = "rough";
+    options.gait.step_height_m = 0.05;
     return options;
   }
   if (name == "sway") {

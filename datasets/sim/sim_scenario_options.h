@@ -9,6 +9,7 @@
 #include "datasets/sim/chessboard_scenario.h"
 #include "datasets/sim/crawl_gait.h"
 #include "datasets/sim/foot_force_model.h"
+#include "datasets/sim/heading_controller.h"
 #include "datasets/sim/imu_model.h"
 #include "datasets/sim/joint_encoder_model.h"
 #include "datasets/sim/marker_scenario.h"
@@ -17,6 +18,7 @@
 #include "datasets/sim/pure_pursuit_steering.h"
 #include "datasets/sim/sim_camera_options.h"
 #include "datasets/sim/sim_scene.h"
+#include "datasets/sim/terrain.h"
 #include "datasets/sim/trot_gait.h"
 
 namespace freedog {
@@ -28,6 +30,8 @@ struct SimScenarioOptions {
   // Scenario name written to dataset.yaml.
   std::string scenario = "walk_straight";
   MjcfOptions physics;
+  // The ground besides the flat floor: slippery mats or a rough height field (terrain.h).
+  TerrainOptions terrain;
   // What the robot does: "crawl" (the crawl gait, options in `gait`), "trot" (the trot,
   // options in `trot`), "oscillation" (stands and moves its body, options in `oscillation`),
   // "stills" (no physics: the chessboard intrinsics stills of chessboard_scenario.h,
@@ -39,10 +43,13 @@ struct SimScenarioOptions {
   BodyOscillationOptions oscillation;
   ChessboardScenarioOptions stills;
   MarkerBoxesOptions markers;
-  // Steering of the trot (§3.3): "none" (turn_rate as planned) or "line" (pure pursuit of the
-  // scene's painted line on the true body pose, at the command rate).
-  std::string steering = "none";
+  // Steering of the crawl and the trot: "heading" (hold the straight line along W's x axis,
+  // heading_controller.h, on the mocap pose the host receives), "none" (open loop: the
+  // trot's turn_rate as planned) or "line" (the trot only, §3.3: pure pursuit of the scene's
+  // painted line on the true body pose). At the command rate. Motions without steps ignore it.
+  std::string steering = "heading";
   PurePursuitOptions pursuit;
+  HeadingControllerOptions heading;
   JointEncoderOptions encoders;
   ImuOptions imu;
   FootForceOptions foot_force;

@@ -14,6 +14,7 @@
 #include "datasets/sim/contact_truth.h"
 #include "datasets/sim/crawl_gait.h"
 #include "datasets/sim/foot_force_model.h"
+#include "datasets/sim/heading_controller.h"
 #include "datasets/sim/imu_increments.h"
 #include "datasets/sim/imu_model.h"
 #include "datasets/sim/joint_encoder_model.h"
@@ -105,7 +106,7 @@ double Tilt(const Eigen::Quaterniond& q_w_b) {
 
 std::string SimSummary::BriefReport() const {
   std::ostringstream out;
-  char line[256];
+  char line[384];
   std::snprintf(line, sizeof(line),
                 "steps %d/%d, %.1f s simulated in %.2f s (%.0fx real time), distance %.3f m, "
                 "lateral drift %.3f m, max height deviation %.4f m, max tilt %.3f rad, ",
@@ -113,12 +114,16 @@ std::string SimSummary::BriefReport() const {
                 lateral_drift_m, max_height_deviation_m, max_tilt_rad);
   out << line;
   std::snprintf(line, sizeof(line),
-                "slip %.4f m total (%.4f m per step), stance foot motion %.4f m mean %.4f m max, "
-                "%s, %d IK failures",
-                slip_m.size() ? slip_m.sum() : 0.0, mean_slip_per_step_m, mean_stance_foot_motion_m,
-                max_stance_foot_motion_m, body_touched_ground ? "FELL (body touched the ground)" : "no fall",
-                ik_failures);
+                "%d stances sliding %.2f mm and rolling %.2f mm mean, %d slip events (> 2 mm), "
+                "stance foot motion %.4f m mean %.4f m max, %s, %d IK failures",
+                stances, 1e3 * mean_stance_slide_m, 1e3 * mean_stance_roll_m, slip_events,
+                mean_stance_foot_motion_m, max_stance_foot_motion_m,
+                body_touched_ground ? "FELL (body touched the ground)" : "no fall", ik_failures);
   out << line;
+  if (mat_coverage > 0.0) {
+    std::snprintf(line, sizeof(line), ", %.0f %% of touchdowns on slippery mats", 100.0 * mat_coverage);
+    out << line;
+  }
   if (camera_frames > 0) {
     std::snprintf(line, sizeof(line), ", camera %d frames (%d re-delivered), %.1f ms per rendered frame",
                   camera_frames, stale_frames, render_ms_per_frame);
@@ -171,7 +176,17 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   if (options.motion == "markers") return RunMarkers(options, seed, output);
   const auto wall_start = std::chrono::steady_clock::now();
 
-  MujocoRobot sim(robot, options.physics);
+  // The terrain's mats lie along the walk's foot tracks, from just ahead of the initial
+  // stance's front feet.
+  const std::vector<Eigen::Vector3d> stance = robot.NominalStanceFeet();
+  std::vector<double> tracks_y;
+  double front_x = 0.0;
+  for (const Eigen::Vector3d& f : stance) {
+    tracks_y.push_back(f.y());
+    front_x = std::max(front_x, f.x());
+  }
+  const Terrain terrain(options.terrain, tracks_y, front_x + 0.03, front_x + 2.0, seed);
+  MujocoRobot sim(robot, options.physics, &terrain);
   const double dt = sim.timestep_s();
   const int64_t step_ns = std::llround(dt * 1e9);
   const double radius = robot.leg(0).foot_radius;
@@ -188,15 +203,17 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   const Eigen::Vector3d com_offset_b = sim.CentreOfMass() - sim.BodyPosition();
   std::unique_ptr<BodyMotion> motion;
   if (crawl) {
-    motion = std::make_unique<CrawlGait>(robot, options.gait, com_offset_b);
+    motion = std::make_unique<CrawlGait>(robot, options.gait, com_offset_b, &terrain);
   } else if (trot) {
     motion = std::make_unique<TrotGait>(robot, options.trot, com_offset_b);
   } else {
     motion = std::make_unique<BodyOscillation>(robot, options.oscillation);
   }
-  // Start 1 mm above the ground so that the feet settle onto it rather than out of it.
+  // Start 1 mm above the ground so that the feet settle onto it rather than out of it. On
+  // uneven ground the legs start where the plan puts the feet.
+  const Eigen::VectorXd q_start = terrain.flat() ? q0 : JointTargetsForPlan(robot, motion->PlanAt(0.0), q0);
   sim.SetState(motion->initial_body_position() + Eigen::Vector3d(0, 0, 0.001), Eigen::Quaterniond::Identity(),
-               q0);
+               q_start);
 
   const int num_joints = robot.num_joints();
   const int num_feet = robot.num_legs();
@@ -204,7 +221,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   ImuModel imu(options.imu, seed);
   FootForceModel foot_force(options.foot_force, num_feet, seed);
   MocapModel mocap(options.mocap, seed);
-  ContactTruth contact_truth(num_feet);
+  ContactTruth contact_truth(robot.foot_names());
 
   SimResult result;
   Dataset& ds = result.dataset;
@@ -216,7 +233,16 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   const Rigid3d T_w_b0(Eigen::Quaterniond::Identity(), motion->initial_body_position());
   const bool has_camera = options.camera != "none";
   const Rigid3d T_b_c = has_camera || options.mocap_chessboard ? robot.T_b_c() : Rigid3d();
-  const RenderScene scene = MakeSimScene(options.scene, T_w_b0 * T_b_c, seed);
+  RenderScene scene = MakeSimScene(options.scene, T_w_b0 * T_b_c, seed);
+  for (const SlipperyMat& mat : terrain.mats()) {
+    // The mats show as glossy grey-blue sheets on the ground.
+    RenderGroundPatch patch;
+    const Eigen::Vector2d c = mat.centre, h = mat.half_size;
+    patch.polygon_xy = {c + Eigen::Vector2d(-h.x(), -h.y()), c + Eigen::Vector2d(h.x(), -h.y()), c + h,
+                        c + Eigen::Vector2d(-h.x(), h.y())};
+    patch.color_bgr = Eigen::Vector3d(190, 170, 150);
+    scene.patches.push_back(patch);
+  }
   if (has_camera) {
     const PinholeRadtand intrinsics =
         SimCamera::IntrinsicsFor(options.camera_options.image_width, options.camera_options.image_height);
@@ -238,6 +264,8 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   const std::vector<Eigen::Vector2d> line_w =
       options.steering == "line" ? LineCoursePoints(options.scene) : std::vector<Eigen::Vector2d>();
   const double full_speed = options.trot.step_length_m / options.trot.cycle_duration_s;
+  const bool hold_heading = options.steering == "heading" && (crawl || trot);
+  HeadingController heading(options.heading);
 
   const int command_every = StepsPer(options.command_rate_hz, dt);
   const int imu_every = StepsPer(options.imu.rate_hz, dt);
@@ -249,7 +277,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   summary.steps_planned = motion->steps_planned();
   summary.nominal_height_m = motion->initial_body_position().z();
 
-  Eigen::VectorXd q_target = q0;
+  Eigen::VectorXd q_target = q_start;
   ImuIncrements imu_increments;
   imu_increments.set_gravity(sim.Gravity());
   std::vector<Eigen::Vector3d> force_sum(num_feet, Eigen::Vector3d::Zero());
@@ -268,7 +296,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
 
     const Eigen::Vector3d p_w_b = sim.BodyPosition();
     const Eigen::Quaterniond q_w_b = sim.BodyOrientation();
-    if (n > 0) contact_truth.Update(sim, dt);
+    if (n > 0) contact_truth.Update(sim, t_ns, dt);
     summary.max_height_deviation_m =
         std::max(summary.max_height_deviation_m, std::abs(p_w_b.z() - summary.nominal_height_m));
     summary.max_tilt_rad = std::max(summary.max_tilt_rad, Tilt(q_w_b));
@@ -286,6 +314,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       contact.t_ns = t_ns;
       contact.contact = contact_truth.contact();
       contact.slip_m = contact_truth.slip_m();
+      contact.roll_m = contact_truth.roll_m();
       ds.truth.contacts.push_back(contact);
     }
 
@@ -298,6 +327,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       const Eigen::Vector3d p = p_prev + s * (p_w_b - p_prev);
       const Eigen::Quaterniond q = q_prev.slerp(s, q_w_b);
       ds.mocap.push_back(mocap.Measure(frame_ns, p, q));
+      heading.AddMocap(ds.mocap.back());
       if (rig_mocap) ds.mocap.push_back(rig_mocap->Measure(frame_ns, T_w_board.t, T_w_board.q));
       ++mocap_index;
     }
@@ -318,6 +348,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       if (!line_w.empty()) {
         motion->SetTurnRate(t, PurePursuitTurnRate(line_w, p_w_b, q_w_b, full_speed, options.pursuit));
       }
+      if (hold_heading) motion->SetTurnRate(t, heading.TurnRate(t_ns));
       // The host's 100 Hz command: held by the servos until the next one.
       q_target = JointTargetsForPlan(robot, motion->PlanAt(t), q_target, &summary.ik_failures);
       sim.SetJointTargets(q_target);
@@ -372,12 +403,23 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
         camera->num_rendered() > 0 ? 1e3 * camera->render_time_s() / camera->num_rendered() : 0.0;
   }
   summary.lateral_drift_m = p_end.y() - p_start.y();
+  contact_truth.Finish();
+  // The stance phases (contact gaps bridged) decide the truth contact flags, so that a foot
+  // chattering on the ground while it unloads stays one stance.
+  for (ContactSample& c : ds.truth.contacts) {
+    for (int f = 0; f < num_feet; ++f) c.contact[f] = contact_truth.InStance(f, c.t_ns);
+  }
+  ds.truth.stances = contact_truth.stances();
   summary.slip_m = contact_truth.slip_m();
   summary.mean_slip_per_step_m =
       summary.steps_completed > 0 ? summary.slip_m.sum() / summary.steps_completed : 0.0;
-  contact_truth.Finish(sim);
   summary.mean_stance_foot_motion_m = contact_truth.mean_stance_motion_m();
   summary.max_stance_foot_motion_m = contact_truth.max_stance_motion_m();
+  summary.mean_stance_slide_m = contact_truth.mean_stance_slide_m();
+  summary.mean_stance_roll_m = contact_truth.mean_stance_roll_m();
+  summary.stances = static_cast<int>(contact_truth.stances().size());
+  summary.slip_events = contact_truth.slip_events();
+  summary.mat_coverage = terrain.MatCoverage(contact_truth.touchdowns());
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   summary.real_time_factor = summary.wall_time_s > 0.0 ? total_s / summary.wall_time_s : 0.0;
   if (progress) progress(total_s, total_s);

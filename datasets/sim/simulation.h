@@ -25,11 +25,18 @@ struct SimSummary {
   double max_height_deviation_m = 0.0;  // max |z - nominal| over the run
   double max_tilt_rad = 0.0;            // max roll or pitch of the body
   bool body_touched_ground = false;     // a fall
-  Eigen::VectorXd slip_m;               // cumulative slip per foot
-  double mean_slip_per_step_m = 0.0;    // total slip / steps completed
+  Eigen::VectorXd slip_m;               // cumulative sliding distance per foot (contact_truth.h)
+  double mean_slip_per_step_m = 0.0;    // total sliding / steps completed
+  // Per stance phase (truth/stances.csv): mean sliding and rolled distance of the contact
+  // point, and the number of slip events (stances sliding more than 2 mm).
+  double mean_stance_slide_m = 0.0;
+  double mean_stance_roll_m = 0.0;
+  int stances = 0;
+  int slip_events = 0;
+  // Share of the touchdowns that landed on a slippery mat (terrain "slippery").
+  double mat_coverage = 0.0;
   // Horizontal displacement of each stance foot centre from touchdown to lift-off (or to the
-  // end of the run), rolling and slip together, averaged over stance phases; docs/littledog.md
-  // quotes 3.5 mm per step for the crawl.
+  // end of the run), rolling and slip together, averaged over stance phases.
   double mean_stance_foot_motion_m = 0.0;
   double max_stance_foot_motion_m = 0.0;
   int ik_failures = 0;

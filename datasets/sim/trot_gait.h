@@ -30,9 +30,10 @@ struct TrotGaitOptions {
   // Peak foot lift [m].
   double step_height_m = 0.025;
   // Fraction of a half cycle a pair spends in the air; the rest of the half cycle all four
-  // feet are down: a double support that damps the roll between the diagonals (at 0.8 the
-  // body rolls twice as much and the feet skid, and the walk falls 10-25 % short).
-  double swing_fraction = 0.6;
+  // feet are down: a double support that damps the roll between the diagonals. On the
+  // non-creeping contacts (MjcfOptions) 0.6 rolls the body by 0.12 rad and the 17-cycle trot
+  // covers 0.53 m of its 0.8; 0.5 keeps the tilt at 0.011 rad and covers 0.84 m (seed 0).
+  double swing_fraction = 0.5;
   // Cycles over which the speed rises from 0 at the start and falls to 0 at the end.
   double ramp_cycles = 1.0;
   // Constant turn rate at full speed [rad/s] (positive turns left); SetTurnRate overrides

@@ -93,3 +93,11 @@ freedog_add_test(sim_line_follower_test
 freedog_add_test(sim_line_course_following_test
   SOURCES line_course_following_test.cc
   DEPS freedog::sim freedog::vision freedog::datasets)
+
+freedog_add_test(sim_contact_physics_test
+  SOURCES contact_physics_test.cc
+  DEPS freedog::sim)
+
+freedog_add_test(sim_terrain_test
+  SOURCES terrain_test.cc
+  DEPS freedog::sim)

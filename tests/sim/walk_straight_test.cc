@@ -34,6 +34,49 @@ TEST(SimWalkStraight, TravelsEightyCentimetresAtSteadyHeight) {
   EXPECT_LT(s.max_height_deviation_m, 0.02);
 }
 
+// The heading controller holds the commanded line (W's x axis) on the mocap pose. Issue
+// targets for walk_straight: final lateral offset <= 3 cm and yaw <= 2 degrees.
+TEST(SimWalkStraight, HoldsItsHeadingAndLine) {
+  const DatasetTruth& truth = WalkStraightSeed0().dataset.truth;
+  const BodyStateSample& end = truth.body.back();
+  const Eigen::Vector3d x_w = end.q_w_b * Eigen::Vector3d::UnitX();
+  EXPECT_LT(std::abs(end.p_w_b.y()), 0.03);
+  EXPECT_LT(std::abs(std::atan2(x_w.y(), x_w.x())), 2.0 * M_PI / 180.0);
+  // Open loop, the same walk turns (-25 degrees measured, docs/littledog.md) and ends
+  // decimetres off the line: the controller is what holds it.
+  SimScenarioOptions open_loop = ScenarioPreset("walk_straight");
+  open_loop.steering = "none";
+  open_loop.gait.steps = 20;
+  const SimSummary drifted = RunSimulation(RobotModel::LittleDog(), open_loop, 0).summary;
+  EXPECT_GT(std::abs(drifted.lateral_drift_m), 0.03);
+}
+
+// truth/stances.csv separates sliding from rolling per stance (contact_truth.h).
+TEST(SimWalkStraight, TruthSeparatesRollingFromSliding) {
+  const SimResult& r = WalkStraightSeed0();
+  const DatasetTruth& truth = r.dataset.truth;
+  // 40 steps: each foot's 10 lift-offs plus its final stance, and a few more where a foot's
+  // contact broke for longer than the bridged 20 ms.
+  ASSERT_GE(truth.stances.size(), 44u);
+  EXPECT_LT(truth.stances.size(), 44u * 2);
+  int slips = 0;
+  for (const StanceSample& s : truth.stances) {
+    EXPECT_LE(s.t_start_ns, s.t_end_ns);
+    // The foot centre moves by the contact point's sliding plus its rolling (c' = v_m +
+    // r w x n); the two windowed path lengths bound the centre's net motion (1 mm margin for
+    // the touchdown step, which neither counts).
+    EXPECT_LE(s.centre_motion_m, s.slide_m + s.roll_m + 1e-3) << s.foot << " " << s.t_start_ns;
+    slips += s.slip;
+  }
+  EXPECT_EQ(slips, r.summary.slip_events);
+  // The feet roll: the lower legs pitch by about 0.3 rad per stance as the body passes over
+  // them, r theta = 3 mm; summed rolled distance of each foot above a centimetre.
+  const ContactSample& last = truth.contacts.back();
+  ASSERT_EQ(last.roll_m.size(), 4);
+  EXPECT_GT(last.roll_m.minCoeff(), 0.01);
+  EXPECT_GT(r.summary.mean_stance_roll_m, 2e-3);
+}
+
 TEST(SimWalkStraight, TruthHasContactsAndSlip) {
   const SimResult& r = WalkStraightSeed0();
   const DatasetTruth& truth = r.dataset.truth;
@@ -51,9 +94,8 @@ TEST(SimWalkStraight, TruthHasContactsAndSlip) {
   }
   const Eigen::VectorXd& slip = truth.contacts.back().slip_m;
   EXPECT_GT(slip.minCoeff(), 0.0);
-  // Slip (a path length, summed over the four feet) stays at millimetres per foot per step,
-  // and the net motion of a stance foot centre is of the order docs/littledog.md reports
-  // (3.5 mm per step on average, up to 10 mm).
+  // Sliding (a path length, summed over the four feet) stays at millimetres per foot per
+  // step, and the net motion of a stance foot centre at a few millimetres (rolling included).
   EXPECT_LT(r.summary.mean_slip_per_step_m, 0.05);
   EXPECT_GT(r.summary.mean_stance_foot_motion_m, 1e-4);
   EXPECT_LT(r.summary.mean_stance_foot_motion_m, 0.006);
@@ -137,10 +179,8 @@ TEST(SimWalkStraight, AccelerometerIntegratesToTheTruthMotion) {
 namespace freedog {
 namespace {
 
-// The friction option reaches the physics. Down to about 0.3 the crawl's slip hardly
-// changes (it is mostly skid, see contact_truth.h, and the tangential loads of a static gait
-// stay inside the friction cone); on a very slippery floor (0.1) the same 8 steps slip
-// clearly more, and the crawl still does not fall.
+// The friction option reaches the physics: on a very slippery floor (0.1) the same 8 steps
+// slide clearly more, and the crawl still does not fall.
 TEST(SimWalkStraight, LowFrictionSlipsMore) {
   const RobotModel robot = RobotModel::LittleDog();
   SimScenarioOptions options = ScenarioPreset("walk_straight");
