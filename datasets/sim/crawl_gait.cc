@@ -199,9 +199,14 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
     }
     std::vector<Eigen::Vector3d> after = feet;
     after[step.leg] = step.foot_to;
-    // The body's yaw follows the heading of the feet, unwrapped relative to the current yaw
-    // so that the body never turns the long way.
-    yaw += std::remainder(StanceHeading(after) - heading0_ - yaw, 2.0 * M_PI);
+    if (given) {
+      // The body's yaw follows the heading of the feet, unwrapped relative to the current yaw
+      // so that the body never turns the long way.
+      yaw += std::remainder(StanceHeading(after) - heading0_ - yaw, 2.0 * M_PI);
+    } else {
+      // Straight steps: the body turns with the gait frame, at the step that turns it.
+      yaw = frame_heading;
+    }
     step.yaw_to = yaw;
     step.body_to = com - Rotate2(yaw, com_offset);
     step.body_z_from = BodyHeightOver(feet);

@@ -89,7 +89,7 @@ class CrawlGait : public BodyMotion {
   // Steering (straight steps only; given footsteps ignore it). The first call in a step
   // latches that step's turn: the gait's heading turns by turn_rate * step_duration (clamped
   // to +-kCrawlMaxTurnRate), the swing foot lands at its place in the turned stance, the
-  // body's yaw follows the feet, and later steps go straight on until their own first call.
+  // body turns with the gait frame, and later steps go straight on until their own first call.
   // Called within a control period of the step's start, the replanned body shift differs
   // from the old one by micrometres so far, so the plan never jumps.
   void SetTurnRate(double t_s, double turn_rate_rad_s) override;

@@ -60,12 +60,24 @@ TEST(SimMjcfBuilder, GeneratedModelCarriesTheRobotModelsNumbers) {
 // The simulator's foot centres, expressed in the body frame, equal the kinematics' FK of
 // the simulated joint angles: the two cannot disagree because the MJCF is generated from
 // the same model.
-// The contact options reach MuJoCo's model: pyramidal cone and impratio 1 by default (MuJoCo's
-// own defaults), elliptic and a stiffer friction impedance when asked.
+// The contact options reach MuJoCo's model: by default the elliptic cone, impratio 100,
+// Newton at 1e-10 and one noslip iteration (contact_physics_test.cc shows why); MuJoCo's own
+// defaults (pyramid, impratio 1) when asked.
 TEST(SimMjcfBuilder, ContactConeAndImpratioReachTheModel) {
   const RobotModel robot = RobotModel::LittleDog();
   {
     MujocoRobot sim(robot, MjcfOptions());
+    EXPECT_EQ(sim.model()->opt.cone, mjCONE_ELLIPTIC);
+    EXPECT_DOUBLE_EQ(sim.model()->opt.impratio, 100.0);
+    EXPECT_EQ(sim.model()->opt.solver, mjSOL_NEWTON);
+    EXPECT_DOUBLE_EQ(sim.model()->opt.tolerance, 1e-10);
+    EXPECT_EQ(sim.model()->opt.noslip_iterations, 1);
+  }
+  {
+    MjcfOptions soft;
+    soft.elliptic_cone = false;
+    soft.impratio = 1.0;
+    MujocoRobot sim(robot, soft);
     EXPECT_EQ(sim.model()->opt.cone, mjCONE_PYRAMIDAL);
     EXPECT_DOUBLE_EQ(sim.model()->opt.impratio, 1.0);
   }

@@ -90,10 +90,17 @@ TEST_F(SimDataset, SameSeedGivesIdenticalFiles) {
     ASSERT_TRUE(b.count(name)) << name;
     EXPECT_TRUE(contents == b.at(name)) << name << " differs between two runs with seed 11";
   }
-  // Another seed changes the sensor noise but not the physics (no noise feeds back).
+  // Another seed changes the sensor noise.
   EXPECT_NE(a.at("joints.csv"), c.at("joints.csv"));
   EXPECT_NE(a.at("imu.csv"), c.at("imu.csv"));
-  EXPECT_EQ(a.at("truth/body.csv"), c.at("truth/body.csv"));
+  // The heading controller steers on the noisy mocap pose, so the noise feeds back into the
+  // physics; open loop it does not.
+  EXPECT_NE(a.at("truth/body.csv"), c.at("truth/body.csv"));
+  SimScenarioOptions open_loop = ShortWalk();
+  open_loop.steering = "none";
+  WriteDataset(RunSimulation(robot, open_loop, 11).dataset, (root_ / "d").string());
+  WriteDataset(RunSimulation(robot, open_loop, 12).dataset, (root_ / "e").string());
+  EXPECT_EQ(Snapshot(root_ / "d").at("truth/body.csv"), Snapshot(root_ / "e").at("truth/body.csv"));
 }
 
 TEST(SimScenarioOptions, KeysSetAndValidate) {

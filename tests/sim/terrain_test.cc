@@ -109,9 +109,9 @@ TEST(Terrain, RoughHeightFieldInMujocoMatchesTheTerrain) {
       const double h = terrain.Height(p);
       EXPECT_LE(std::abs(h), options.rough_amplitude_m + 1e-12);
       max_h = std::max(max_h, std::abs(h));
-      // MuJoCo interpolates the 1 cm samples linearly: a curvature error of at most
-      // A (pi cell / wavelength)^2 / 2 = 0.74 mm, plus float rounding of the samples.
-      EXPECT_NEAR(MujocoGroundHeight(sim, p), h, 0.8e-3) << x << " " << y;
+      // MuJoCo interpolates the 1 cm samples linearly on triangles: a curvature error of
+      // A (pi cell / wavelength)^2 = 1.5 mm at most across a cell's diagonal (measured 0.82 mm).
+      EXPECT_NEAR(MujocoGroundHeight(sim, p), h, 1.5e-3) << x << " " << y;
     }
   }
   // Bumps of about the stated height (three waves rarely all peak together).
