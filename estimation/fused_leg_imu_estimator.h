@@ -75,8 +75,11 @@ struct FusedLegImuOptions {
   // Longest IMU interval integrated; beyond it the node interval is a gap [s].
   double max_imu_gap_s = 0.05;
   // A reading that steps by more than this between two quiet ticks (steps under half of it)
-  // is an encoder jump [rad]. A backlash flank change steps up to 1.3 x 0.035 rad; the
-  // simulated crawl's joints step at most 0.045 rad per tick, a trot's 0.08 but smoothly.
+  // is an encoder jump [rad], once the gear-flank switch the joint torques explain (a step of
+  // the backlash b when the torque changes sign) is taken out; without torques only beyond
+  // (1 + backlash_spread) b more. The simulated crawl's joints move at most 0.045 rad per
+  // tick, a trot's 0.08 but smoothly; the threshold also covers a joint's backlash differing
+  // from the nominal b (0.02-0.06 rad against a nominal 0.04 leaves 0.02).
   double max_joint_step_rad = 0.07;
   // Treat a jump as missed counts that persist and subtract it from that joint from then on
   // (else the leg's foothold is released and the offset stays in its readings).

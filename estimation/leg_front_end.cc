@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "estimation/odometry/backlash_compensation.h"
 #include "estimation/odometry/contact_cues.h"
 #include "estimation/state_blocks.h"
 #include "kinematics/foot_contact.h"
@@ -49,6 +50,9 @@ void LegFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* healt
     for (int j = 0; j < 3; ++j) joint_leg_[robot_->leg(k).first_joint_index + j] = k;
   }
   jump_candidate_ = Eigen::VectorXd::Zero(robot_->num_joints());
+  jump_tau_before_ = Eigen::VectorXd::Constant(robot_->num_joints(), std::nan(""));
+  jump_tau_after_ = jump_tau_before_;
+  tau_history_.clear();
   previous_step_ = Eigen::VectorXd::Zero(robot_->num_joints());
 }
 
@@ -101,6 +105,7 @@ void LegFrontEnd::Start(int64_t t_ns, const Eigen::VectorXd& q, const Rigid3d& T
   for (int k = 0; k < kOdometryLegs; ++k) ObserveStanceLeg(k, q, T_w_b, load, smoother);
   q_prev_ = q;
   t_prev_ns_ = t_ns;
+  tau_history_.assign(1, tau_);
   q_last_ = q;
   stance_last_ = all_down;
   t_last_ns_ = t_ns;
@@ -170,18 +175,49 @@ void LegFrontEnd::DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags
   // smooth at 100 Hz (a trot's knee reaches 0.075 rad per tick at touchdown and liftoff, but
   // with the neighbouring steps as large), so it is confirmed one tick late; the leg sits out
   // the suspect tick.
+  //
+  // A gear-flank switch is such a step too: the reading moves by the joint's backlash b_j in
+  // one tick when its torque changes sign, e.g. a stance knee unloading before liftoff, and
+  // b_j plus the joint's motion in that tick passes the threshold once b_j exceeds ~0.03 rad
+  // (0.072 rad measured on a hind knee with b_j = 0.061). Subtracted as missed counts, every
+  // gait cycle's switch added b_j to the joint's offset. So the switch the torques explain
+  // (FlankSwitchStep: the torques of the ticks before the step and of the step's and the
+  // confirming tick) is taken out first, and only the rest is tested; what a per-joint width b_j differs from
+  // the nominal b is left to the threshold. Without torques the flank cannot be told, and a
+  // step counts as a jump only beyond the widest joint's backlash, (1 + spread) b, plus the
+  // threshold.
   const double threshold = options_.max_joint_step_rad;
+  const bool torques = tau_.size() == q->size();
+  BacklashModel flank;
+  flank.backlash_rad = leg_noise_.backlash_rad;
+  flank.spread = leg_noise_.backlash_spread;
+  const double unknown_flank = (1.0 + flank.spread) * flank.backlash_rad;
   for (int i = 0; i < q->size(); ++i) {
     if (!std::isfinite((*q)[i]) || !std::isfinite(q_prev_[i])) continue;
     const double step = (*q)[i] - q_prev_[i];
     const int leg = joint_leg_[i];
     if (jump_candidate_[i] != 0.0) {
-      const double jump = jump_candidate_[i];
+      const double candidate = jump_candidate_[i];
       jump_candidate_[i] = 0.0;
-      if (std::abs(step) < 0.5 * threshold) {
+      double jump = candidate;
+      bool unexplained = true;
+      if (torques) {
+        // After the step: the torque at the step's tick or at this one, whichever pushes
+        // more in the step's direction.
+        const double s = candidate > 0.0 ? 1.0 : -1.0;
+        const double after = s * tau_[i] > s * jump_tau_after_[i] || !std::isfinite(jump_tau_after_[i])
+                                 ? tau_[i]
+                                 : jump_tau_after_[i];
+        jump -= FlankSwitchStep(candidate, jump_tau_before_[i], after, flank, leg_noise_.measured_torque_nm);
+        unexplained = std::abs(jump) > threshold;
+      } else {
+        unexplained = std::abs(candidate) > threshold + unknown_flank;
+      }
+      if (unexplained && std::abs(step) < 0.5 * threshold) {
         ++health_.encoder_jumps;
         if (options_.correct_encoder_jumps) {
-          // Missed counts persist (§4.1.2 2a): the step is the joint's new offset.
+          // Missed counts persist (§4.1.2 2a): the step, less any flank switch, is the joint's
+          // new offset.
           joint_offset_[i] += jump;
           (*q)[i] -= jump;
           estimator_health_->Note("encoder jump of " + std::to_string(jump) + " rad on " +
@@ -196,10 +232,24 @@ void LegFrontEnd::DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags
       }
     } else if (std::abs(step) > threshold && std::abs(previous_step_[i]) < 0.5 * threshold) {
       jump_candidate_[i] = step;
+      // Before the step: of the last kFlankHistory ticks' torques, the one that held the gear
+      // least on the step's flank. The gear switches only once the torque passes its
+      // hysteresis, so the measured torque (20 mN m noise) may change sign a tick or two
+      // before the reading steps.
+      const double s = step > 0.0 ? 1.0 : -1.0;
+      double before = std::nan("");
+      for (const Eigen::VectorXd& tau : tau_history_) {
+        if (tau.size() != q->size() || !std::isfinite(tau[i])) continue;
+        if (!std::isfinite(before) || s * tau[i] < s * before) before = tau[i];
+      }
+      jump_tau_before_[i] = before;
+      jump_tau_after_[i] = torques ? tau_[i] : std::nan("");
       if (leg >= 0) (*usable)[leg] = false;
     }
     previous_step_[i] = step;
   }
+  tau_history_.push_back(tau_);
+  while (tau_history_.size() > kFlankHistory) tau_history_.pop_front();
 }
 
 void LegFrontEnd::ObserveNode(const Tick& tick, const Rigid3d& T_w_b,

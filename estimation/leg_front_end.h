@@ -21,6 +21,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -148,7 +149,13 @@ class LegFrontEnd {
   std::optional<Eigen::Quaterniond> q_prev_cue_;
   Eigen::VectorXd joint_offset_;    // encoder-jump corrections, robot order
   Eigen::VectorXd jump_candidate_;  // step of a suspected jump (0: none)
-  Eigen::VectorXd previous_step_;   // last tick's step per joint
+  // Torques around a suspected jump, for telling a gear-flank switch (NaN: unknown): before
+  // the step (of the last kFlankHistory ticks, the one least on the step's flank) and at it.
+  Eigen::VectorXd jump_tau_before_;
+  Eigen::VectorXd jump_tau_after_;
+  static constexpr size_t kFlankHistory = 3;
+  std::deque<Eigen::VectorXd> tau_history_;  // the last ticks' torques (empty vectors: none)
+  Eigen::VectorXd previous_step_;            // last tick's step per joint
 
   std::array<int64_t, kOdometryLegs> foothold_{};     // open foothold (landmark id) per leg, -1 none
   std::array<int64_t, kOdometryLegs> observation_{};  // its factor at the newest node, -1 none

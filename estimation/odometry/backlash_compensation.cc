@@ -46,4 +46,14 @@ CompensatedJoints CompensateBacklash(const Eigen::VectorXd& q_motor, const Eigen
   return out;
 }
 
+double FlankSwitchStep(double step, double tau_before, double tau_after, const BacklashModel& model,
+                       double torque_margin_nm) {
+  if (!(model.backlash_rad > 0.0) || step == 0.0) return 0.0;
+  const double s = step > 0.0 ? 1.0 : -1.0;
+  if (!std::isfinite(tau_before) || !std::isfinite(tau_after)) return 0.0;
+  const bool was_not_there = s * tau_before < torque_margin_nm;
+  const bool pushed_there = s * tau_after > -torque_margin_nm;
+  return was_not_there && pushed_there ? s * model.backlash_rad : 0.0;
+}
+
 }  // namespace freedog

@@ -41,6 +41,19 @@ CompensatedJoints CompensateBacklash(const Eigen::VectorXd& q_motor, const Eigen
 // The same model with no torque information: every joint keeps its full deadband variance.
 Eigen::VectorXd UncompensatedVariance(int joints, const BacklashModel& model);
 
+// The part of a joint's reading step between two ticks that a gear-flank switch explains.
+// A loaded gear moves to the flank its torque pushes, so a motor-side reading steps by +b
+// when the actuator torque turns positive and by -b when it turns negative (§4.1.2 2b), on
+// top of the joint's motion; a missed-count jump (§4.1.2 2a) has no such tie to the torque.
+// A switch in the step's direction s needs s tau_before below the margin (the gear was not
+// already held on that flank at the tick before the step) and s tau_after above -margin (it
+// is pushed onto it at the tick after); with the margin at 3 sigma of the torque noise a
+// switch whose torque crossed zero between the ticks is recognised however noisy the torque
+// at the stamp. Returns s b for the nominal width b = model.backlash_rad, 0 when the
+// torques rule a switch out or are unknown (NaN).
+double FlankSwitchStep(double step, double tau_before, double tau_after, const BacklashModel& model,
+                       double torque_margin_nm);
+
 }  // namespace freedog
 
 #endif  // FREEDOG_ESTIMATION_ODOMETRY_BACKLASH_COMPENSATION_H_

@@ -1,5 +1,7 @@
 #include "estimation/leg_front_end.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "estimation/prior_factors.h"
@@ -50,6 +52,16 @@ class LegFrontEndTest : public ::testing::Test {
     legs_.ReleaseSlips(t_ns, &smoother_);
   }
 
+  // A joint tick at t_ms through ReadJoints (so the torques are seen), every joint's torque
+  // `tau` (NaN: none reported).
+  LegFrontEnd::Tick Tick(int64_t t_ms, const Eigen::VectorXd& q, double tau = std::nan("")) {
+    JointSample sample;
+    sample.t_ns = t_ms * kMs;
+    sample.q = q;
+    if (std::isfinite(tau)) sample.tau = Eigen::VectorXd::Constant(q.size(), tau);
+    return legs_.Update(sample.t_ns, legs_.ReadJoints(sample), Eigen::Quaterniond::Identity(), &smoother_);
+  }
+
   RobotModel robot_ = RobotModel::LittleDog();
   EstimatorSetup setup_;
   EstimatorHealth health_;
@@ -91,26 +103,68 @@ TEST_F(LegFrontEndTest, FootholdsTheNodeCannotReconcileAreReleased) {
 }
 
 TEST_F(LegFrontEndTest, EncoderJumpIsSubtractedFromThenOn) {
-  // A 0.1 rad step on one joint between quiet ticks is a missed-count jump: the leg sits out
-  // the suspect tick, the jump is confirmed on the next and subtracted from every later
-  // reading (to round-off, 1e-12 rad).
+  // A 0.1 rad step on one joint between quiet ticks, its torque holding the gear on one flank
+  // throughout (0.3 N m), is a missed-count jump: the leg sits out the suspect tick, the jump
+  // is confirmed on the next and subtracted from every later reading (to round-off, 1e-12 rad).
   legs_.Start(0, q_, Rigid3d(), &smoother_);
   const int joint = robot_.leg(0).first_joint_index + 1;
   Eigen::VectorXd jumped = q_;
   jumped[joint] += 0.1;
-  const Eigen::Quaterniond level = Eigen::Quaterniond::Identity();
-  EXPECT_TRUE(legs_.Update(10 * kMs, q_, level, &smoother_).usable[0]);
-  const LegFrontEnd::Tick suspect = legs_.Update(20 * kMs, jumped, level, &smoother_);
+  EXPECT_TRUE(Tick(10, q_, 0.3).usable[0]);
+  const LegFrontEnd::Tick suspect = Tick(20, jumped, 0.3);
   EXPECT_FALSE(suspect.usable[0]);
   EXPECT_TRUE(suspect.usable[1]);
   EXPECT_EQ(legs_.health().encoder_jumps, 0u);
-  const LegFrontEnd::Tick confirmed = legs_.Update(30 * kMs, jumped, level, &smoother_);
+  const LegFrontEnd::Tick confirmed = Tick(30, jumped, 0.3);
   EXPECT_EQ(legs_.health().encoder_jumps, 1u);
   EXPECT_NEAR(confirmed.q[joint], q_[joint], 1e-12);
   JointSample later;
   later.t_ns = 40 * kMs;
   later.q = jumped;
   EXPECT_NEAR(legs_.ReadJoints(later)[joint], q_[joint], 1e-12);
+}
+
+TEST_F(LegFrontEndTest, GearFlankSwitchIsNotAnEncoderJump) {
+  // The same joint steps by 0.075 rad (a 0.06 rad backlash, above the nominal 0.035, plus
+  // 0.015 rad of motion) as its torque turns from -0.3 to +0.3 N m: a flank switch, as a
+  // stance knee's before liftoff. It must not be subtracted (before the torque test, every
+  // gait cycle's switch added 0.07 rad to that joint's offset). With the torque held at
+  // +0.3 N m throughout the same step is a jump (the discrimination is the torque, not the
+  // size).
+  legs_.Start(0, q_, Rigid3d(), &smoother_);
+  const int joint = robot_.leg(0).first_joint_index + 2;
+  Eigen::VectorXd switched = q_;
+  switched[joint] += 0.075;
+  Tick(10, q_, -0.3);
+  EXPECT_FALSE(Tick(20, switched, 0.3).usable[0]);  // suspect until the torque says otherwise
+  const LegFrontEnd::Tick after = Tick(30, switched, 0.3);
+  EXPECT_EQ(legs_.health().encoder_jumps, 0u);
+  EXPECT_EQ(after.q[joint], switched[joint]);
+
+  Eigen::VectorXd jumped = switched;
+  jumped[joint] += 0.075;
+  Tick(40, switched, 0.3);
+  Tick(50, jumped, 0.3);
+  Tick(60, jumped, 0.3);
+  EXPECT_EQ(legs_.health().encoder_jumps, 1u);
+}
+
+TEST_F(LegFrontEndTest, WithoutTorquesOnlyStepsBeyondTheWidestFlankSwitchAreJumps) {
+  // No torque columns: the flank is unknown, so a step counts as a jump only beyond
+  // max_joint_step_rad + (1 + backlash_spread) b = 0.07 + 1.3 x 0.035 = 0.1155 rad.
+  legs_.Start(0, q_, Rigid3d(), &smoother_);
+  const int joint = robot_.leg(1).first_joint_index + 2;
+  Eigen::VectorXd stepped = q_;
+  stepped[joint] += 0.1;
+  Tick(10, q_);
+  Tick(20, stepped);
+  Tick(30, stepped);
+  EXPECT_EQ(legs_.health().encoder_jumps, 0u);
+  Eigen::VectorXd jumped = stepped;
+  jumped[joint] += 0.3;
+  Tick(40, jumped);
+  Tick(50, jumped);
+  EXPECT_EQ(legs_.health().encoder_jumps, 1u);
 }
 
 TEST_F(LegFrontEndTest, RepeatedJointStampsAreRejected) {

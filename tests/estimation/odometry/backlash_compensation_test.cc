@@ -68,5 +68,28 @@ TEST(BacklashCompensationTest, SoftFlankIsTheExpectationUnderTorqueNoise) {
   }
 }
 
+TEST(BacklashCompensationTest, FlankSwitchNeedsTheTorqueToTurnTheStepsWay) {
+  // A reading steps by +b when the torque turns positive (the hind knee before liftoff in
+  // the simulated crawl: -0.009 -> +0.075 N m, the reading +0.072 rad) and by -b when it
+  // turns negative; a step against the torque, or with the gear already held on that flank,
+  // is no switch. Margin 0.06 N m (3 sigma of 0.02 N m torque noise). Exact: the function
+  // returns +-b or 0.
+  BacklashModel model;
+  model.backlash_rad = 0.05;
+  const double margin = 0.06;
+  EXPECT_EQ(FlankSwitchStep(0.072, -0.009, 0.075, model, margin), 0.05);
+  EXPECT_EQ(FlankSwitchStep(-0.072, 0.3, -0.2, model, margin), -0.05);
+  // Noisy torques around zero on both sides still allow it (within the margin).
+  EXPECT_EQ(FlankSwitchStep(0.06, 0.05, -0.05, model, margin), 0.05);
+  // The gear was already on the + flank (0.3 N m before): a + step is no switch.
+  EXPECT_EQ(FlankSwitchStep(0.072, 0.3, 0.3, model, margin), 0.0);
+  // The torque pushes firmly the other way after the step: no switch into +.
+  EXPECT_EQ(FlankSwitchStep(0.072, -0.3, -0.3, model, margin), 0.0);
+  // Unknown torques or no backlash explain nothing.
+  EXPECT_EQ(FlankSwitchStep(0.072, std::nan(""), 0.075, model, margin), 0.0);
+  model.backlash_rad = 0.0;
+  EXPECT_EQ(FlankSwitchStep(0.072, -0.009, 0.075, model, margin), 0.0);
+}
+
 }  // namespace
 }  // namespace freedog
