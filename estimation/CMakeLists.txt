@@ -10,6 +10,7 @@ freedog_add_library(estimation
   SOURCES
     attitude_factor.cc
     estimator_registry.cc
+    first_estimate_jacobians.cc
     fused_leg_imu_estimator.cc
     imu_factor.cc
     imu_front_end.cc

@@ -163,6 +163,14 @@ void Marginalizer::AddParameterBlock(double* block, int ambient_size, const cere
   }
 }
 
+void Marginalizer::SetLinearizationPoint(const double* block, const double* value) {
+  if (block == nullptr || value == nullptr)
+    throw std::invalid_argument("Marginalizer: null linearisation point");
+  if (block_index_.count(block) == 0)
+    throw std::invalid_argument("Marginalizer: linearisation point for an undeclared block");
+  linearization_points_[block] = value;
+}
+
 void Marginalizer::AddResidualBlock(const ceres::CostFunction* cost, const ceres::LossFunction* loss,
                                     const std::vector<double*>& blocks) {
   if (cost == nullptr) throw std::invalid_argument("Marginalizer: null cost function");
@@ -417,7 +425,6 @@ std::shared_ptr<const MarginalizationPrior> Marginalizer::Marginalize(
   }
   data->rank = rank;
   data->information.noalias() = J.transpose() * J;
-  data->gradient.noalias() = J.transpose() * r0;
   data->J = std::move(J);
   data->r0 = std::move(r0);
   data->tangent_size = nr;
@@ -436,14 +443,31 @@ std::shared_ptr<const MarginalizationPrior> Marginalizer::Marginalize(
     data->tangent_offsets.push_back(to);
     data->manifolds.push_back(blk.manifold);
     data->tangent_offset_of.emplace(blk.data, to);
-    data->x_lin.segment(ambient_at, blk.ambient_size) =
-        Eigen::Map<const Eigen::VectorXd>(blk.data, blk.ambient_size);
+    const auto lp = linearization_points_.find(blk.data);
+    if (lp != linearization_points_.end()) {
+      // Shift the offset to the given point: r0 <- r0 - J_k (x_k [-] x_lin_k).
+      Eigen::VectorXd d(blk.tangent_size);
+      if (blk.manifold != nullptr) {
+        if (!blk.manifold->Minus(blk.data, lp->second, d.data()))
+          throw std::invalid_argument("Marginalizer: Minus failed at the linearisation point");
+      } else {
+        d = Eigen::Map<const Eigen::VectorXd>(blk.data, blk.ambient_size) -
+            Eigen::Map<const Eigen::VectorXd>(lp->second, blk.ambient_size);
+      }
+      data->r0.noalias() -= data->J.middleCols(to, blk.tangent_size) * d;
+      data->x_lin.segment(ambient_at, blk.ambient_size) =
+          Eigen::Map<const Eigen::VectorXd>(lp->second, blk.ambient_size);
+    } else {
+      data->x_lin.segment(ambient_at, blk.ambient_size) =
+          Eigen::Map<const Eigen::VectorXd>(blk.data, blk.ambient_size);
+    }
     ambient_at += blk.ambient_size;
     if (blk.manifold != nullptr) {
       data->max_minus_jacobian_size =
           std::max(data->max_minus_jacobian_size, blk.ambient_size * blk.tangent_size);
     }
   }
+  data->gradient.noalias() = data->J.transpose() * data->r0;
   return std::make_shared<const MarginalizationPrior>(std::move(data));
 }
 

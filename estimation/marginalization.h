@@ -94,10 +94,12 @@ class MarginalizationPrior {
 
   // H* and b* in the tangent coordinates at the linearisation point, blocks in blocks()
   // order, after thresholding (information() = J^T J, gradient() = J^T r0 exactly, i.e. b*
-  // projected onto the range of H*).
+  // projected onto the range of H*, shifted to the linearisation point where
+  // Marginalizer::SetLinearizationPoint moved it).
   const Eigen::MatrixXd& information() const;
   const Eigen::VectorXd& gradient() const;
-  // The ambient values of blocks() at linearisation, concatenated in blocks() order.
+  // The ambient values of blocks() at linearisation (their values when marginalised, or
+  // those given to Marginalizer::SetLinearizationPoint), concatenated in blocks() order.
   const Eigen::VectorXd& linearization_point() const;
 
   // Offset of a kept block in the tangent vector; -1 if not kept.
@@ -116,6 +118,15 @@ class Marginalizer {
   // Re-declaring a block replaces its size and manifold. Throws std::invalid_argument on a
   // null block, a non-positive size, or a manifold whose ambient size differs.
   void AddParameterBlock(double* block, int ambient_size, const ceres::Manifold* manifold = nullptr);
+
+  // Expresses the prior about `value` (ambient, block's size; not owned, alive until
+  // Marginalize returns) for this block if it is kept, instead of about its current value:
+  // its first estimate, where the residuals' Jacobians with respect to it were evaluated
+  // (first_estimate_jacobians.h), so that the prior's linearisation point is the point of
+  // its null space. The residuals are still evaluated at the current value; the prior's
+  // offset is shifted to first order, r0 <- r0 - J (x [-] value), so that it predicts the
+  // same residual there. The block must be declared first.
+  void SetLinearizationPoint(const double* block, const double* value);
 
   // A residual to fold into the prior. Not owned; must stay alive until Marginalize
   // returns. loss may be nullptr. Every block must have been declared (checked by
@@ -149,8 +160,9 @@ class Marginalizer {
   };
 
   MarginalizationOptions options_;
-  std::vector<Block> blocks_;                           // declaration order
-  std::unordered_map<const double*, int> block_index_;  // data -> index into blocks_
+  std::vector<Block> blocks_;                                              // declaration order
+  std::unordered_map<const double*, int> block_index_;                     // data -> index into blocks_
+  std::unordered_map<const double*, const double*> linearization_points_;  // block -> value
   std::vector<Residual> residuals_;
 };
 

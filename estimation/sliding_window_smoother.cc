@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include "estimation/first_estimate_jacobians.h"
 #include "estimation/imu_factor.h"
 
 namespace freedog {
@@ -69,6 +70,7 @@ void SlidingWindowSmoother::Initialize(const NodeState& start, const Matrix6d& p
   landmarks_.clear();
   factors_.clear();
   prior_.reset();
+  first_estimates_.clear();
   archived_nodes_.clear();
   archived_landmarks_.clear();
   archived_factors_.clear();
@@ -199,10 +201,57 @@ int64_t SlidingWindowSmoother::AddFactor(ceres::CostFunction* cost, const ceres:
 }
 
 void SlidingWindowSmoother::AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors,
-                                       bool skip_marginal_prior) {
+                                       bool skip_marginal_prior,
+                                       std::vector<std::unique_ptr<ceres::CostFunction>>* wrappers) {
   for (const Factor& f : factors) {
     if (skip_marginal_prior && f.marginal_prior) continue;
-    problem->AddResidualBlock(f.cost.get(), const_cast<ceres::LossFunction*>(f.loss), f.blocks);
+    ceres::CostFunction* cost = f.cost.get();
+    if (wrappers != nullptr) {
+      if (std::unique_ptr<ceres::CostFunction> wrapped = WithFirstEstimates(f)) {
+        cost = wrapped.get();
+        wrappers->push_back(std::move(wrapped));
+      }
+    }
+    problem->AddResidualBlock(cost, const_cast<ceres::LossFunction*>(f.loss), f.blocks);
+  }
+}
+
+std::unique_ptr<ceres::CostFunction> SlidingWindowSmoother::WithFirstEstimates(const Factor& f) const {
+  // The marginal prior's Jacobian is fixed already.
+  if (!options_.first_estimate_jacobians || f.marginal_prior || first_estimates_.empty()) return nullptr;
+  std::vector<const double*> at(f.blocks.size(), nullptr);
+  std::vector<const ceres::Manifold*> manifolds(f.blocks.size(), nullptr);
+  bool any = false;
+  for (size_t k = 0; k < f.blocks.size(); ++k) {
+    const auto it = first_estimates_.find(f.blocks[k]);
+    if (it == first_estimates_.end()) continue;
+    at[k] = it->second.value.data();
+    manifolds[k] = it->second.manifold;
+    any = true;
+  }
+  if (!any) return nullptr;
+  return std::make_unique<FirstEstimateCostFunction>(f.cost.get(), std::move(at), std::move(manifolds));
+}
+
+void SlidingWindowSmoother::UpdateFirstEstimates(const std::unordered_set<const double*>& dropped) {
+  for (const double* b : dropped) first_estimates_.erase(b);
+  if (!options_.first_estimate_jacobians || !prior_) return;
+  for (double* b : prior_->blocks()) {
+    if (first_estimates_.count(b) > 0) continue;
+    FirstEstimate e;
+    for (const auto& n : nodes_) {
+      if (b == n->pose) {
+        e.value.assign(b, b + kPoseSize);
+        e.manifold = &pose_manifold_;
+      } else if (b == n->speed_bias) {
+        e.value.assign(b, b + kSpeedBiasSize);
+      }
+    }
+    for (const auto& l : landmarks_) {
+      if (b == l->value.data()) e.value = l->value;
+    }
+    // Static blocks (calibration) are left out: the unobservable directions do not move them.
+    if (!e.value.empty()) first_estimates_.emplace(b, std::move(e));
   }
 }
 
@@ -256,8 +305,9 @@ WindowSolveSummary SlidingWindowSmoother::RunSolver(ceres::Problem* problem,
 WindowSolveSummary SlidingWindowSmoother::Solve() {
   if (nodes_.empty()) throw std::logic_error("SlidingWindowSmoother::Solve before Initialize");
   RelinearizeImuFactors();
+  std::vector<std::unique_ptr<ceres::CostFunction>> wrappers;  // outlive the problem
   ceres::Problem problem(ProblemOptions());
-  AddFactors(&problem, factors_, false);
+  AddFactors(&problem, factors_, false, &wrappers);
   SetManifolds(&problem);
   ceres::Solver::Options options;
   options.linear_solver_type = options_.linear_solver;
@@ -331,11 +381,22 @@ void SlidingWindowSmoother::MarginalizeOldest() {
         std::any_of(f.blocks.begin(), f.blocks.end(), [&](const double* b) { return drop.count(b) > 0; });
     (touches ? folded : kept).push_back(std::move(f));
   }
+  // With first-estimate Jacobians the folded factors are linearised where the window's
+  // solves linearised them, and the new prior is expressed about the same points.
+  std::vector<std::unique_ptr<ceres::CostFunction>> wrappers;
   for (const Factor& f : folded) {
     for (double* b : f.blocks) declare(b);
-    marginalizer.AddResidualBlock(f.cost.get(), f.loss, f.blocks);
+    std::unique_ptr<ceres::CostFunction> wrapped = WithFirstEstimates(f);
+    marginalizer.AddResidualBlock(wrapped ? wrapped.get() : f.cost.get(), f.loss, f.blocks);
+    if (wrapped) wrappers.push_back(std::move(wrapped));
+  }
+  if (options_.first_estimate_jacobians) {
+    for (const auto& [block, first] : first_estimates_) {
+      if (declared.count(block) > 0) marginalizer.SetLinearizationPoint(block, first.value.data());
+    }
   }
   prior_ = marginalizer.Marginalize(marginalize);
+  UpdateFirstEstimates(drop);
 
   factors_ = std::move(kept);
   if (prior_ && !prior_->blocks().empty()) {
@@ -403,8 +464,9 @@ std::optional<double> SlidingWindowSmoother::ResidualNorm(int64_t factor_id) con
 
 std::optional<Matrix6d> SlidingWindowSmoother::NewestPoseCovariance() {
   if (nodes_.empty()) return std::nullopt;
+  std::vector<std::unique_ptr<ceres::CostFunction>> wrappers;  // outlive the problem
   ceres::Problem problem(ProblemOptions());
-  AddFactors(&problem, factors_, false);
+  AddFactors(&problem, factors_, false, &wrappers);
   SetManifolds(&problem);
   double* pose = nodes_.back()->pose;
   if (!problem.HasParameterBlock(pose)) return std::nullopt;

@@ -28,6 +28,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -68,6 +70,15 @@ struct SlidingWindowOptions {
   double gap_velocity_random_walk = 0.3;
   ImuNoiseOptions imu;
   MarginalizationOptions marginalization;
+  // First-estimate Jacobians (first_estimate_jacobians.h): every factor's Jacobians with
+  // respect to a node or landmark held by the marginal prior are evaluated at that state's
+  // value when it entered the prior, and the prior is expressed about the same point, so
+  // that the window keeps the four directions legs and IMU cannot observe (translation, yaw
+  // about the vertical) free of information. Off, the factors are relinearised at every
+  // estimate and the prior's information leaks into yaw: on a 10-minute walk the position
+  // NEES was 19.7 (seed 1: 24.8) against a 95 % band of 2.8-3.2. Static blocks (calibration)
+  // are gauge-free and always relinearised.
+  bool first_estimate_jacobians = true;
 
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
@@ -93,6 +104,8 @@ struct SlidingWindowOptions {
             "velocity random walk across an IMU gap [m/s/sqrt(s)]");
     v.Group("imu", imu);
     v.Group("marginalization", marginalization);
+    v.Field("first_estimate_jacobians", first_estimate_jacobians,
+            "linearise the marginal prior's states at their first estimate");
   }
 
   bool IsValid(std::string* error) const;
@@ -190,6 +203,9 @@ class SlidingWindowSmoother {
   // Marginal covariance of the newest pose, [dp; dphi] in the manifold's tangent (W, B), by
   // ceres::Covariance on the window. nullopt if it could not be computed.
   std::optional<Matrix6d> NewestPoseCovariance();
+  // The marginal prior left by the last marginalisation (nullptr before the first); its
+  // linearization_point() holds the first estimates with first_estimate_jacobians.
+  std::shared_ptr<const MarginalizationPrior> marginal_prior() const { return prior_; }
 
  private:
   struct Node {
@@ -214,7 +230,16 @@ class SlidingWindowSmoother {
     std::shared_ptr<const ImuPreintegration> imu;  // for IMU factors (re-linearised on bias change)
   };
 
-  void AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors, bool skip_marginal_prior);
+  // Adds the factors to the problem; with `wrappers` (and first_estimate_jacobians) a factor
+  // touching a block with a first estimate enters wrapped (owned by *wrappers, which must
+  // outlive the problem's use).
+  void AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors, bool skip_marginal_prior,
+                  std::vector<std::unique_ptr<ceres::CostFunction>>* wrappers = nullptr);
+  // The factor's cost with first-estimate Jacobians, or nullptr when none of its blocks has one.
+  std::unique_ptr<ceres::CostFunction> WithFirstEstimates(const Factor& factor) const;
+  // After a marginalisation: the dropped blocks forget their first estimates, the prior's
+  // node and landmark blocks without one take their current value.
+  void UpdateFirstEstimates(const std::unordered_set<const double*>& dropped);
   void SetManifolds(ceres::Problem* problem);
   void RelinearizeImuFactors();
   WindowSolveSummary RunSolver(ceres::Problem* problem, const ceres::Solver::Options& options);
@@ -237,6 +262,12 @@ class SlidingWindowSmoother {
     const ceres::Manifold* manifold = nullptr;
   };
   std::vector<StaticBlock> static_blocks_;
+  // First estimates of the node and landmark blocks the marginal prior holds.
+  struct FirstEstimate {
+    std::vector<double> value;
+    const ceres::Manifold* manifold = nullptr;
+  };
+  std::unordered_map<const double*, FirstEstimate> first_estimates_;
   // keep_history archive
   std::vector<std::unique_ptr<Node>> archived_nodes_;
   std::vector<std::unique_ptr<Landmark>> archived_landmarks_;

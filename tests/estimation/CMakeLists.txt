@@ -24,7 +24,7 @@ freedog_add_test(estimation_registry_test
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_smoother_test
-  SOURCES sliding_window_smoother_test.cc
+  SOURCES sliding_window_smoother_test.cc first_estimate_jacobians_test.cc
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_fused_test

@@ -137,6 +137,44 @@ TEST(MarginalizationTest, ChainedPriorEqualsJointMarginalization) {
             << RelativeError(chained->gradient(), both->gradient()) << "\n";
 }
 
+TEST(MarginalizationTest, PriorAboutAnotherLinearisationPointPredictsTheSameResiduals) {
+  // SetLinearizationPoint (first-estimate Jacobians) re-expresses the prior about a given
+  // point: same information, linearization_point() that point, and, the problem being
+  // linear, the same residual at every x (1e-10 relative: the same algebra in another order).
+  std::mt19937 rng(21);
+  const std::vector<Factor> factors = MakeLinearChain(&rng);
+  std::vector<Eigen::VectorXd> x;
+  for (int i = 0; i < 5; ++i) x.push_back(RandomVector(3, 3.0, &rng));
+  const Eigen::VectorXd first_x1 = x[1] + RandomVector(3, 0.5, &rng);
+
+  auto marginalize = [&](bool shifted) {
+    Marginalizer m;
+    for (auto& v : x) m.AddParameterBlock(v.data(), 3);
+    for (const Factor& f : factors)
+      if (Touches(f, {0})) m.AddResidualBlock(f.cost.get(), nullptr, Ptrs(f.blocks, &x));
+    if (shifted) m.SetLinearizationPoint(x[1].data(), first_x1.data());
+    return m.Marginalize({x[0].data()});
+  };
+  const auto plain = marginalize(false);
+  const auto shifted = marginalize(true);
+  EXPECT_EQ(shifted->linearization_point(), first_x1);
+  EXPECT_LT(RelativeError(shifted->information(), plain->information()), 1e-12);
+
+  std::unique_ptr<ceres::CostFunction> a(plain->MakeCostFunction()), b(shifted->MakeCostFunction());
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::VectorXd at = x[1] + RandomVector(3, 1.0, &rng);
+    const double* p[] = {at.data()};
+    Eigen::VectorXd ra(a->num_residuals()), rb(b->num_residuals());
+    ASSERT_TRUE(a->Evaluate(p, ra.data(), nullptr));
+    ASSERT_TRUE(b->Evaluate(p, rb.data(), nullptr));
+    EXPECT_LT(RelativeError(rb, ra), 1e-10);
+  }
+  // The gradient at the shifted point is b* - H* (x1 - first_x1).
+  EXPECT_LT(RelativeError(shifted->gradient(),
+                          Eigen::VectorXd(plain->gradient() - plain->information() * (x[1] - first_x1))),
+            1e-10);
+}
+
 // ---------------------------------------------------------------------------------------
 // Rank deficiency.
 
