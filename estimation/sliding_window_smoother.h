@@ -73,11 +73,13 @@ struct SlidingWindowOptions {
   // First-estimate Jacobians (first_estimate_jacobians.h): every factor's Jacobians with
   // respect to a node or landmark held by the marginal prior are evaluated at that state's
   // value when it entered the prior, and the prior is expressed about the same point, so
-  // that the window keeps the four directions legs and IMU cannot observe (translation, yaw
-  // about the vertical) free of information. Off, the factors are relinearised at every
-  // estimate and the prior's information leaks into yaw: on a 10-minute walk the position
-  // NEES was 19.7 (seed 1: 24.8) against a 95 % band of 2.8-3.2. Static blocks (calibration)
-  // are gauge-free and always relinearised.
+  // that the four directions legs and IMU cannot observe (translation, yaw about the
+  // vertical) stay free of information: relinearised, a gauge-free test window's prior gains
+  // yaw information of 2.6e-4 of its largest eigenvalue in 6 s, with them 7e-12 (round-off).
+  // On the simulated walks the leak is small against the real information (the 10-minute
+  // walk's NEES moved by under 1 %: its overconfidence comes from the legs' systematic
+  // errors, docs/architecture.md). Static blocks (calibration) are gauge-free and always
+  // relinearised.
   bool first_estimate_jacobians = true;
 
   // The fields for datasets/options_io.h (YAML, --set, the options record).
