@@ -28,6 +28,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -68,6 +70,17 @@ struct SlidingWindowOptions {
   double gap_velocity_random_walk = 0.3;
   ImuNoiseOptions imu;
   MarginalizationOptions marginalization;
+  // First-estimate Jacobians (first_estimate_jacobians.h): every factor's Jacobians with
+  // respect to a node or landmark held by the marginal prior are evaluated at that state's
+  // value when it entered the prior, and the prior is expressed about the same point, so
+  // that the four directions legs and IMU cannot observe (translation, yaw about the
+  // vertical) stay free of information: relinearised, a gauge-free test window's prior gains
+  // yaw information of 2.6e-4 of its largest eigenvalue in 6 s, with them 7e-12 (round-off).
+  // On the simulated walks the leak is small against the real information (the 10-minute
+  // walk's NEES moved by under 1 %: its overconfidence comes from the legs' systematic
+  // errors, docs/architecture.md). Static blocks (calibration) are gauge-free and always
+  // relinearised.
+  bool first_estimate_jacobians = true;
 
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
@@ -93,6 +106,8 @@ struct SlidingWindowOptions {
             "velocity random walk across an IMU gap [m/s/sqrt(s)]");
     v.Group("imu", imu);
     v.Group("marginalization", marginalization);
+    v.Field("first_estimate_jacobians", first_estimate_jacobians,
+            "linearise the marginal prior's states at their first estimate");
   }
 
   bool IsValid(std::string* error) const;
@@ -190,6 +205,9 @@ class SlidingWindowSmoother {
   // Marginal covariance of the newest pose, [dp; dphi] in the manifold's tangent (W, B), by
   // ceres::Covariance on the window. nullopt if it could not be computed.
   std::optional<Matrix6d> NewestPoseCovariance();
+  // The marginal prior left by the last marginalisation (nullptr before the first); its
+  // linearization_point() holds the first estimates with first_estimate_jacobians.
+  std::shared_ptr<const MarginalizationPrior> marginal_prior() const { return prior_; }
 
  private:
   struct Node {
@@ -214,7 +232,16 @@ class SlidingWindowSmoother {
     std::shared_ptr<const ImuPreintegration> imu;  // for IMU factors (re-linearised on bias change)
   };
 
-  void AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors, bool skip_marginal_prior);
+  // Adds the factors to the problem; with `wrappers` (and first_estimate_jacobians) a factor
+  // touching a block with a first estimate enters wrapped (owned by *wrappers, which must
+  // outlive the problem's use).
+  void AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors, bool skip_marginal_prior,
+                  std::vector<std::unique_ptr<ceres::CostFunction>>* wrappers = nullptr);
+  // The factor's cost with first-estimate Jacobians, or nullptr when none of its blocks has one.
+  std::unique_ptr<ceres::CostFunction> WithFirstEstimates(const Factor& factor) const;
+  // After a marginalisation: the dropped blocks forget their first estimates, the prior's
+  // node and landmark blocks without one take their current value.
+  void UpdateFirstEstimates(const std::unordered_set<const double*>& dropped);
   void SetManifolds(ceres::Problem* problem);
   void RelinearizeImuFactors();
   WindowSolveSummary RunSolver(ceres::Problem* problem, const ceres::Solver::Options& options);
@@ -237,6 +264,12 @@ class SlidingWindowSmoother {
     const ceres::Manifold* manifold = nullptr;
   };
   std::vector<StaticBlock> static_blocks_;
+  // First estimates of the node and landmark blocks the marginal prior holds.
+  struct FirstEstimate {
+    std::vector<double> value;
+    const ceres::Manifold* manifold = nullptr;
+  };
+  std::unordered_map<const double*, FirstEstimate> first_estimates_;
   // keep_history archive
   std::vector<std::unique_ptr<Node>> archived_nodes_;
   std::vector<std::unique_ptr<Landmark>> archived_landmarks_;
