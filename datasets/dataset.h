@@ -28,6 +28,7 @@ namespace freedog {
 //   truth/body.csv        optional  t_ns, px, py, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz
 //   truth/contacts.csv    optional  t_ns, c_<foot>..., slip_<foot>...
 //   truth/calibration.yaml optional same schema as calibration.yaml
+//   truth/robot.urdf      optional  the robot as simulated (URDF text, kept byte for byte)
 //
 // Rules the reader enforces:
 // - Joint and foot names come from the CSV headers, in column order, so any robot works.
@@ -72,8 +73,13 @@ struct DatasetTruth {
   std::vector<BodyStateSample> body;
   std::vector<ContactSample> contacts;
   std::optional<Calibration> calibration;
+  // The simulated robot as URDF text (RobotModel::FromUrdfFile loads truth/robot.urdf): a
+  // physically different one from the nominal description the estimators use
+  // (datasets/sim/robot_variation.h). Empty: no file. Not parsed here (the dataset layer
+  // knows no robot model); read and written byte for byte.
+  std::string robot_urdf;
 
-  bool empty() const { return body.empty() && contacts.empty() && !calibration; }
+  bool empty() const { return body.empty() && contacts.empty() && !calibration && robot_urdf.empty(); }
 };
 
 struct Dataset {

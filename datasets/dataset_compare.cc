@@ -181,6 +181,11 @@ std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b, siz
   d.Optional(
       "truth.calibration", a.truth.calibration, b.truth.calibration,
       [&](const Calibration& x, const Calibration& y) { CompareCalibration(d, "truth.calibration", x, y); });
+  // The URDF texts are long: only whether they differ, and their sizes.
+  if (a.truth.robot_urdf != b.truth.robot_urdf) {
+    d.Add("truth.robot_urdf", std::to_string(a.truth.robot_urdf.size()) + " bytes",
+          std::to_string(b.truth.robot_urdf.size()) + " bytes (differ)");
+  }
   return d.Take();
 }
 

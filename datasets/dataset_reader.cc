@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include <glog/logging.h>
 #include <opencv2/imgcodecs.hpp>
@@ -346,6 +348,17 @@ void ReadFrames(const fs::path& cam_dir, const ReadOptions& options, Dataset* da
   }
 }
 
+// truth/robot.urdf byte for byte; its contents are the robot model's business.
+std::string ReadTruthText(const fs::path& path) {
+  std::ifstream stream(path, std::ios::binary);
+  if (!stream) throw DatasetError("truth/robot.urdf", 0, "", "cannot open file");
+  std::ostringstream text;
+  text << stream.rdbuf();
+  if (stream.bad()) throw DatasetError("truth/robot.urdf", 0, "", "cannot read file");
+  if (text.str().empty()) throw DatasetError("truth/robot.urdf", 0, "", "empty file");
+  return text.str();
+}
+
 void ReadTruthBody(const fs::path& path, double tolerance, DatasetTruth* truth) {
   CsvReader csv(path.string(), "truth/body.csv");
   ExpectTimeColumn(csv);
@@ -441,6 +454,8 @@ Dataset ReadDataset(const std::string& dir_name, const ReadOptions& options) {
       dataset.truth.calibration =
           ReadCalibrationYaml((truth_dir / "calibration.yaml").string(), "truth/calibration.yaml", tolerance);
     }
+    if (fs::exists(truth_dir / "robot.urdf"))
+      dataset.truth.robot_urdf = ReadTruthText(truth_dir / "robot.urdf");
   }
   if (!feet_names.empty() && !contact_names.empty() && feet_names != contact_names) {
     throw DatasetError("truth/contacts.csv", 1, "c_" + contact_names[0],

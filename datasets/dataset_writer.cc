@@ -255,6 +255,14 @@ void WriteTruthContacts(const Dataset& d, const fs::path& path) {
   csv.Save(path);
 }
 
+// A text file as it is (truth/robot.urdf).
+void WriteTruthText(const std::string& text, const fs::path& path, const std::string& display_name) {
+  std::ofstream stream(path, std::ios::binary);
+  stream << text;
+  stream.close();
+  if (!stream) throw DatasetError(display_name, 0, "", "cannot write file");
+}
+
 void WriteAll(const Dataset& d, const fs::path& dir, const WriteOptions& options) {
   WriteInfo(d.info, dir / "dataset.yaml");
   WriteCalibrationYaml(d.calibration, (dir / "calibration.yaml").string(), "calibration.yaml");
@@ -271,6 +279,8 @@ void WriteAll(const Dataset& d, const fs::path& dir, const WriteOptions& options
       WriteCalibrationYaml(*d.truth.calibration, (dir / "truth" / "calibration.yaml").string(),
                            "truth/calibration.yaml");
     }
+    if (!d.truth.robot_urdf.empty())
+      WriteTruthText(d.truth.robot_urdf, dir / "truth" / "robot.urdf", "truth/robot.urdf");
   }
 }
 

@@ -9,6 +9,7 @@ freedog_add_library(kinematics
     leg_kinematics.cc
     rigid_registration.cc
     robot_model.cc
+    urdf_writer.cc
   DEPS
     Eigen3::Eigen
     urdfdom::urdfdom_model

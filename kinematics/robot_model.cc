@@ -219,6 +219,9 @@ class RobotModelBuilder {
       if (!j->limits) Fail("revolute joint '" + j->name + "' has no <limit>");
       jm.lower = j->limits->lower;
       jm.upper = j->limits->upper;
+      jm.effort = j->limits->effort;
+      jm.velocity = j->limits->velocity;
+      jm.child_link = j->child_link_name;
       if (!(jm.lower <= jm.upper)) Fail("joint '" + j->name + "' has lower limit above upper limit");
     }
     Rigid3d T_foot_sphere = Rigid3d::Identity();
@@ -326,6 +329,49 @@ Rigid3d RobotModel::FixedLinkPose(const std::string& link_name) const {
   }
   throw RobotModelError("robot model '" + source_ + "': no link '" + link_name +
                         "' attached to the body by fixed joints");
+}
+
+std::vector<std::string> RobotModel::fixed_link_names() const {
+  std::vector<std::string> names;
+  for (const FixedLink& f : fixed_links_) names.push_back(f.name);
+  return names;
+}
+
+RobotModel RobotModel::WithParameters(const std::vector<LegModel>& legs,
+                                      const std::vector<LinkInertia>& link_inertias,
+                                      const std::string& source) const {
+  auto fail = [&](const std::string& what) {
+    throw RobotModelError("robot model '" + source_ + "': WithParameters: " + what);
+  };
+  if (legs.size() != legs_.size()) fail("expected " + std::to_string(legs_.size()) + " legs");
+  for (size_t l = 0; l < legs.size(); ++l) {
+    const LegModel& a = legs_[l];
+    const LegModel& b = legs[l];
+    if (b.name != a.name || b.foot_link != a.foot_link || b.first_joint_index != a.first_joint_index)
+      fail("leg " + std::to_string(l) + " is '" + b.name + "', expected '" + a.name + "' in the same layout");
+    for (int k = 0; k < 3; ++k) {
+      if (b.joints[k].name != a.joints[k].name || b.joints[k].child_link != a.joints[k].child_link)
+        fail("joint '" + b.joints[k].name + "' of leg " + a.name + ", expected '" + a.joints[k].name + "'");
+      if (!(b.joints[k].lower <= b.joints[k].upper)) fail("joint '" + a.joints[k].name + "' limits reversed");
+      if (!(b.joints[k].axis.norm() > 1e-12)) fail("joint '" + a.joints[k].name + "' has a zero axis");
+    }
+    if (!(b.foot_radius >= 0.0)) fail("leg " + a.name + " has a negative foot radius");
+  }
+  if (link_inertias.size() != link_inertias_.size())
+    fail("expected " + std::to_string(link_inertias_.size()) + " links with mass properties");
+  for (size_t i = 0; i < link_inertias.size(); ++i) {
+    if (link_inertias[i].name != link_inertias_[i].name)
+      fail("link '" + link_inertias[i].name + "', expected '" + link_inertias_[i].name + "'");
+    if (!(link_inertias[i].mass >= 0.0)) fail("link '" + link_inertias[i].name + "' has a negative mass");
+  }
+  RobotModel model = *this;
+  model.source_ = source;
+  model.legs_ = legs;
+  model.link_inertias_ = link_inertias;
+  // Summed in the loader's order, so that unchanged masses give the same total bit for bit.
+  model.total_mass_ = 0.0;
+  for (const LinkInertia& li : model.link_inertias_) model.total_mass_ += li.mass;
+  return model;
 }
 
 Rigid3d RobotModel::T_b_c() const {

@@ -41,6 +41,11 @@ struct JointModel {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
   double lower = 0.0;  // rad
   double upper = 0.0;  // rad
+  // The URDF's effort and velocity limits (N m, rad/s) and the joint's child link: only kept
+  // so that WriteUrdf (kinematics/urdf_writer.h) can write the model back.
+  double effort = 0.0;
+  double velocity = 0.0;
+  std::string child_link;
 };
 
 // One leg. Joint k's parent frame is the child frame of joint k-1 (the body for joint 0), so
@@ -104,6 +109,16 @@ class RobotModel {
   bool has_camera() const { return has_camera_; }
   // Body -> any link attached to the body through fixed joints only; throws otherwise.
   Rigid3d FixedLinkPose(const std::string& link_name) const;
+  // Names of the links attached to the body through fixed joints only, the body first.
+  std::vector<std::string> fixed_link_names() const;
+
+  // A copy of this robot with other numbers in the same structure: the legs (joint origins,
+  // axes and limits, knee -> foot transforms, foot radii) and the link mass properties
+  // replaced, total_mass() re-summed, the sensor frames kept. For a physically different
+  // robot of the same design (the simulator's datasets/sim/robot_variation.h). Throws
+  // RobotModelError if a leg, joint or link differs from this robot's by name or order.
+  RobotModel WithParameters(const std::vector<LegModel>& legs, const std::vector<LinkInertia>& link_inertias,
+                            const std::string& source) const;
 
   // Depth of the nominal foot centres below the body origin (m). The LittleDog's upper and
   // lower legs are 0.0751 m and 0.102 m long; at 0.14 m the knees bend by about 1.6 rad

@@ -183,6 +183,38 @@ TEST_F(DatasetIoTest, RoundTripWithDqButNoTau) {
   ExpectSameDataset(original, ReadDataset(dir.string()));
 }
 
+// truth/robot.urdf (the simulated robot's description) is kept byte for byte, and a dataset
+// whose only truth it is still has a truth/ folder.
+TEST_F(DatasetIoTest, RoundTripOfTheTruthRobotDescription) {
+  Dataset original = Example();
+  original.truth.robot_urdf =
+      "<?xml version=\"1.0\"?>\n<!-- varied -->\n<robot name=\"example\">\n  <link "
+      "name=\"body\"/>\n</robot>\n";
+  const fs::path dir = root_ / "robot_urdf";
+  WriteDataset(original, dir.string());
+  EXPECT_EQ(ReadBytes(dir / "truth" / "robot.urdf"), original.truth.robot_urdf);
+  const Dataset read = ReadDataset(dir.string());
+  EXPECT_EQ(read.truth.robot_urdf, original.truth.robot_urdf);
+  ExpectSameDataset(original, read);
+  // The comparator notices a different description.
+  Dataset other = read;
+  other.truth.robot_urdf += " ";
+  EXPECT_EQ(CompareDatasets(original, other).size(), 1u);
+
+  Dataset only_urdf = Example();
+  only_urdf.truth = DatasetTruth();
+  only_urdf.truth.robot_urdf = original.truth.robot_urdf;
+  WriteDataset(only_urdf, (root_ / "only_urdf").string());
+  EXPECT_EQ(ReadDataset((root_ / "only_urdf").string()).truth.robot_urdf, original.truth.robot_urdf);
+  // Not read when truth is hidden from an estimator.
+  ReadOptions no_truth;
+  no_truth.read_truth = false;
+  EXPECT_TRUE(ReadDataset(dir.string(), no_truth).truth.robot_urdf.empty());
+  // An empty file is an error, not an absent robot.
+  { std::ofstream(dir / "truth" / "robot.urdf", std::ios::trunc); }
+  EXPECT_THROW(ReadDataset(dir.string()), DatasetError);
+}
+
 TEST_F(DatasetIoTest, OnlyRequiredFilesIsAValidDataset) {
   // dataset.yaml and joints.csv are the only required files.
   const fs::path dir = WriteExample();

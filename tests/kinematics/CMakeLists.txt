@@ -11,7 +11,7 @@ freedog_add_test(kinematics_leg_test
   DEPS freedog::kinematics Ceres::ceres)
 
 freedog_add_test(kinematics_robot_model_test
-  SOURCES robot_model_test.cc
+  SOURCES robot_model_test.cc urdf_writer_test.cc
   DEPS freedog::kinematics)
 
 freedog_add_test(kinematics_geometry_test
