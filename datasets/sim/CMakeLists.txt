@@ -27,6 +27,7 @@ freedog_add_library(sim
     foot_force_model.cc
     mocap_model.cc
     mjcf_builder.cc
+    robot_variation.cc
     mujoco_robot.cc
     contact_truth.cc
     body_motion.cc

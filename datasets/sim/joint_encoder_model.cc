@@ -1,6 +1,7 @@
 #include "datasets/sim/joint_encoder_model.h"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace freedog {
 
@@ -30,11 +31,22 @@ JointEncoderModel::JointEncoderModel(const JointEncoderOptions& options, int num
       torque_rng_(seed, "joint_torques"),
       backlash_rad_(num_joints),
       side_(Eigen::VectorXd::Zero(num_joints)),
-      missed_offset_rad_(Eigen::VectorXd::Zero(num_joints)) {
+      missed_offset_rad_(Eigen::VectorXd::Zero(num_joints)),
+      zero_offset_rad_(Eigen::VectorXd::Zero(num_joints)) {
   for (int j = 0; j < num_joints; ++j) {
     const double spread = options_.backlash_spread;
     backlash_rad_[j] = options_.backlash_rad * rng_.Uniform(1.0 - spread, 1.0 + spread);
   }
+}
+
+void JointEncoderModel::SetJointErrors(const Eigen::VectorXd& backlash_rad,
+                                       const Eigen::VectorXd& zero_offset_rad) {
+  if (backlash_rad.size() != backlash_rad_.size() || zero_offset_rad.size() != backlash_rad_.size())
+    throw std::invalid_argument("JointEncoderModel::SetJointErrors: one value per joint expected");
+  if (!backlash_rad.allFinite() || (backlash_rad.array() < 0.0).any() || !zero_offset_rad.allFinite())
+    throw std::invalid_argument("JointEncoderModel::SetJointErrors: widths must be finite and >= 0");
+  backlash_rad_ = backlash_rad;
+  zero_offset_rad_ = zero_offset_rad;
 }
 
 Eigen::VectorXd JointEncoderModel::MeasureTorque(const Eigen::VectorXd& tau) {
@@ -67,7 +79,7 @@ Eigen::VectorXd JointEncoderModel::Measure(const Eigen::VectorXd& q_link, const 
     if (options_.resolution_rad > 0.0) {
       q_motor = std::round(q_motor / options_.resolution_rad) * options_.resolution_rad;
     }
-    reading[j] = q_motor + 0.0;  // + 0.0 turns a -0 from rounding into 0
+    reading[j] = q_motor + zero_offset_rad_[j] + 0.0;  // + 0.0 turns a -0 from rounding into 0
   }
   return reading;
 }

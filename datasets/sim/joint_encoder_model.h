@@ -64,8 +64,16 @@ class JointEncoderModel {
   // their own so that the angle readings do not change with this option.
   Eigen::VectorXd MeasureTorque(const Eigen::VectorXd& tau);
 
+  // The physical robot's joints (datasets/sim/robot_variation.h): per-joint backlash widths
+  // replacing those drawn from the options, and encoder zero offsets, a constant added to
+  // every reading after quantisation (the software's zero, not a count, is off). Both one
+  // per joint. Call before the first Measure.
+  void SetJointErrors(const Eigen::VectorXd& backlash_rad, const Eigen::VectorXd& zero_offset_rad);
+
   // True per-joint backlash widths b_j [rad].
   const Eigen::VectorXd& backlash_rad() const { return backlash_rad_; }
+  // True per-joint zero offsets [rad] (0 unless SetJointErrors set them).
+  const Eigen::VectorXd& zero_offset_rad() const { return zero_offset_rad_; }
   // Current backlash offset s_j b_j / 2 of each joint [rad] (reading minus link angle,
   // before missed counts and quantisation).
   Eigen::VectorXd backlash_offset_rad() const;
@@ -79,6 +87,7 @@ class JointEncoderModel {
   Eigen::VectorXd backlash_rad_;
   Eigen::VectorXd side_;  // s_j in {-1, 0, +1}; 0 until the first load is seen
   Eigen::VectorXd missed_offset_rad_;
+  Eigen::VectorXd zero_offset_rad_;
 };
 
 }  // namespace freedog

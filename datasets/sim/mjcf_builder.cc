@@ -55,6 +55,9 @@ bool MjcfOptions::IsValid(std::string* error) const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(timestep_s) || timestep_s > 0.01) return fail("timestep_s must be in (0, 0.01]");
   if (!std::isfinite(friction) || friction < 0.0 || friction > 5.0) return fail("friction must be in [0, 5]");
+  for (double mu : foot_friction) {
+    if (!std::isfinite(mu) || mu < 0.0 || mu > 5.0) return fail("foot_friction must be in [0, 5]");
+  }
   if (!std::isfinite(foot_radius_m) || foot_radius_m < 0.0 || foot_radius_m > 0.05)
     return fail("foot_radius_m must be in [0, 0.05]");
   if (!positive(kp)) return fail("kp must be > 0");
@@ -73,6 +76,8 @@ bool MjcfOptions::IsValid(std::string* error) const {
 std::string BuildMjcf(const RobotModel& robot, const MjcfOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options.foot_friction.empty() && static_cast<int>(options.foot_friction.size()) != robot.num_legs())
+    throw std::invalid_argument("MjcfOptions: foot_friction needs one value per foot");
 
   // Leg link names follow the URDF convention <leg>_hip, <leg>_upper_leg, <leg>_lower_leg
   // for the child links of hx, hy and k; the foot link is named by the model.
@@ -165,8 +170,11 @@ std::string BuildMjcf(const RobotModel& robot, const MjcfOptions& options) {
         << indent << "  " << inertial_of(leg.foot_link) << "\n"
         << indent << "  <geom name=\"" << leg.foot_link << "\" type=\"sphere\" size=\""
         << Num(options.foot_radius_m > 0.0 ? options.foot_radius_m : leg.foot_radius)
-        << "\" contype=\"2\" conaffinity=\"1\" condim=\"3\" friction=\"" << friction << "\" solref=\""
-        << solref << "\"/>\n"
+        << "\" contype=\"2\" conaffinity=\"1\" condim=\"3\" priority=\"1\" friction=\""
+        << (options.foot_friction.empty()
+                ? friction
+                : Num(options.foot_friction[robot.leg_index(leg.name)]) + " 0.005 0.0001")
+        << "\" solref=\"" << solref << "\"/>\n"
         << indent << "</body>\n";
     for (int k = 2; k >= 0; --k) {
       indent.resize(indent.size() - 2);

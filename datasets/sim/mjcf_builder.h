@@ -2,6 +2,7 @@
 #define FREEDOG_DATASETS_SIM_MJCF_BUILDER_H_
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -19,6 +20,11 @@ struct MjcfOptions {
   // Sliding friction coefficient of the feet on the ground. 0.8 walked the crawl with a few
   // mm of slip per step; 0.3 slips more (docs/littledog.md, "MuJoCo 2.2.2 facts").
   double friction = 0.8;
+  // Sliding friction of each foot, in the robot's foot order; empty: `friction` on every
+  // foot. The feet have geom priority 1 (the floor 0), so a foot's value, not MuJoCo's
+  // default of the larger of the two geoms', decides its contact; higher priorities are left
+  // for ground patches that should decide instead. The floor keeps `friction`.
+  std::vector<double> foot_friction;
   // Collision radius of the foot spheres [m]; 0 takes the robot description's (1.03 cm).
   // A small value (1 mm) makes near-point feet for the ablation of §4.5: the estimators still
   // use the robot model's radius, so it also measures what a wrong foot model costs.

@@ -64,6 +64,27 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
           "elliptic friction cone instead of MuJoCo's default pyramid");
   v.Field("physics.contact_time_constant", physics.contact_time_constant_s,
           "contact solref time constant [s]");
+  // The robot as built (robot_variation.h): uniform draws of +- each spread times the scale.
+  v.Field("physics.variation", variation.scale,
+          "scale on every robot-variation spread below (0: the nominal robot, 1: as stated)");
+  v.Field("variation.link_offset", variation.link_offset_m,
+          "leg joint origins, knee-foot vectors, per coordinate [m]");
+  v.Field("variation.foot_radius", variation.foot_radius_m, "foot radius, per foot [m]");
+  v.Field("variation.mass", variation.mass_fraction, "link mass and inertia, per link (fraction)");
+  v.Field("variation.payload_offset", variation.payload_offset_m,
+          "camera boom and camera centre of mass, per axis [m]");
+  v.Field("variation.encoder_zero_offset", variation.encoder_zero_offset_rad,
+          "encoder zero, per joint [rad]");
+  v.Field("variation.backlash_min", variation.backlash_min_rad,
+          "smallest per-joint backlash at scale 1 (for backlash 0.035) [rad]");
+  v.Field("variation.backlash_max", variation.backlash_max_rad,
+          "largest per-joint backlash at scale 1 (for backlash 0.035) [rad]");
+  v.Field("variation.friction", variation.friction_fraction,
+          "the run's ground friction (fraction of friction)");
+  v.Field("variation.foot_friction", variation.foot_friction_fraction,
+          "each foot's friction (fraction of the run's)");
+  v.Field("variation.initial_position", variation.initial_position_m, "start position, x and y [m]");
+  v.Field("variation.initial_yaw", variation.initial_yaw_rad, "start heading [rad]");
   // Gait.
   v.Field("gait.shift_fraction", gait.shift_fraction, "fraction of a step shifting the body");
   v.Field("gait.swing_fraction", gait.swing_fraction, "fraction of a step swinging the foot");
@@ -204,9 +225,9 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
   if (steering == "line" && (motion != "trot" || scene.kind != "line"))
     return fail("steering=line needs motion=trot and scene=line");
   if (mocap_chessboard && scene.kind != "chessboard") return fail("mocap_chessboard needs scene=chessboard");
-  if (!physics.IsValid(error) || !gait.IsValid(error) || !oscillation.IsValid(error) ||
-      !encoders.IsValid(error) || !imu.IsValid(error) || !foot_force.IsValid(error) ||
-      !mocap.IsValid(error)) {
+  if (!physics.IsValid(error) || !variation.IsValid(error) || !gait.IsValid(error) ||
+      !oscillation.IsValid(error) || !encoders.IsValid(error) || !imu.IsValid(error) ||
+      !foot_force.IsValid(error) || !mocap.IsValid(error)) {
     return false;
   }
   if (!DividesPhysicsRate(command_rate_hz, physics.timestep_s)) {

@@ -15,6 +15,7 @@
 #include "datasets/sim/mjcf_builder.h"
 #include "datasets/sim/mocap_model.h"
 #include "datasets/sim/pure_pursuit_steering.h"
+#include "datasets/sim/robot_variation.h"
 #include "datasets/sim/sim_camera_options.h"
 #include "datasets/sim/sim_scene.h"
 #include "datasets/sim/trot_gait.h"
@@ -28,6 +29,11 @@ struct SimScenarioOptions {
   // Scenario name written to dataset.yaml.
   std::string scenario = "walk_straight";
   MjcfOptions physics;
+  // How the simulated robot differs from the description (robot_variation.h): link lengths,
+  // foot radii, masses, payload, encoder zeros, backlash, friction, start pose, drawn from
+  // the seed. The controller and the estimators keep the description. Keys physics.variation
+  // (the scale; 0 the nominal robot) and variation.*.
+  RobotVariationOptions variation;
   // What the robot does: "crawl" (the crawl gait, options in `gait`), "trot" (the trot,
   // options in `trot`), "oscillation" (stands and moves its body, options in `oscillation`),
   // "stills" (no physics: the chessboard intrinsics stills of chessboard_scenario.h,

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -21,9 +22,11 @@
 #include "datasets/sim/mocap_model.h"
 #include "datasets/sim/mujoco_robot.h"
 #include "datasets/sim/pure_pursuit_steering.h"
+#include "datasets/sim/robot_variation.h"
 #include "datasets/sim/sim_camera.h"
 #include "datasets/sim/sim_scene.h"
 #include "datasets/sim/trot_gait.h"
+#include "kinematics/urdf_writer.h"
 
 namespace freedog {
 namespace {
@@ -93,6 +96,18 @@ Calibration TrueSensorParameters(const RobotModel& robot, const Calibration& nom
     truth.noise["foot_force_offset_initial_" + robot.foot_names()[f]] = foot_force.offset_n()[f];
   }
   return truth;
+}
+
+// The comment of truth/robot.urdf; the description's file name only, so that the dataset
+// does not depend on where the source tree is.
+std::string VariedRobotComment(const RobotModel& robot, const SimScenarioOptions& options, uint64_t seed) {
+  char scale[32];
+  std::snprintf(scale, sizeof(scale), "%g", options.variation.scale);
+  return "  The robot freedog-sim simulated for seed " + std::to_string(seed) + ": " +
+         std::filesystem::path(robot.source()).filename().string() +
+         " with the numbers datasets/sim/robot_variation.h drew at scale " + scale +
+         " (physics.variation).\n  Load it with RobotModel::FromUrdfFile to run an estimator on the true "
+         "robot.";
 }
 
 double Tilt(const Eigen::Quaterniond& q_w_b) {
@@ -171,7 +186,11 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   if (options.motion == "markers") return RunMarkers(options, seed, output);
   const auto wall_start = std::chrono::steady_clock::now();
 
-  MujocoRobot sim(robot, options.physics);
+  // The robot as built differs from `robot`, its description (robot_variation.h); the
+  // controller below (stance, balance, gait, IK) knows only the description, as on the real
+  // robot.
+  const RobotVariation variation = DrawRobotVariation(robot, options.physics, options.variation, seed);
+  MujocoRobot sim(variation.robot, variation.physics);
   const double dt = sim.timestep_s();
   const int64_t step_ns = std::llround(dt * 1e9);
   const double radius = robot.leg(0).foot_radius;
@@ -183,9 +202,11 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   const Eigen::VectorXd q0 = robot.NominalStanceJoints(foot_depth);
   const Eigen::Vector3d p0(0.0, 0.0, foot_depth + radius);
 
-  // The centre of mass at the nominal stance, relative to the body, for the gait's balance.
-  sim.SetState(p0, Eigen::Quaterniond::Identity(), q0);
-  const Eigen::Vector3d com_offset_b = sim.CentreOfMass() - sim.BodyPosition();
+  // The centre of mass at the nominal stance, relative to the body, for the gait's balance:
+  // the description's, all the controller knows.
+  MujocoRobot described(robot, options.physics);
+  described.SetState(p0, Eigen::Quaterniond::Identity(), q0);
+  const Eigen::Vector3d com_offset_b = described.CentreOfMass() - described.BodyPosition();
   std::unique_ptr<BodyMotion> motion;
   if (crawl) {
     motion = std::make_unique<CrawlGait>(robot, options.gait, com_offset_b);
@@ -194,13 +215,17 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   } else {
     motion = std::make_unique<BodyOscillation>(robot, options.oscillation);
   }
-  // Start 1 mm above the ground so that the feet settle onto it rather than out of it.
-  sim.SetState(motion->initial_body_position() + Eigen::Vector3d(0, 0, 0.001), Eigen::Quaterniond::Identity(),
+  // Start 1 mm above the ground so that the feet settle onto it rather than out of it, where
+  // the robot was put down (the planned pose give or take the variation's jitter).
+  sim.SetState(motion->initial_body_position() + Eigen::Vector3d(0, 0, 0.001) + variation.initial_offset_m,
+               Eigen::Quaterniond(Eigen::AngleAxisd(variation.initial_yaw_rad, Eigen::Vector3d::UnitZ())),
                q0);
 
   const int num_joints = robot.num_joints();
   const int num_feet = robot.num_legs();
   JointEncoderModel encoders(options.encoders, num_joints, seed);
+  encoders.SetJointErrors(variation.VariedBacklash(encoders.backlash_rad(), options.encoders.backlash_rad),
+                          variation.encoder_zero_offset_rad);
   ImuModel imu(options.imu, seed);
   FootForceModel foot_force(options.foot_force, num_feet, seed);
   MocapModel mocap(options.mocap, seed);
@@ -210,6 +235,8 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   Dataset& ds = result.dataset;
   FillDatasetHeader(robot, options, seed, dt, &ds);
   ds.truth.calibration = TrueSensorParameters(robot, ds.calibration, encoders, imu, foot_force);
+  variation.AddToTruth(&*ds.truth.calibration);
+  ds.truth.robot_urdf = WriteUrdf(variation.robot, VariedRobotComment(robot, options, seed));
 
   // The camera and what it sees; the scene is laid out from the camera pose at the start.
   std::unique_ptr<SimCamera> camera;
