@@ -66,7 +66,13 @@ std::string WriteUrdf(const RobotModel& robot, const std::string& comment) {
     xml << "<!--\n" << text << "\n-->\n";
   }
   xml << "<robot name=\"" << robot.name() << "\">\n";
-  for (const std::string& name : robot.fixed_link_names()) {
+  // The fixed links by name, the body first: the loader's order follows the URDF's tree,
+  // which the written file flattens, and a model read back must write the same text.
+  std::vector<std::string> fixed = robot.fixed_link_names();
+  std::sort(fixed.begin(), fixed.end(), [](const std::string& a, const std::string& b) {
+    return (a == "body") != (b == "body") ? a == "body" : a < b;
+  });
+  for (const std::string& name : fixed) {
     xml << link(name);
     if (name == "body") continue;
     xml << "  <joint name=\"" << name << "_joint\" type=\"fixed\">\n    <parent link=\"body\"/>\n"

@@ -62,6 +62,8 @@ TEST(UrdfWriterTest, LittleDogRoundTrips) {
   const RobotModel read = RobotModel::FromUrdfString(urdf, "written.urdf");
   ExpectSameModel(robot, read, 1e-15);
   EXPECT_EQ(read.has_camera(), robot.has_camera());
+  // What was read back writes the same text: the file is a fixed point of read and write.
+  EXPECT_EQ(WriteUrdf(read, "written by a test -- with a double dash"), urdf);
   // The comment cannot end the XML comment early.
   EXPECT_NE(urdf.find("written by a test - - with a double dash"), std::string::npos);
 }

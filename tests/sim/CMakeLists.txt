@@ -93,3 +93,8 @@ freedog_add_test(sim_line_follower_test
 freedog_add_test(sim_line_course_following_test
   SOURCES line_course_following_test.cc
   DEPS freedog::sim freedog::vision freedog::datasets)
+
+# The robot as built, not as described (datasets/sim/robot_variation.h).
+freedog_add_test(sim_robot_variation_test
+  SOURCES robot_variation_test.cc
+  DEPS freedog::sim)
