@@ -3,7 +3,9 @@
 // the nominal URDF. Otherwise the simulation would commit the "inverse crime" of testing
 // estimators on exactly the model they assume.
 //
-// What differs, and how (each a uniform draw; every spread below is multiplied by `scale`):
+// What differs, and how (each a uniform draw; every spread below is multiplied by `scale`;
+// the figures and their reasons are in docs/littledog.md, "How one LittleDog differs from
+// another"):
 //  * link lengths: each coordinate of each leg's joint origins (hip roll in the body, hip
 //    pitch in the hip, knee in the upper leg) and of its knee -> foot-centre vector,
 //    +-link_offset_m (machining and assembly tolerances);

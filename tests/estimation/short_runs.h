@@ -15,7 +15,8 @@
 namespace freedog {
 
 // 8 crawl steps (two gait cycles, 11 s, about 16 cm) of walk_straight, seed 3: short enough
-// for a unit test, long enough for every foot to swing twice.
+// for a unit test, long enough for every foot to swing twice. The robot of seed 3 differs
+// from the description the estimators use (datasets/sim/robot_variation.h).
 inline const Dataset& ShortWalk() {
   static const Dataset dataset = [] {
     SimScenarioOptions options = ScenarioPreset("walk_straight");
@@ -30,6 +31,28 @@ inline const Dataset& ShortTrot() {
   static const Dataset dataset = [] {
     SimScenarioOptions options = ScenarioPreset("trot_straight");
     options.trot.cycles = 8;
+    return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
+  }();
+  return dataset;
+}
+
+// The same runs on the nominal robot (physics.variation=0: the robot the estimators assume),
+// for the figures the fused estimator only meets there so far.
+inline const Dataset& ShortWalkNominalRobot() {
+  static const Dataset dataset = [] {
+    SimScenarioOptions options = ScenarioPreset("walk_straight");
+    options.gait.steps = 8;
+    options.variation.scale = 0.0;
+    return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
+  }();
+  return dataset;
+}
+
+inline const Dataset& ShortTrotNominalRobot() {
+  static const Dataset dataset = [] {
+    SimScenarioOptions options = ScenarioPreset("trot_straight");
+    options.trot.cycles = 8;
+    options.variation.scale = 0.0;
     return RunSimulation(RobotModel::LittleDog(), options, 3).dataset;
   }();
   return dataset;

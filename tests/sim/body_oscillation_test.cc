@@ -42,14 +42,20 @@ TEST(SimBodyOscillation, SwaySwaysTheBodyWithTheFeetPlanted) {
   std::cout << "sway: " << r.summary.BriefReport() << "\n";
   EXPECT_FALSE(r.summary.body_touched_ground);
   EXPECT_EQ(r.summary.ik_failures, 0);
+  // Relative to where the robot was put down (the start varies by a few mm per seed,
+  // robot_variation.h).
+  const Eigen::Vector3d p0 = r.dataset.truth.body.front().p_w_b;
   double y_min = 1.0, y_max = -1.0, x_dev = 0.0;
   for (const BodyStateSample& b : r.dataset.truth.body) {
-    y_min = std::min(y_min, b.p_w_b.y());
-    y_max = std::max(y_max, b.p_w_b.y());
-    x_dev = std::max(x_dev, std::abs(b.p_w_b.x()));
+    y_min = std::min(y_min, b.p_w_b.y() - p0.y());
+    y_max = std::max(y_max, b.p_w_b.y() - p0.y());
+    x_dev = std::max(x_dev, std::abs(b.p_w_b.x() - p0.x()));
   }
-  EXPECT_NEAR(y_max, 0.02, 0.004);
-  EXPECT_NEAR(y_min, -0.02, 0.004);
+  // +-2 cm planned; the body overshoots by 3 mm (2.29 cm on the nominal robot, 2.28 cm on
+  // the varied robot of seed 0), and a varied robot's sway centre sits up to 1.2 mm aside
+  // (its centre of mass is not where the controller thinks).
+  EXPECT_NEAR(0.5 * (y_max - y_min), 0.02, 0.004);
+  EXPECT_NEAR(0.5 * (y_max + y_min), 0.0, 0.002);
   EXPECT_LT(x_dev, 0.005);
   EXPECT_LT(r.summary.max_height_deviation_m, 0.01);
   // The feet never leave the ground.
@@ -91,6 +97,14 @@ TEST(SimBodyOscillation, StandingImuReadsItsTrueBias) {
   }
   gyro /= n;
   accel /= n;
+  // Gravity as the IMU sees it at the true attitude: a varied robot (robot_variation.h)
+  // stands a few milliradians off level, 0.06 m/s^2 of gravity along its x and y axes.
+  Eigen::Vector3d gravity_i = Eigen::Vector3d::Zero();
+  for (const ImuSample& s : d.imu) {
+    if (s.t_ns < 1000000000) continue;
+    const BodyStateSample& b = d.truth.body.at(static_cast<size_t>(s.t_ns / 1000000));  // 1 kHz truth
+    gravity_i += (b.q_w_b.conjugate() * Eigen::Vector3d(0, 0, kGravity)) / n;
+  }
   const std::map<std::string, double>& truth = d.truth.calibration->noise;
   const Eigen::Vector3d b_g(truth.at("gyro_bias_initial_x"), truth.at("gyro_bias_initial_y"),
                             truth.at("gyro_bias_initial_z"));
@@ -99,7 +113,7 @@ TEST(SimBodyOscillation, StandingImuReadsItsTrueBias) {
   // ~1000 samples: white noise averages to ~5e-4 rad/s and 6e-4 m/s^2; the bias walks by
   // ~6e-5 rad/s and 3e-4 m/s^2 over 10 s.
   EXPECT_LT((gyro - b_g).norm(), 2e-3);
-  EXPECT_LT((accel - b_a - Eigen::Vector3d(0, 0, kGravity)).norm(), 5e-3);
+  EXPECT_LT((accel - b_a - gravity_i).norm(), 5e-3);
   EXPECT_GT(b_g.norm(), 1e-4);  // the check is not vacuous
 }
 

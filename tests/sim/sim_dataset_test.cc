@@ -54,8 +54,9 @@ TEST_F(SimDataset, WritesAVersionOneDatasetThatReadsBack) {
   const SimResult result = RunSimulation(robot, ShortWalk(), 3);
   const fs::path dir = root_ / "walk";
   WriteDataset(result.dataset, dir.string());
-  for (const char* file : {"dataset.yaml", "calibration.yaml", "joints.csv", "imu.csv", "feet.csv",
-                           "mocap.csv", "truth/body.csv", "truth/contacts.csv", "truth/calibration.yaml"}) {
+  for (const char* file :
+       {"dataset.yaml", "calibration.yaml", "joints.csv", "imu.csv", "feet.csv", "mocap.csv",
+        "truth/body.csv", "truth/contacts.csv", "truth/calibration.yaml", "truth/robot.urdf"}) {
     EXPECT_TRUE(fs::exists(dir / file)) << file;
   }
   const Dataset read = ReadDataset(dir.string());
@@ -71,9 +72,19 @@ TEST_F(SimDataset, WritesAVersionOneDatasetThatReadsBack) {
   EXPECT_EQ(read.mocap.size(), result.dataset.mocap.size());
   EXPECT_EQ(read.truth.body.size(), result.dataset.truth.body.size());
   ASSERT_TRUE(read.truth.calibration.has_value());
-  // The true backlash of every joint is in the truth calibration.
-  for (const std::string& joint : robot.joint_names())
+  // The true backlash and encoder zero of every joint and each foot's friction are in the
+  // truth calibration.
+  for (const std::string& joint : robot.joint_names()) {
     EXPECT_EQ(read.truth.calibration->noise.count("backlash_" + joint), 1u) << joint;
+    EXPECT_EQ(read.truth.calibration->noise.count("encoder_zero_offset_" + joint), 1u) << joint;
+  }
+  for (const std::string& foot : robot.foot_names())
+    EXPECT_EQ(read.truth.calibration->noise.count("foot_friction_" + foot), 1u) << foot;
+  // The simulated robot loads from the dataset as any URDF does, and it is not the nominal one.
+  const RobotModel simulated = RobotModel::FromUrdfFile((dir / "truth" / "robot.urdf").string());
+  EXPECT_EQ(simulated.joint_names(), robot.joint_names());
+  EXPECT_NE(simulated.total_mass(), robot.total_mass());
+  EXPECT_NE(simulated.leg(0).foot_radius, robot.leg(0).foot_radius);
   EXPECT_EQ(read.calibration.noise.count("gyro_noise_density"), 1u);
   // An estimator-visible file never carries the truth values.
   EXPECT_EQ(read.calibration.noise.count("backlash_fl_hx"), 0u);
@@ -90,10 +101,26 @@ TEST_F(SimDataset, SameSeedGivesIdenticalFiles) {
     ASSERT_TRUE(b.count(name)) << name;
     EXPECT_TRUE(contents == b.at(name)) << name << " differs between two runs with seed 11";
   }
-  // Another seed changes the sensor noise but not the physics (no noise feeds back).
+  // Another seed is another robot (robot_variation.h): other physics and other noise.
+  EXPECT_NE(a.at("joints.csv"), c.at("joints.csv"));
+  EXPECT_NE(a.at("truth/robot.urdf"), c.at("truth/robot.urdf"));
+  EXPECT_NE(a.at("truth/body.csv"), c.at("truth/body.csv"));
+}
+
+TEST_F(SimDataset, OnTheNominalRobotAnotherSeedChangesOnlyTheNoise) {
+  // physics.variation=0: every seed simulates the same robot, so another seed changes the
+  // sensor noise but not the physics (no noise feeds back).
+  const RobotModel robot = RobotModel::LittleDog();
+  SimScenarioOptions options = ShortWalk();
+  options.variation.scale = 0.0;
+  WriteDataset(RunSimulation(robot, options, 11).dataset, (root_ / "a").string());
+  WriteDataset(RunSimulation(robot, options, 12).dataset, (root_ / "c").string());
+  const auto a = Snapshot(root_ / "a"), c = Snapshot(root_ / "c");
   EXPECT_NE(a.at("joints.csv"), c.at("joints.csv"));
   EXPECT_NE(a.at("imu.csv"), c.at("imu.csv"));
   EXPECT_EQ(a.at("truth/body.csv"), c.at("truth/body.csv"));
+  EXPECT_EQ(a.at("truth/robot.urdf").substr(a.at("truth/robot.urdf").find("<robot")),
+            c.at("truth/robot.urdf").substr(c.at("truth/robot.urdf").find("<robot")));
 }
 
 TEST(SimScenarioOptions, KeysSetAndValidate) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -137,9 +138,13 @@ TEST(BenchmarkRunTest, ColumnsInAnotherOrderGiveTheSameEstimate) {
     std::reverse(c.contact.begin(), c.contact.end());
     c.slip_m.reverseInPlace();
   }
-  for (const std::string name : {"naive", "fused_leg_imu"}) {
-    const BenchmarkRun a = RunBenchmark(ordered, "a", robot, name, *MakeEstimator(name));
-    const BenchmarkRun b = RunBenchmark(reversed, "b", robot, name, *MakeEstimator(name));
+  // The fused window's solver stops at a wall-clock budget, which makes two runs differ on a
+  // loaded machine: unbounded here, so that only the column order could make them differ.
+  const std::map<std::string, OptionSettings> settings = {
+      {"naive", {}}, {"fused_leg_imu", {SettingFromText("window.max_solver_time_s=1e9")}}};
+  for (const auto& [name, options] : settings) {
+    const BenchmarkRun a = RunBenchmark(ordered, "a", robot, name, *MakeEstimator(name, options));
+    const BenchmarkRun b = RunBenchmark(reversed, "b", robot, name, *MakeEstimator(name, options));
     ASSERT_EQ(a.trajectory.size(), b.trajectory.size()) << name;
     ASSERT_FALSE(a.trajectory.empty()) << name;
     for (size_t i = 0; i < a.trajectory.size(); ++i) {
