@@ -29,6 +29,7 @@ namespace freedog {
 //   truth/contacts.csv    optional  t_ns, c_<foot>..., slip_<foot>..., [roll_<foot>...]
 //   truth/stances.csv     optional  foot, t_start_ns, t_end_ns, slide_m, roll_m, centre_motion_m, slip
 //   truth/calibration.yaml optional same schema as calibration.yaml
+//   truth/robot.urdf      optional  the robot as simulated (URDF text, kept byte for byte)
 //
 // Rules the reader enforces:
 // - Joint and foot names come from the CSV headers, in column order, so any robot works.
@@ -74,8 +75,15 @@ struct DatasetTruth {
   std::vector<ContactSample> contacts;
   std::vector<StanceSample> stances;
   std::optional<Calibration> calibration;
+  // The simulated robot as URDF text (RobotModel::FromUrdfFile loads truth/robot.urdf): a
+  // physically different one from the nominal description the estimators use
+  // (datasets/sim/robot_variation.h). Empty: no file. Not parsed here (the dataset layer
+  // knows no robot model); read and written byte for byte.
+  std::string robot_urdf;
 
-  bool empty() const { return body.empty() && contacts.empty() && stances.empty() && !calibration; }
+  bool empty() const {
+    return body.empty() && contacts.empty() && stances.empty() && !calibration && robot_urdf.empty();
+  }
 };
 
 struct Dataset {

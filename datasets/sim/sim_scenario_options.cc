@@ -68,6 +68,27 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("physics.integrator", physics.integrator, "MuJoCo integrator: Euler, implicit or RK4");
   v.Field("physics.contact_time_constant", physics.contact_time_constant_s,
           "contact solref time constant [s]");
+  // The robot as built (robot_variation.h): uniform draws of +- each spread times the scale.
+  v.Field("physics.variation", variation.scale,
+          "scale on every robot-variation spread below (0: the nominal robot, 1: as stated)");
+  v.Field("variation.link_offset", variation.link_offset_m,
+          "leg joint origins, knee-foot vectors, per coordinate [m]");
+  v.Field("variation.foot_radius", variation.foot_radius_m, "foot radius, per foot [m]");
+  v.Field("variation.mass", variation.mass_fraction, "link mass and inertia, per link (fraction)");
+  v.Field("variation.payload_offset", variation.payload_offset_m,
+          "camera boom and camera centre of mass, per axis [m]");
+  v.Field("variation.encoder_zero_offset", variation.encoder_zero_offset_rad,
+          "encoder zero, per joint [rad]");
+  v.Field("variation.backlash_min", variation.backlash_min_rad,
+          "smallest per-joint backlash at scale 1 (for backlash 0.035) [rad]");
+  v.Field("variation.backlash_max", variation.backlash_max_rad,
+          "largest per-joint backlash at scale 1 (for backlash 0.035) [rad]");
+  v.Field("variation.friction", variation.friction_fraction,
+          "the run's ground friction (fraction of friction)");
+  v.Field("variation.foot_friction", variation.foot_friction_fraction,
+          "each foot's friction (fraction of the run's)");
+  v.Field("variation.initial_position", variation.initial_position_m, "start position, x and y [m]");
+  v.Field("variation.initial_yaw", variation.initial_yaw_rad, "start heading [rad]");
   // Terrain.
   v.Field("terrain", terrain.kind, "ground: flat, slippery (low-friction mats) or rough (height field)");
   v.Field("terrain.slippery_friction", terrain.slippery_friction, "friction of the slippery mats");
@@ -231,9 +252,9 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
   if (mocap_chessboard && scene.kind != "chessboard") return fail("mocap_chessboard needs scene=chessboard");
   if (!terrain.IsValid(error)) return false;
   if (terrain.kind == "rough" && motion != "crawl") return fail("terrain=rough needs motion=crawl");
-  if (!physics.IsValid(error) || !gait.IsValid(error) || !oscillation.IsValid(error) ||
-      !encoders.IsValid(error) || !imu.IsValid(error) || !foot_force.IsValid(error) ||
-      !mocap.IsValid(error)) {
+  if (!physics.IsValid(error) || !variation.IsValid(error) || !gait.IsValid(error) ||
+      !oscillation.IsValid(error) || !encoders.IsValid(error) || !imu.IsValid(error) ||
+      !foot_force.IsValid(error) || !mocap.IsValid(error)) {
     return false;
   }
   if (!DividesPhysicsRate(command_rate_hz, physics.timestep_s)) {

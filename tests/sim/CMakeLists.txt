@@ -101,3 +101,8 @@ freedog_add_test(sim_contact_physics_test
 freedog_add_test(sim_terrain_test
   SOURCES terrain_test.cc
   DEPS freedog::sim)
+
+# The robot as built, not as described (datasets/sim/robot_variation.h).
+freedog_add_test(sim_robot_variation_test
+  SOURCES robot_variation_test.cc
+  DEPS freedog::sim)
