@@ -42,6 +42,10 @@ class BodyMotion {
   // body turns at this rate [rad/s], positive to the left. Motions that cannot steer ignore
   // it; calls come in time order.
   virtual void SetTurnRate(double t_s, double turn_rate_rad_s) {}
+  // Foothold feedback: the foot centres in W (legs() order) as the host measures them at
+  // time t_s (mocap body pose and joint encoders). Motions that plan open loop ignore it;
+  // calls come in time order.
+  virtual void SetMeasuredFeet(double t_s, const std::vector<Eigen::Vector3d>& feet_w) {}
 };
 
 // Joint targets that put the planned feet where the plan says relative to the planned body:

@@ -151,16 +151,28 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
   double yaw = 0.0;
   Eigen::Vector2d frame_origin = Eigen::Vector2d::Zero();
   double frame_heading = 0.0;
+  std::vector<Eigen::Vector3d> nominal;
   if (first == 0) {
     for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
+    nominal = feet;
   } else {
     const Step& last = steps_[first - 1];
     feet = last.feet_before;
     feet[last.leg] = last.foot_to;
+    nominal = last.nominal_after;
     body = last.body_to;
     yaw = last.yaw_to;
     frame_origin = last.frame_origin;
     frame_heading = last.frame_heading;
+  }
+  // The body's height where the plan had it at the start of step `first`, kept when the step
+  // starts from measured feet (which would otherwise move the planned body at once).
+  const double body_z = BodyHeightOver(feet);
+  const bool measured = first == measured_step_ && first < options_.steps;
+  std::vector<Eigen::Vector3d> feet_planned;
+  if (measured) {
+    feet_planned = feet;
+    feet = measured_feet_;
   }
   steps_.resize(first);
   const Eigen::Vector2d com_offset = com_offset_b_.head<2>();
@@ -194,17 +206,24 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
       const double ahead = options_.step_length_m * (legs_in_order - 1.0 - order_slot_[i]) / legs_in_order;
       Eigen::Vector2d target =
           frame_origin + Rotate2(frame_heading, stance_b_[step.leg].head<2>() + Eigen::Vector2d(ahead, 0.0));
+      nominal[step.leg] = FootOnGround(target);
       if (terrain_) target = terrain_->FlattestNear(target, kFootholdSearchRadius);
       step.foot_to = FootOnGround(target);
     }
+    if (given) nominal[step.leg] = step.foot_to;
     std::vector<Eigen::Vector3d> after = feet;
     after[step.leg] = step.foot_to;
-    // The body's yaw follows the heading of the feet, unwrapped relative to the current yaw
-    // so that the body never turns the long way.
-    yaw += std::remainder(StanceHeading(after) - heading0_ - yaw, 2.0 * M_PI);
+    // The body's yaw follows the heading of the feet at their nominal footholds, unwrapped
+    // relative to the current yaw so that the body never turns the long way. The footholds
+    // moved to flat ground (up to 2 cm, across the walk too) would swing the yaw by up to 11
+    // degrees from step to step (walk_rough seed 0, steps 2-5), which the heading controller
+    // then fights.
+    yaw += std::remainder(StanceHeading(nominal) - heading0_ - yaw, 2.0 * M_PI);
+    step.nominal_after = nominal;
     step.yaw_to = yaw;
     step.body_to = com - Rotate2(yaw, com_offset);
-    step.body_z_from = BodyHeightOver(feet);
+    step.body_z_from = i == first && measured ? body_z : BodyHeightOver(feet);
+    if (i == first && measured) step.feet_planned = feet_planned;
     step.body_z_to = BodyHeightOver(after);
     step.frame_origin = frame_origin;
     step.frame_heading = frame_heading;
@@ -232,7 +251,22 @@ void CrawlGait::SetTurnRate(double t_s, double turn_rate_rad_s) {
   const int index = StepIndexAt(t_s);
   if (index < 0 || index >= options_.steps || index <= latched_step_) return;
   latched_step_ = index;
+  latched_turn_ = turn_rate_rad_s;
   PlanSteps(index, turn_rate_rad_s);
+}
+
+void CrawlGait::SetMeasuredFeet(double t_s, const std::vector<Eigen::Vector3d>& feet_w) {
+  if (!options_.measured_feet || feet_w.size() != stance_b_.size()) return;
+  const int index = StepIndexAt(t_s);
+  if (index < 0 || index >= options_.steps || index <= measured_step_) return;
+  measured_step_ = index;
+  measured_feet_.clear();
+  // All four feet are down at a step's start. The host's terrain map gives each foot's ground
+  // height at its measured x-y: a foot that ended its swing a few mm above the ground is then
+  // commanded onto it, and the mocap's height noise stays out of the plan.
+  for (const Eigen::Vector3d& f : feet_w) measured_feet_.push_back(FootOnGround(f.head<2>()));
+  const bool given = !options_.footsteps.empty();
+  PlanSteps(index, !given && latched_step_ == index ? latched_turn_ : 0.0);
 }
 
 double CrawlGait::duration_s() const {
@@ -277,6 +311,10 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
   const double shift_end = options_.shift_fraction;
   const double swing_end = options_.shift_fraction + options_.swing_fraction;
   const double shift = Smooth(s / shift_end);
+  if (!step.feet_planned.empty()) {
+    for (size_t l = 0; l < plan.p_w_f.size(); ++l)
+      plan.p_w_f[l] = step.feet_planned[l] + shift * (step.feet_before[l] - step.feet_planned[l]);
+  }
   const Eigen::Vector2d body = step.body_from + shift * (step.body_to - step.body_from);
   plan.p_w_b =
       Eigen::Vector3d(body.x(), body.y(), step.body_z_from + shift * (step.body_z_to - step.body_z_from));

@@ -53,6 +53,17 @@ struct CrawlGaitOptions {
   double settle_s = 0.5;
   // Depth of the foot centres below the body origin [m] (RobotModel's nominal stance).
   double foot_depth_m = RobotModel::kNominalFootDepth;
+  // Replan every step from the feet where the host measures them (BodyMotion::SetMeasuredFeet:
+  // mocap body pose and joint encoders), each foot on the terrain at its measured x-y, instead
+  // of where the open-loop plan put them. The rolling feet carry the stance feet 1-2.5 cm ahead
+  // of their planned footholds over a few steps (walk_straight seed 0, step 8); on flat ground
+  // that is harmless, on the bumps the ground under a foot 2 cm off differs from the planned
+  // height by up to 1 cm, the stance legs then tilt the body by 3-6 degrees and the next swing
+  // foot ends 7 mm above the ground (walk_rough seed 0 fell at step 11). With the feedback the
+  // support triangle, the body height and the stance legs' targets are those of the real feet,
+  // and the body is brought back over them during the shift. Off by default (the flat walks
+  // stay open loop); walk_rough sets it.
+  bool measured_feet = false;
   // Order in which the legs step (by foot name): a lateral-sequence crawl, each hind foot
   // followed by the front foot on the same side.
   std::vector<std::string> leg_order = {"hr", "fr", "hl", "fl"};
@@ -93,6 +104,12 @@ class CrawlGait : public BodyMotion {
   // Called within a control period of the step's start, the replanned body shift differs
   // from the old one by micrometres so far, so the plan never jumps.
   void SetTurnRate(double t_s, double turn_rate_rad_s) override;
+  // Feedback of the measured foot centres in W (legs() order), used if
+  // options.measured_feet: the first call in a step replans that step and the later ones from
+  // these feet (each set on the terrain at its x-y), keeping the planned body pose where it
+  // was; the stance feet of the plan move from their planned to their measured places during
+  // the body shift, so the joint targets never jump. Later calls in the same step are ignored.
+  void SetMeasuredFeet(double t_s, const std::vector<Eigen::Vector3d>& feet_w) override;
   // JointTargetsForPlan(PlanAt(t)).
   Eigen::VectorXd JointTargetsAt(double t_s, const Eigen::VectorXd& q_seed, int* ik_failures = nullptr) const;
 
@@ -108,6 +125,12 @@ class CrawlGait : public BodyMotion {
     double body_z_from = 0.0;
     double body_z_to = 0.0;
     std::vector<Eigen::Vector3d> feet_before;  // all feet at the start of the step
+    // Where the previous plan had the feet at the start of the step, if the step was replanned
+    // from measured feet (feet_before); the plan blends from these to those during the shift.
+    std::vector<Eigen::Vector3d> feet_planned;
+    // The feet at their nominal footholds (before the search for flat ground) after the step:
+    // the stance whose heading the body's yaw follows.
+    std::vector<Eigen::Vector3d> nominal_after;
     // The gait frame after this step (straight steps): origin and heading in W.
     Eigen::Vector2d frame_origin = Eigen::Vector2d::Zero();
     double frame_heading = 0.0;
@@ -133,10 +156,13 @@ class CrawlGait : public BodyMotion {
   // Foot centre on the ground at (x, y), and the body height over a set of feet.
   Eigen::Vector3d FootOnGround(const Eigen::Vector2d& p_xy) const;
   double BodyHeightOver(const std::vector<Eigen::Vector3d>& feet) const;
-  std::vector<int> order_;       // leg of each step
-  std::vector<int> order_slot_;  // position of each step's leg in leg_order
-  double heading0_ = 0.0;        // heading of the initial stance's feet
-  int latched_step_ = -1;        // last step whose turn was set by SetTurnRate
+  std::vector<int> order_;                      // leg of each step
+  std::vector<int> order_slot_;                 // position of each step's leg in leg_order
+  double heading0_ = 0.0;                       // heading of the initial stance's feet
+  int latched_step_ = -1;                       // last step whose turn was set by SetTurnRate
+  double latched_turn_ = 0.0;                   // its turn rate [rad/s]
+  int measured_step_ = -1;                      // last step replanned from measured feet
+  std::vector<Eigen::Vector3d> measured_feet_;  // its feet, on the terrain
 };
 
 // Maximum turn of a crawl step [rad/s] x step duration: the steering clamp of the crawl.

@@ -86,6 +86,8 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("gait.stability_margin", gait.stability_margin_m, "centre of mass to support-edge margin [m]");
   v.Field("gait.settle", gait.settle_s, "standing time before and after walking [s]");
   v.Field("gait.foot_depth", gait.foot_depth_m, "foot centres below the body origin [m]");
+  v.Field("gait.measured_feet", gait.measured_feet,
+          "replan each crawl step from the feet measured by mocap and encoders");
   // Standing body oscillation (sway, wiggle, stand).
   v.Field("motion", motion, "crawl or oscillation");
   v.Field("oscillation.duration", oscillation.duration_s, "oscillation time [s]");
@@ -291,9 +293,12 @@ SimScenarioOptions ScenarioPreset(const std::string& name) {
   }
   if (name == "walk_rough") {
     // The 40-step walk over +-1.5 cm bumps of about 10 cm wavelength (the host knows the
-    // terrain and plans footholds on it); higher swings clear the bumps.
+    // terrain and plans footholds on it); higher swings clear the bumps, and each step is
+    // replanned from the feet the host measures (open loop, the rolling feet's drift tilted
+    // the body on the bumps until it fell, seeds 0-2).
     options.terrain.kind = "rough";
     options.gait.step_height_m = 0.05;
+    options.gait.measured_feet = true;
     return options;
   }
   if (name == "sway") {

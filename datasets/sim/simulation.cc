@@ -25,6 +25,7 @@
 #include "datasets/sim/sim_camera.h"
 #include "datasets/sim/sim_scene.h"
 #include "datasets/sim/trot_gait.h"
+#include "kinematics/leg_kinematics.h"
 
 namespace freedog {
 namespace {
@@ -283,6 +284,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   std::vector<Eigen::Vector3d> force_sum(num_feet, Eigen::Vector3d::Zero());
   int force_count = 0;
   int64_t mocap_index = 0;
+  MocapSample body_mocap;  // the newest mocap sample of the robot's body
   Eigen::Vector3d p_prev = sim.BodyPosition();
   Eigen::Quaterniond q_prev = sim.BodyOrientation();
   double t_prev = 0.0;
@@ -328,6 +330,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       const Eigen::Quaterniond q = q_prev.slerp(s, q_w_b);
       ds.mocap.push_back(mocap.Measure(frame_ns, p, q));
       heading.AddMocap(ds.mocap.back());
+      body_mocap = ds.mocap.back();
       if (rig_mocap) ds.mocap.push_back(rig_mocap->Measure(frame_ns, T_w_board.t, T_w_board.q));
       ++mocap_index;
     }
@@ -349,6 +352,14 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
         motion->SetTurnRate(t, PurePursuitTurnRate(line_w, p_w_b, q_w_b, full_speed, options.pursuit));
       }
       if (hold_heading) motion->SetTurnRate(t, heading.TurnRate(t_ns));
+      if (crawl && options.gait.measured_feet && !ds.mocap.empty()) {
+        // The host's view of its feet: the newest mocap pose of the body and the encoders.
+        const Rigid3d T_w_b(body_mocap.q, body_mocap.p);
+        std::vector<Eigen::Vector3d> feet_w;
+        for (const Eigen::Vector3d& p_b_f : FootPositions<double>(robot, joints.q))
+          feet_w.push_back(T_w_b * p_b_f);
+        motion->SetMeasuredFeet(t, feet_w);
+      }
       // The host's 100 Hz command: held by the servos until the next one.
       q_target = JointTargetsForPlan(robot, motion->PlanAt(t), q_target, &summary.ik_failures);
       sim.SetJointTargets(q_target);
