@@ -5,6 +5,10 @@
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+
+#include "kinematics/leg_ik.h"
+
 namespace freedog {
 namespace {
 
@@ -13,6 +17,15 @@ double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x()
 // How far a foothold may move from its nominal place to find flat ground on rough terrain [m]:
 // a quarter of the step, so the gait's support triangles keep their shape.
 constexpr double kFootholdSearchRadius = 0.02;
+
+// On rough ground a foot in a trough while the body shifts away from it can lie beyond the
+// leg's reach (0.177 m from the hip pitch): the front left foot of walk_rough seed 0 at
+// steps 19 and 39 (23 IK failures, the leg then keeps its last angles). The body goes lower
+// for such a step, in steps of 2 mm, until every foot before and after the step is reachable
+// with this much to spare below it [m]; by at most 3 cm.
+constexpr double kReachMargin = 0.005;
+constexpr double kBodyLoweringStep = 0.002;
+constexpr double kMaxBodyLowering = 0.03;
 
 Eigen::Vector2d Rotate2(double a, const Eigen::Vector2d& v) {
   return Eigen::Vector2d(std::cos(a) * v.x() - std::sin(a) * v.y(),
@@ -121,6 +134,7 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
     order_slot_.push_back(given ? 0 : i % static_cast<int>(order.size()));
   }
   stance_b_ = robot_.NominalStanceFeet(options_.foot_depth_m);
+  q_nominal_ = robot_.NominalStanceJoints(options_.foot_depth_m);
   body_height_ = options_.foot_depth_m + robot_.leg(0).foot_radius;
   std::vector<Eigen::Vector3d> feet;
   for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
@@ -138,6 +152,27 @@ double CrawlGait::BodyHeightOver(const std::vector<Eigen::Vector3d>& feet) const
   double mean = 0.0;
   for (const Eigen::Vector3d& f : feet) mean += (f.z() - robot_.leg(0).foot_radius) / feet.size();
   return body_height_ + mean;
+}
+
+double CrawlGait::ReachableBodyHeight(double z, const Eigen::Vector2d& body, double yaw,
+                                      const std::vector<Eigen::Vector3d>& before,
+                                      const std::vector<Eigen::Vector3d>& after) const {
+  if (!terrain_ || !terrain_->rough()) return z;
+  const Eigen::Quaterniond q_b_w(Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()));
+  for (double lowered = 0.0; lowered <= kMaxBodyLowering; lowered += kBodyLoweringStep) {
+    const Eigen::Vector3d p_w_b(body.x(), body.y(), z - lowered);
+    bool reachable = true;
+    for (int l = 0; l < robot_.num_legs() && reachable; ++l) {
+      const LegModel& leg = robot_.leg(l);
+      const Eigen::Vector3d seed = q_nominal_.segment<3>(leg.first_joint_index);
+      for (const Eigen::Vector3d* f : {&before[l], &after[l]}) {
+        const Eigen::Vector3d p_b_f = q_b_w * (*f - p_w_b) - Eigen::Vector3d(0.0, 0.0, kReachMargin);
+        reachable = reachable && SolveLegIk(leg, p_b_f, seed).status == LegIkStatus::kOk;
+      }
+    }
+    if (reachable) return z - lowered;
+  }
+  return z;
 }
 
 void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
@@ -167,7 +202,7 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
   }
   // The body's height where the plan had it at the start of step `first`, kept when the step
   // starts from measured feet (which would otherwise move the planned body at once).
-  const double body_z = BodyHeightOver(feet);
+  double body_z = first == 0 ? BodyHeightOver(feet) : steps_[first - 1].body_z_to;
   const bool measured = first == measured_step_ && first < options_.steps;
   std::vector<Eigen::Vector3d> feet_planned;
   if (measured) {
@@ -222,9 +257,10 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
     step.nominal_after = nominal;
     step.yaw_to = yaw;
     step.body_to = com - Rotate2(yaw, com_offset);
-    step.body_z_from = i == first && measured ? body_z : BodyHeightOver(feet);
+    step.body_z_from = body_z;
     if (i == first && measured) step.feet_planned = feet_planned;
-    step.body_z_to = BodyHeightOver(after);
+    step.body_z_to = ReachableBodyHeight(BodyHeightOver(after), step.body_to, yaw, feet, after);
+    body_z = step.body_z_to;
     step.frame_origin = frame_origin;
     step.frame_heading = frame_heading;
     feet[step.leg] = step.foot_to;
@@ -237,7 +273,7 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const Eigen::Vector3d& f : feet) centroid += f.head<2>() / 4.0;
   final_yaw_ = yaw;
-  final_body_z_ = BodyHeightOver(feet);
+  final_body_z_ = body_z;
   centred_body_ = options_.steps > 0 ? Eigen::Vector2d(centroid - Rotate2(yaw, com_offset)) : body;
 }
 

@@ -156,6 +156,12 @@ class CrawlGait : public BodyMotion {
   // Foot centre on the ground at (x, y), and the body height over a set of feet.
   Eigen::Vector3d FootOnGround(const Eigen::Vector2d& p_xy) const;
   double BodyHeightOver(const std::vector<Eigen::Vector3d>& feet) const;
+  // z, or on rough ground lower if needed, so that the body at (body, z) with yaw `yaw` reaches
+  // every foot of `before` and of `after`.
+  double ReachableBodyHeight(double z, const Eigen::Vector2d& body, double yaw,
+                             const std::vector<Eigen::Vector3d>& before,
+                             const std::vector<Eigen::Vector3d>& after) const;
+  Eigen::VectorXd q_nominal_;                   // joints of the nominal stance (IK seeds)
   std::vector<int> order_;                      // leg of each step
   std::vector<int> order_slot_;                 // position of each step's leg in leg_order
   double heading0_ = 0.0;                       // heading of the initial stance's feet

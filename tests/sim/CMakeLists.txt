@@ -19,6 +19,10 @@ freedog_add_test(sim_crawl_gait_test
   SOURCES crawl_gait_test.cc
   DEPS freedog::sim)
 
+freedog_add_test(sim_walk_rough_test
+  SOURCES walk_rough_test.cc
+  DEPS freedog::sim)
+
 freedog_add_test(sim_dataset_test
   SOURCES sim_dataset_test.cc
   DEPS freedog::sim freedog::datasets)
