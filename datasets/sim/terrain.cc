@@ -11,6 +11,10 @@
 namespace freedog {
 namespace {
 
+// MuJoCo's triangulation of a height-field cell: 1 if its diagonal runs from (0, 0) to
+// (1, 1), 0 if from (1, 0) to (0, 1). By ray casts: 1 (the other, 0, leaves 0.97 mm).
+constexpr double kTriangleDiagonal = 1.0;
+
 std::string Num(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.17g", v);
@@ -178,12 +182,42 @@ std::vector<float> Terrain::HeightFieldData() const {
   const int n = hfield_n_;
   const double e = options_.rough_half_extent_m;
   const double a = std::max(options_.rough_amplitude_m, 1e-9);
+  const double cell = 2.0 * e / (n - 1);
+  // MuJoCo interpolates the samples linearly over triangles, which cuts every bump's top and
+  // fills every trough: inside a triangle of edges e_ij the plane wave h_k = A_k sin(k.p + phi)
+  // is missed by h_k m(l), m(l) = (1/2) sum_{i<j} l_i l_j (k.e_ij)^2 (l: barycentric
+  // coordinates), up to 0.95 mm on the 1 cm grid (ray casts every 1.4 mm, seeds 0-2; the
+  // terrain test's 0.8 mm failed at one point). Raising each wave's samples by half the
+  // largest m_k centres the error: 0.68 mm at most, 0.09 mm mean (0.20 before).
+  double centring[3] = {0.0, 0.0, 0.0};
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector2d v[3] = {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(cell, 0.0),
+                                  Eigen::Vector2d(kTriangleDiagonal * cell, cell)};
+    double m = 0.0;
+    const int steps = 30;
+    for (int i = 0; i <= steps; ++i) {
+      for (int j = 0; i + j <= steps; ++j) {
+        const double l[3] = {static_cast<double>(i) / steps, static_cast<double>(j) / steps,
+                             static_cast<double>(steps - i - j) / steps};
+        double sum = 0.0;
+        for (int p = 0; p < 3; ++p) {
+          for (int q = p + 1; q < 3; ++q) sum += l[p] * l[q] * std::pow(wave_k_[k].dot(v[p] - v[q]), 2);
+        }
+        m = std::max(m, 0.5 * sum);
+      }
+    }
+    centring[k] = 0.5 * m;
+  }
   data.resize(static_cast<size_t>(n) * n);
   for (int row = 0; row < n; ++row) {
     const double y = -e + 2.0 * e * row / (n - 1);
     for (int col = 0; col < n; ++col) {
       const double x = -e + 2.0 * e * col / (n - 1);
-      const double h = RoughHeight(Eigen::Vector2d(x, y));
+      double h = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        h += (1.0 + centring[k]) * std::sin(wave_k_[k].dot(Eigen::Vector2d(x, y)) + wave_phase_[k]);
+      }
+      h *= options_.rough_amplitude_m / 3.0;
       data[static_cast<size_t>(row) * n + col] =
           static_cast<float>(std::clamp((h + a) / (2.0 * a), 0.0, 1.0));
     }

@@ -46,7 +46,9 @@ TEST(SimCrawlGait, PlanKeepsTheCentreOfMassOverTheSupportTriangle) {
     std::vector<Eigen::Vector2d> support;
     for (int l = 0; l < 4; ++l)
       if (l != plan.swing_leg) support.push_back(plan.p_w_f[l].head<2>());
-    const Eigen::Vector2d com = plan.p_w_b.head<2>() + com_offset.head<2>();
+    // The body's yaw follows the stance's heading (up to 2 mrad here: the stance is not
+    // exactly symmetric), which turns the centre-of-mass offset with it.
+    const Eigen::Vector2d com = plan.p_w_b.head<2>() + (plan.q_w_b * com_offset).head<2>();
     EXPECT_GE(SupportMargin(com, support[0], support[1], support[2]), options.stability_margin_m - 1e-9)
         << "t = " << t;
     EXPECT_GT(plan.p_w_f[plan.swing_leg].z(), robot.leg(0).foot_radius - 1e-12);
@@ -70,7 +72,8 @@ TEST(SimCrawlGait, JointTargetsPutTheFeetWhereThePlanSays) {
     q = gait.JointTargetsAt(t, q, &failures);
     const MotionPlan plan = gait.PlanAt(t);
     const std::vector<Eigen::Vector3d> feet_b = FootPositions<double>(robot, q);
-    for (int l = 0; l < 4; ++l) EXPECT_LT((feet_b[l] - (plan.p_w_f[l] - plan.p_w_b)).norm(), 1e-8);
+    for (int l = 0; l < 4; ++l)
+      EXPECT_LT((feet_b[l] - plan.q_w_b.conjugate() * (plan.p_w_f[l] - plan.p_w_b)).norm(), 1e-8);
   }
   EXPECT_EQ(failures, 0);
 }

@@ -109,8 +109,9 @@ TEST(Terrain, RoughHeightFieldInMujocoMatchesTheTerrain) {
       const double h = terrain.Height(p);
       EXPECT_LE(std::abs(h), options.rough_amplitude_m + 1e-12);
       max_h = std::max(max_h, std::abs(h));
-      // MuJoCo interpolates the 1 cm samples linearly: a curvature error of at most
-      // A (pi cell / wavelength)^2 / 2 = 0.74 mm, plus float rounding of the samples.
+      // MuJoCo interpolates the 1 cm samples linearly over triangles, which misses the bumps'
+      // curvature by up to 0.95 mm; the samples centre that error (terrain.cc), 0.68 mm at
+      // most by ray casts every 1.4 mm on seeds 0-2, plus float rounding of the samples.
       EXPECT_NEAR(MujocoGroundHeight(sim, p), h, 0.8e-3) << x << " " << y;
     }
   }

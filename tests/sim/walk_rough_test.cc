@@ -27,12 +27,12 @@ TEST(SimWalkRough, TwelveStepsOverTheBumpsWithoutFalling) {
     EXPECT_FALSE(s.body_touched_ground) << seed;
     // The body goes lower where a foot in a trough would be out of reach.
     EXPECT_EQ(s.ik_failures, 0) << seed;
-    // Three cycles of 8 cm: 0.24 m (measured 0.248 and 0.232 m); the feet's drift from their
+    // Three cycles of 8 cm: 0.24 m (measured 0.246 and 0.240 m); the feet's drift from their
     // footholds is corrected each step, so the distance is the planned one within 3 cm.
     EXPECT_NEAR(s.distance_m, 0.24, 0.03) << seed;
-    // The heading controller holds the line (measured -1 and 6 mm).
+    // The heading controller holds the line (measured -1 and 13 mm).
     EXPECT_LT(std::abs(s.lateral_drift_m), 0.03) << seed;
-    // The body stays nearly level: 0.049 and 0.068 rad at most measured on seeds 0 and 1
+    // The body stays nearly level: 0.069 and 0.046 rad at most measured on seeds 0 and 1
     // (open loop, the stance legs on the wrong ground heights tilt it by 0.082 and 0.123 rad
     // in these 12 steps, and further until it falls in 40).
     EXPECT_LT(s.max_tilt_rad, 0.09) << seed;
