@@ -5,6 +5,10 @@
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+
+#include "kinematics/leg_ik.h"
+
 namespace freedog {
 namespace {
 
@@ -13,6 +17,15 @@ double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x()
 // How far a foothold may move from its nominal place to find flat ground on rough terrain [m]:
 // a quarter of the step, so the gait's support triangles keep their shape.
 constexpr double kFootholdSearchRadius = 0.02;
+
+// On rough ground a foot in a trough while the body shifts away from it can lie beyond the
+// leg's reach (0.177 m from the hip pitch): the front left foot of walk_rough seed 0 at
+// steps 19 and 39 (23 IK failures, the leg then keeps its last angles). The body goes lower
+// for such a step, in steps of 2 mm, until every foot before and after the step is reachable
+// with this much to spare below it [m]; by at most 3 cm.
+constexpr double kReachMargin = 0.005;
+constexpr double kBodyLoweringStep = 0.002;
+constexpr double kMaxBodyLowering = 0.03;
 
 Eigen::Vector2d Rotate2(double a, const Eigen::Vector2d& v) {
   return Eigen::Vector2d(std::cos(a) * v.x() - std::sin(a) * v.y(),
@@ -121,6 +134,7 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
     order_slot_.push_back(given ? 0 : i % static_cast<int>(order.size()));
   }
   stance_b_ = robot_.NominalStanceFeet(options_.foot_depth_m);
+  q_nominal_ = robot_.NominalStanceJoints(options_.foot_depth_m);
   body_height_ = options_.foot_depth_m + robot_.leg(0).foot_radius;
   std::vector<Eigen::Vector3d> feet;
   for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
@@ -140,6 +154,27 @@ double CrawlGait::BodyHeightOver(const std::vector<Eigen::Vector3d>& feet) const
   return body_height_ + mean;
 }
 
+double CrawlGait::ReachableBodyHeight(double z, const Eigen::Vector2d& body, double yaw,
+                                      const std::vector<Eigen::Vector3d>& before,
+                                      const std::vector<Eigen::Vector3d>& after) const {
+  if (!terrain_ || !terrain_->rough()) return z;
+  const Eigen::Quaterniond q_b_w(Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()));
+  for (double lowered = 0.0; lowered <= kMaxBodyLowering; lowered += kBodyLoweringStep) {
+    const Eigen::Vector3d p_w_b(body.x(), body.y(), z - lowered);
+    bool reachable = true;
+    for (int l = 0; l < robot_.num_legs() && reachable; ++l) {
+      const LegModel& leg = robot_.leg(l);
+      const Eigen::Vector3d seed = q_nominal_.segment<3>(leg.first_joint_index);
+      for (const Eigen::Vector3d* f : {&before[l], &after[l]}) {
+        const Eigen::Vector3d p_b_f = q_b_w * (*f - p_w_b) - Eigen::Vector3d(0.0, 0.0, kReachMargin);
+        reachable = reachable && SolveLegIk(leg, p_b_f, seed).status == LegIkStatus::kOk;
+      }
+    }
+    if (reachable) return z - lowered;
+  }
+  return z;
+}
+
 void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
   const bool given = !options_.footsteps.empty();
   const double legs_in_order = static_cast<double>(options_.leg_order.size());
@@ -151,16 +186,28 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
   double yaw = 0.0;
   Eigen::Vector2d frame_origin = Eigen::Vector2d::Zero();
   double frame_heading = 0.0;
+  std::vector<Eigen::Vector3d> nominal;
   if (first == 0) {
     for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
+    nominal = feet;
   } else {
     const Step& last = steps_[first - 1];
     feet = last.feet_before;
     feet[last.leg] = last.foot_to;
+    nominal = last.nominal_after;
     body = last.body_to;
     yaw = last.yaw_to;
     frame_origin = last.frame_origin;
     frame_heading = last.frame_heading;
+  }
+  // The body's height where the plan had it at the start of step `first`, kept when the step
+  // starts from measured feet (which would otherwise move the planned body at once).
+  double body_z = first == 0 ? BodyHeightOver(feet) : steps_[first - 1].body_z_to;
+  const bool measured = first == measured_step_ && first < options_.steps;
+  std::vector<Eigen::Vector3d> feet_planned;
+  if (measured) {
+    feet_planned = feet;
+    feet = measured_feet_;
   }
   steps_.resize(first);
   const Eigen::Vector2d com_offset = com_offset_b_.head<2>();
@@ -194,23 +241,31 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
       const double ahead = options_.step_length_m * (legs_in_order - 1.0 - order_slot_[i]) / legs_in_order;
       Eigen::Vector2d target =
           frame_origin + Rotate2(frame_heading, stance_b_[step.leg].head<2>() + Eigen::Vector2d(ahead, 0.0));
+      nominal[step.leg] = FootOnGround(target);
       if (terrain_) target = terrain_->FlattestNear(target, kFootholdSearchRadius);
       step.foot_to = FootOnGround(target);
     }
+    if (given) nominal[step.leg] = step.foot_to;
     std::vector<Eigen::Vector3d> after = feet;
     after[step.leg] = step.foot_to;
     if (given) {
       // The body's yaw follows the heading of the feet, unwrapped relative to the current yaw
       // so that the body never turns the long way.
-      yaw += std::remainder(StanceHeading(after) - heading0_ - yaw, 2.0 * M_PI);
+      yaw += std::remainder(StanceHeading(nominal) - heading0_ - yaw, 2.0 * M_PI);
     } else {
-      // Straight steps: the body turns with the gait frame, at the step that turns it.
+      // Straight steps: the body turns with the gait frame, at the step that turns it. The
+      // footholds moved to flat ground (up to 2 cm, across the walk too) do not turn it: had
+      // the yaw followed them it would swing by up to 11 degrees from step to step (walk_rough
+      // seed 0, steps 2-5), which the heading controller then fights.
       yaw = frame_heading;
     }
+    step.nominal_after = nominal;
     step.yaw_to = yaw;
     step.body_to = com - Rotate2(yaw, com_offset);
-    step.body_z_from = BodyHeightOver(feet);
-    step.body_z_to = BodyHeightOver(after);
+    step.body_z_from = body_z;
+    if (i == first && measured) step.feet_planned = feet_planned;
+    step.body_z_to = ReachableBodyHeight(BodyHeightOver(after), step.body_to, yaw, feet, after);
+    body_z = step.body_z_to;
     step.frame_origin = frame_origin;
     step.frame_heading = frame_heading;
     feet[step.leg] = step.foot_to;
@@ -223,7 +278,7 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const Eigen::Vector3d& f : feet) centroid += f.head<2>() / 4.0;
   final_yaw_ = yaw;
-  final_body_z_ = BodyHeightOver(feet);
+  final_body_z_ = body_z;
   centred_body_ = options_.steps > 0 ? Eigen::Vector2d(centroid - Rotate2(yaw, com_offset)) : body;
 }
 
@@ -237,7 +292,22 @@ void CrawlGait::SetTurnRate(double t_s, double turn_rate_rad_s) {
   const int index = StepIndexAt(t_s);
   if (index < 0 || index >= options_.steps || index <= latched_step_) return;
   latched_step_ = index;
+  latched_turn_ = turn_rate_rad_s;
   PlanSteps(index, turn_rate_rad_s);
+}
+
+void CrawlGait::SetMeasuredFeet(double t_s, const std::vector<Eigen::Vector3d>& feet_w) {
+  if (!options_.measured_feet || feet_w.size() != stance_b_.size()) return;
+  const int index = StepIndexAt(t_s);
+  if (index < 0 || index >= options_.steps || index <= measured_step_) return;
+  measured_step_ = index;
+  measured_feet_.clear();
+  // All four feet are down at a step's start. The host's terrain map gives each foot's ground
+  // height at its measured x-y: a foot that ended its swing a few mm above the ground is then
+  // commanded onto it, and the mocap's height noise stays out of the plan.
+  for (const Eigen::Vector3d& f : feet_w) measured_feet_.push_back(FootOnGround(f.head<2>()));
+  const bool given = !options_.footsteps.empty();
+  PlanSteps(index, !given && latched_step_ == index ? latched_turn_ : 0.0);
 }
 
 double CrawlGait::duration_s() const {
@@ -282,6 +352,10 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
   const double shift_end = options_.shift_fraction;
   const double swing_end = options_.shift_fraction + options_.swing_fraction;
   const double shift = Smooth(s / shift_end);
+  if (!step.feet_planned.empty()) {
+    for (size_t l = 0; l < plan.p_w_f.size(); ++l)
+      plan.p_w_f[l] = step.feet_planned[l] + shift * (step.feet_before[l] - step.feet_planned[l]);
+  }
   const Eigen::Vector2d body = step.body_from + shift * (step.body_to - step.body_from);
   plan.p_w_b =
       Eigen::Vector3d(body.x(), body.y(), step.body_z_from + shift * (step.body_z_to - step.body_z_from));
