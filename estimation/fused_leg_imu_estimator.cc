@@ -31,6 +31,7 @@ LegFrontEndOptions LegOptions(const FusedLegImuOptions& o) {
   LegFrontEndOptions legs;
   legs.leg_noise = o.leg_noise;
   legs.rolling_correction = o.rolling_correction;
+  legs.rolling_fraction = o.rolling_fraction;
   legs.contact = o.contact;
   legs.use_foot_force = o.use_foot_force;
   legs.max_force_age_s = o.max_force_age_s;
@@ -58,6 +59,8 @@ bool FusedLegImuOptions::IsValid(std::string* error) const {
       !(initial_velocity_sigma_mps > 0.0) || !(initial_gyro_bias_sigma > 0.0) ||
       !(initial_accel_bias_sigma > 0.0))
     return fail("initial sigmas must be > 0");
+  if (!(rolling_fraction >= 0.0) || !std::isfinite(rolling_fraction))
+    return fail("rolling_fraction must be finite and >= 0");
   if (!(max_imu_gap_s > 0.0) || !(max_joint_step_rad > 0.0) || !(slip_release_sigma > 0.0) ||
       !(max_force_age_s >= 0.0))
     return fail("max_imu_gap_s, max_joint_step_rad, slip_release_sigma must be > 0, max_force_age_s >= 0");

@@ -54,8 +54,19 @@ struct FusedLegImuOptions {
   // Batch (full smoothing) instead of the window's latest estimate.
   bool batch = false;
   LegNoiseOptions leg_noise;  // encoder figures are taken from calibration.yaml when present
-  // §4.2 rolling-contact correction of the foothold (the centre of a rolling sphere moves).
-  bool rolling_correction = false;
+  // §4.2 rolling-contact correction of the foothold: the centre of a sphere of radius r
+  // that turns by dphi moves dphi x (r n). The simulated feet roll (elliptic cone, impratio
+  // 100): their centres move ~3 mm per stance, from the leg angles with the true gear flanks
+  // and the true body pose (walk_straight seeds 0-2), and left as fixed footholds the walk
+  // ends 3.8-4.9 cm behind. The centres do not follow pure rolling, though: over all
+  // footholds of a walk they moved 0.66-0.68 of r theta forward at the nominal friction (the
+  // contact creeps back under the propulsive load) and 1.31-1.40 of it at friction 0.6 (the
+  // feet slide forward with the body). rolling_fraction scales the correction; 0.8 sits
+  // between them, seeds 0-2 final error (nominal / backlash 0.05 / friction 0.6, cm):
+  // 0.67: 1.0-1.9 / 0.9-2.1 / 2.9-3.2; 0.8: 1.3-2.0 / 0.5-1.9 / 2.1-2.6; 0.9: 2.0-2.5 /
+  // 0.9-2.6 / 1.5-2.2; 1.0 (pure rolling): 2.4-2.9 on the nominal walk.
+  bool rolling_correction = true;
+  double rolling_fraction = 0.8;
   ContactDetectorOptions contact;
   bool use_foot_force = true;
   double max_force_age_s = 0.02;
@@ -116,6 +127,8 @@ struct FusedLegImuOptions {
     v.Field("batch", batch, "smooth the whole run instead of the window");
     v.Group("leg_noise", leg_noise);
     v.Field("rolling_correction", rolling_correction, "§4.2 rolling-contact correction of the footholds");
+    v.Field("rolling_fraction", rolling_fraction,
+            "share of the §4.2 rolling displacement r theta the foot centres follow");
     v.Group("contact", contact);
     v.Field("use_foot_force", use_foot_force, "use the foot force sensors in contact detection");
     v.Field("max_force_age_s", max_force_age_s, "longest a joint tick waits for its foot force [s]");

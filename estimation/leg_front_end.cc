@@ -276,20 +276,24 @@ void LegFrontEnd::ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3
                                    const Eigen::Vector3d& load, SlidingWindowSmoother* smoother) {
   const LegModel& leg = robot_->leg(k);
   const Eigen::Vector3d q_leg = LegAngles(q, k);
-  const Eigen::Matrix3d R_w_f = (T_w_b.q * FootPose<double>(leg, q_leg).q).toRotationMatrix();
   const Eigen::Vector3d tau_leg =
       tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
   const LegKinematicsMeasurement m =
       MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
+  // The foot turns with the link-side angles FK sees (the backlash taken out as for the
+  // position), as odometry II's rolling_bc.
+  const Eigen::Matrix3d R_w_f = (T_w_b.q * FootPose<double>(leg, m.q_link).q).toRotationMatrix();
   if (foothold_[k] < 0 || !smoother->IsLandmarkOpen(foothold_[k])) {
     // Touchdown (or a released foothold): a new foothold where the legs put the foot.
     const Eigen::Vector3d p_w_f = T_w_b * m.p_b_f;
     foothold_[k] = smoother->AddLandmark(p_w_f.data(), kFootholdSize);
     d_roll_[k].setZero();
   } else if (options_.rolling_correction) {
-    // §4.2: a sphere rolling without slip moves its centre by dphi x (r n).
+    // §4.2: a sphere rolling without slip moves its centre by dphi x (r n); the simulated
+    // feet's centres move rolling_fraction of that (rolling_fraction in the options).
     const Eigen::Vector3d dphi = LogSO3<double>(Eigen::Matrix3d(R_w_f * R_w_f_prev_[k].transpose()));
-    d_roll_[k] += RollingCentreDisplacement<double>(dphi, Eigen::Vector3d::UnitZ(), leg.foot_radius);
+    d_roll_[k] += options_.rolling_fraction *
+                  RollingCentreDisplacement<double>(dphi, Eigen::Vector3d::UnitZ(), leg.foot_radius);
   }
   R_w_f_prev_[k] = R_w_f;
   observation_[k] = smoother->AddFactor(MakeLegKinematicsFactor(m, d_roll_[k]), loss_.get(),

@@ -47,7 +47,8 @@ namespace freedog {
 // options), whose comments explain them.
 struct LegFrontEndOptions {
   LegNoiseOptions leg_noise;  // encoder figures are taken from the calibration when present
-  bool rolling_correction = false;
+  bool rolling_correction = true;
+  double rolling_fraction = 0.8;
   ContactDetectorOptions contact;
   bool use_foot_force = true;
   double max_force_age_s = 0.02;

@@ -80,6 +80,7 @@ LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const
     q = c.q;
     joint_variance = c.variance;
   }
+  m.q_link = q;
   m.p_b_f = FootPosition<double>(leg, q);
   const Eigen::Matrix3d J = FootJacobian<double>(leg, q);
   m.covariance = J * joint_variance.asDiagonal() * J.transpose() +

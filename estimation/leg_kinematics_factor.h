@@ -87,6 +87,7 @@ struct LegNoiseOptions {
 };
 
 struct LegKinematicsMeasurement {
+  Eigen::Vector3d q_link = Eigen::Vector3d::Zero();                // the angles FK saw (backlash removed)
   Eigen::Vector3d p_b_f = Eigen::Vector3d::Zero();                 // FK(q), foot centre in B
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();        // Sigma above
   Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Identity();  // L^T, L L^T = Sigma^-1

@@ -34,10 +34,10 @@ TEST(EstimatorRegistry, EntriesKeepTheirDefiningChoices) {
 
 TEST(EstimatorRegistry, SettingsReachTheEstimatorAndBadOnesAreRejected) {
   const OptionSettings settings = {SettingFromText("window.window_nodes=4"),
-                                   SettingFromText("rolling_correction=true")};
+                                   SettingFromText("rolling_correction=false")};
   const ConfiguredEstimator c = ConfigureEstimator("fused_leg_imu", settings);
   EXPECT_EQ(c.options["window"]["window_nodes"], 4);
-  EXPECT_EQ(c.options["rolling_correction"], true);
+  EXPECT_EQ(c.options["rolling_correction"], false);  // the default is true
   EXPECT_THROW(ConfigureEstimator("fused_leg_imu", {SettingFromText("window.nodes=4")}), OptionsError);
   // Values the options' IsValid refuses are refused when the estimator is made.
   EXPECT_THROW(ConfigureEstimator("fused_leg_imu", {SettingFromText("node_period_s=-1")}),

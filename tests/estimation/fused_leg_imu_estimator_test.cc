@@ -23,8 +23,9 @@ BenchmarkRecord RunEstimator(const Dataset& dataset, const std::string& name) {
 }
 
 TEST(FusedLegImuEstimatorTest, BeatsEveryOdometryModelOnTheShortWalk) {
-  // 40-step medians over seeds 0-9: fused 1.8 cm, rolling 4.5 cm, naive 13.6 cm. Over 8
-  // steps the fused error must stay under 1 cm and below each single model's.
+  // 40-step medians over seeds 0-9 with the rolling feet and the §4.2 correction: fused
+  // 1.6 cm, rolling 6.4 cm, naive ~29 cm. Over 8 steps the fused error must stay under 1 cm
+  // and below each single model's.
   const BenchmarkRecord fused = RunEstimator(ShortWalk(), "fused_leg_imu");
   ASSERT_TRUE(std::isfinite(fused.final_error_m));
   EXPECT_LT(fused.final_error_m, 0.01);
@@ -48,8 +49,8 @@ TEST(FusedLegImuEstimatorTest, BatchIsNoWorseThanTheWindow) {
 
 TEST(FusedLegImuEstimatorTest, TracksTheTrotOnTwoFeet) {
   // The trot advances ~0.35 m in 4 s on two feet at a time; naive odometry needs three and
-  // holds still or fails. The full 16-cycle trot ends at 3.5 cm median (seeds 0-9), so 2 cm
-  // bounds the first half.
+  // holds still or fails. The full 16-cycle trot ends at 2.2 cm median (seeds 0-4, rolling
+  // feet with the §4.2 correction), so 2 cm bounds the first half.
   const BenchmarkRecord fused = RunEstimator(ShortTrot(), "fused_leg_imu");
   ASSERT_TRUE(std::isfinite(fused.final_error_m));
   EXPECT_GT(fused.displacement_m, 0.2);

@@ -70,6 +70,7 @@ Eigen::Vector3d FinalError(const Dataset& ds, bool rolling_correction) {
   FusedLegImuOptions options;
   options.use_foot_force = false;  // no feet.csv: contacts from the kinematics
   options.rolling_correction = rolling_correction;
+  options.rolling_fraction = 1.0;  // the synthetic spheres roll without slip
   FusedLegImuEstimator estimator(options);
   RunThrough(ds, &estimator);
   EXPECT_EQ(estimator.fused_health().slips_released, 0);
