@@ -267,6 +267,9 @@ void LegFrontEnd::ObserveNode(const Tick& tick, const Rigid3d& T_w_b,
       continue;
     }
     if (!tick.usable[k]) continue;
+    // Without a recent gyro sample (an IMU gap) the body's attitude is a held guess, and the
+    // foot's turn in W, which the rolling correction integrates, with it.
+    rolling_attitude_known_ = gyro.has_value();
     ObserveStanceLeg(k, tick.q, T_w_b, load, smoother);
     if (options_.use_leg_velocity) ObserveStanceLegVelocity(k, tick.q, gyro, smoother);
   }
@@ -288,7 +291,7 @@ void LegFrontEnd::ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3
     const Eigen::Vector3d p_w_f = T_w_b * m.p_b_f;
     foothold_[k] = smoother->AddLandmark(p_w_f.data(), kFootholdSize);
     d_roll_[k].setZero();
-  } else if (options_.rolling_correction) {
+  } else if (options_.rolling_correction && rolling_attitude_known_) {
     // §4.2: a sphere rolling without slip moves its centre by dphi x (r n); the simulated
     // feet's centres move rolling_fraction of that (rolling_fraction in the options).
     const Eigen::Vector3d dphi = LogSO3<double>(Eigen::Matrix3d(R_w_f * R_w_f_prev_[k].transpose()));
