@@ -102,7 +102,7 @@ void LegFrontEnd::Start(int64_t t_ns, const Eigen::VectorXd& q, const Rigid3d& T
   all_down.fill(true);
   contact_detector_.SetContact(all_down);
   const Eigen::Vector3d load = StanceLoad(T_w_b.q, kOdometryLegs);
-  for (int k = 0; k < kOdometryLegs; ++k) ObserveStanceLeg(k, q, T_w_b, load, smoother);
+  for (int k = 0; k < kOdometryLegs; ++k) ObserveStanceLeg(k, q, T_w_b, load, true, smoother);
   q_prev_ = q;
   t_prev_ns_ = t_ns;
   tau_history_.assign(1, tau_);
@@ -269,14 +269,14 @@ void LegFrontEnd::ObserveNode(const Tick& tick, const Rigid3d& T_w_b,
     if (!tick.usable[k]) continue;
     // Without a recent gyro sample (an IMU gap) the body's attitude is a held guess, and the
     // foot's turn in W, which the rolling correction integrates, with it.
-    rolling_attitude_known_ = gyro.has_value();
-    ObserveStanceLeg(k, tick.q, T_w_b, load, smoother);
+    ObserveStanceLeg(k, tick.q, T_w_b, load, gyro.has_value(), smoother);
     if (options_.use_leg_velocity) ObserveStanceLegVelocity(k, tick.q, gyro, smoother);
   }
 }
 
 void LegFrontEnd::ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3d& T_w_b,
-                                   const Eigen::Vector3d& load, SlidingWindowSmoother* smoother) {
+                                   const Eigen::Vector3d& load, bool attitude_known,
+                                   SlidingWindowSmoother* smoother) {
   const LegModel& leg = robot_->leg(k);
   const Eigen::Vector3d q_leg = LegAngles(q, k);
   const Eigen::Vector3d tau_leg =
@@ -291,7 +291,7 @@ void LegFrontEnd::ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3
     const Eigen::Vector3d p_w_f = T_w_b * m.p_b_f;
     foothold_[k] = smoother->AddLandmark(p_w_f.data(), kFootholdSize);
     d_roll_[k].setZero();
-  } else if (options_.rolling_correction && rolling_attitude_known_) {
+  } else if (options_.rolling_correction && attitude_known) {
     // §4.2: a sphere rolling without slip moves its centre by dphi x (r n); the simulated
     // feet's centres move rolling_fraction of that (rolling_fraction in the options).
     const Eigen::Vector3d dphi = LogSO3<double>(Eigen::Matrix3d(R_w_f * R_w_f_prev_[k].transpose()));

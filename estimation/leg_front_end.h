@@ -120,11 +120,11 @@ class LegFrontEnd {
   void DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags* usable,
                           SlidingWindowSmoother* smoother);
   // Leg k in stance at the newest node: opens a foothold at touchdown, then observes it.
-  // False while the IMU is in a gap (ObserveNode's gyro is missing): the rolling correction
-  // then adds nothing (a 2 s dropout otherwise moved the footholds by centimetres).
-  bool rolling_attitude_known_ = true;
+  // attitude_known: false while the IMU is in a gap (ObserveNode's gyro is missing); the
+  // rolling correction then adds nothing (a 2 s dropout otherwise moved the footholds by
+  // centimetres).
   void ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3d& T_w_b, const Eigen::Vector3d& load,
-                        SlidingWindowSmoother* smoother);
+                        bool attitude_known, SlidingWindowSmoother* smoother);
   // The leg-velocity factor of stance leg k at the newest node, if its inputs are good.
   void ObserveStanceLegVelocity(int k, const Eigen::VectorXd& q, const std::optional<Eigen::Vector3d>& gyro,
                                 SlidingWindowSmoother* smoother);

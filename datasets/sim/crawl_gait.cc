@@ -136,15 +136,19 @@ CrawlGait::CrawlGait(const RobotModel& robot, const CrawlGaitOptions& options,
   stance_b_ = robot_.NominalStanceFeet(options_.foot_depth_m);
   q_nominal_ = robot_.NominalStanceJoints(options_.foot_depth_m);
   body_height_ = options_.foot_depth_m + robot_.leg(0).foot_radius;
-  std::vector<Eigen::Vector3d> feet;
-  for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
-  heading0_ = StanceHeading(feet);
+  heading0_ = StanceHeading(InitialFeet());
   PlanSteps(0, 0.0);
 }
 
 Eigen::Vector3d CrawlGait::FootOnGround(const Eigen::Vector2d& p) const {
   const double r = robot_.leg(0).foot_radius;
   return Eigen::Vector3d(p.x(), p.y(), terrain_ ? terrain_->SphereCentreHeight(p, r) : r);
+}
+
+std::vector<Eigen::Vector3d> CrawlGait::InitialFeet() const {
+  std::vector<Eigen::Vector3d> feet;
+  for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
+  return feet;
 }
 
 double CrawlGait::BodyHeightOver(const std::vector<Eigen::Vector3d>& feet) const {
@@ -188,7 +192,7 @@ void CrawlGait::PlanSteps(int first, double turn_rate_rad_s) {
   double frame_heading = 0.0;
   std::vector<Eigen::Vector3d> nominal;
   if (first == 0) {
-    for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
+    feet = InitialFeet();
     nominal = feet;
   } else {
     const Step& last = steps_[first - 1];
@@ -315,9 +319,7 @@ double CrawlGait::duration_s() const {
 }
 
 Eigen::Vector3d CrawlGait::initial_body_position() const {
-  std::vector<Eigen::Vector3d> feet;
-  for (const Eigen::Vector3d& p : stance_b_) feet.push_back(FootOnGround(p.head<2>()));
-  return Eigen::Vector3d(0.0, 0.0, BodyHeightOver(feet));
+  return Eigen::Vector3d(0.0, 0.0, BodyHeightOver(InitialFeet()));
 }
 
 int CrawlGait::StepsCompletedAt(double t_s) const {
@@ -329,10 +331,10 @@ int CrawlGait::StepsCompletedAt(double t_s) const {
 MotionPlan CrawlGait::PlanAt(double t_s) const {
   MotionPlan plan;
   const double t = t_s - options_.settle_s;
-  const int index = t < 0.0 ? -1 : static_cast<int>(std::floor(t / options_.step_duration_s));
+  const int index = StepIndexAt(t_s);
   if (index < 0 || steps_.empty()) {
     plan.p_w_b = initial_body_position();
-    for (const Eigen::Vector3d& p : stance_b_) plan.p_w_f.push_back(FootOnGround(p.head<2>()));
+    plan.p_w_f = InitialFeet();
     return plan;
   }
   if (index >= options_.steps) {
@@ -360,7 +362,7 @@ MotionPlan CrawlGait::PlanAt(double t_s) const {
   plan.p_w_b =
       Eigen::Vector3d(body.x(), body.y(), step.body_z_from + shift * (step.body_z_to - step.body_z_from));
   if (step.yaw_to != step.yaw_from) {
-    const double yaw = step.yaw_from + Smooth(s / shift_end) * (step.yaw_to - step.yaw_from);
+    const double yaw = step.yaw_from + shift * (step.yaw_to - step.yaw_from);
     plan.q_w_b = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   }
   if (s >= shift_end) {

@@ -155,6 +155,8 @@ class CrawlGait : public BodyMotion {
   const Terrain* terrain_ = nullptr;
   // Foot centre on the ground at (x, y), and the body height over a set of feet.
   Eigen::Vector3d FootOnGround(const Eigen::Vector2d& p_xy) const;
+  // The nominal stance's foot centres on the ground, the body at the origin.
+  std::vector<Eigen::Vector3d> InitialFeet() const;
   double BodyHeightOver(const std::vector<Eigen::Vector3d>& feet) const;
   // z, or on rough ground lower if needed, so that the body at (body, z) with yaw `yaw` reaches
   // every foot of `before` and of `after`.

@@ -1,11 +1,11 @@
 #include "datasets/sim/mjcf_builder.h"
 
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
+#include "datasets/number_format.h"
 #include "datasets/sim/terrain.h"
 #include "kinematics/gravity.h"
 
@@ -13,11 +13,7 @@ namespace freedog {
 namespace {
 
 // Shortest exact text of a double, so the MJCF reproduces the model's numbers bit for bit.
-std::string Num(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", v);
-  return buffer;
-}
+std::string Num(double v) { return FormatDouble(v); }
 
 std::string Vec(const Eigen::Vector3d& v) { return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z()); }
 

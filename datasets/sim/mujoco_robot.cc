@@ -153,10 +153,8 @@ std::vector<FootContactState> MujocoRobot::FootContacts() const {
   std::vector<FootContactState> contacts(foot_geom_.size());
   for (int i = 0; i < data_->ncon; ++i) {
     const mjContact& c = data_->contact[i];
-    int other = -1;
-    if (IsGround(c.geom1)) other = c.geom2;
-    if (IsGround(c.geom2)) other = c.geom1;
-    if (other < 0 || IsGround(other)) continue;
+    const int other = GroundContactOther(c);
+    if (other < 0) continue;
     for (size_t k = 0; k < foot_geom_.size(); ++k) {
       if (other != foot_geom_[k]) continue;
       mjtNum f6[6];
@@ -184,10 +182,8 @@ std::vector<FootContactState> MujocoRobot::FootContacts() const {
 bool MujocoRobot::BodyTouchesGround() const {
   for (int i = 0; i < data_->ncon; ++i) {
     const mjContact& c = data_->contact[i];
-    int other = -1;
-    if (IsGround(c.geom1)) other = c.geom2;
-    if (IsGround(c.geom2)) other = c.geom1;
-    if (other < 0 || IsGround(other)) continue;
+    const int other = GroundContactOther(c);
+    if (other < 0) continue;
     bool is_foot = false;
     for (int g : foot_geom_) is_foot = is_foot || g == other;
     if (!is_foot) return true;

@@ -107,6 +107,11 @@ class MujocoRobot {
   int body_id_ = -1;
   // The ground: every geom of the world body (floor, mats, height field).
   bool IsGround(int geom) const { return model_->geom_bodyid[geom] == 0; }
+  // The robot's geom in a contact with the ground, -1 for any other contact.
+  int GroundContactOther(const mjContact& c) const {
+    if (IsGround(c.geom1) == IsGround(c.geom2)) return -1;
+    return IsGround(c.geom1) ? c.geom2 : c.geom1;
+  }
   int imu_site_ = -1;
   int gyro_adr_ = -1;
   int accel_adr_ = -1;

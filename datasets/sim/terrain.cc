@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
+#include "datasets/number_format.h"
 #include "datasets/random_stream.h"
 
 namespace freedog {
@@ -15,10 +15,10 @@ namespace {
 // (1, 1), 0 if from (1, 0) to (0, 1). By ray casts: 1 (the other, 0, leaves 0.97 mm).
 constexpr double kTriangleDiagonal = 1.0;
 
-std::string Num(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", v);
-  return buffer;
+std::string Num(double v) { return FormatDouble(v); }
+
+bool OnMat(const SlipperyMat& m, const Eigen::Vector2d& p) {
+  return ((p - m.centre).cwiseAbs() - m.half_size).maxCoeff() <= 0.0;
 }
 
 }  // namespace
@@ -97,7 +97,7 @@ double Terrain::RoughHeight(const Eigen::Vector2d& p) const {
 double Terrain::Height(const Eigen::Vector2d& p) const {
   if (rough()) return RoughHeight(p);
   for (const SlipperyMat& m : mats_) {
-    if (((p - m.centre).cwiseAbs() - m.half_size).maxCoeff() <= 0.0) return options_.slippery_thickness_m;
+    if (OnMat(m, p)) return options_.slippery_thickness_m;
   }
   return 0.0;
 }
@@ -139,7 +139,7 @@ double Terrain::MatCoverage(const std::vector<Eigen::Vector2d>& footholds) const
   int on = 0;
   for (const Eigen::Vector2d& p : footholds) {
     for (const SlipperyMat& m : mats_) {
-      if (((p - m.centre).cwiseAbs() - m.half_size).maxCoeff() <= 0.0) {
+      if (OnMat(m, p)) {
         ++on;
         break;
       }
