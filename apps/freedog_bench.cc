@@ -171,11 +171,16 @@ BenchmarkRun RunOne(const NamedDataset& d, const std::string& name, const Option
   BenchmarkRun run = RunBenchmark(d.dataset, d.name, robot, name, *configured.estimator);
   run.record.options = std::move(configured.options);
   const BenchmarkRecord& r = run.record;
+  char slips[96] = "";
+  if (r.slips.events > 0 || r.slips.decisions > 0) {
+    std::snprintf(slips, sizeof(slips), ", slips %zu found of %zu (P %.2f R %.2f)", r.slips.decisions,
+                  r.slips.events, r.slips.precision, r.slips.recall);
+  }
   std::fprintf(stderr,
                "  %-28s %-18s final %6.2f cm (%5.1f %% of %.3f m), ATE %5.2f cm, contacts "
-               "P %.3f R %.3f, %6.0fx real time%s\n",
+               "P %.3f R %.3f%s, %6.0fx real time%s\n",
                d.name.c_str(), name.c_str(), 100 * r.final_error_m, r.drift_pct_of_displacement,
-               r.displacement_m, 100 * r.ate_rmse_m, r.contact_min_precision, r.contact_min_recall,
+               r.displacement_m, 100 * r.ate_rmse_m, r.contact_min_precision, r.contact_min_recall, slips,
                r.realtime_factor, r.health.rejected || r.health.degraded ? "  (see notes)" : "");
   return run;
 }

@@ -108,7 +108,7 @@ struct StanceSample {
   std::string foot;
   int64_t t_start_ns = 0;
   int64_t t_end_ns = 0;
-  double slide_m = 0.0;          // sliding distance of the material contact point
+  double slide_m = 0.0;          // farthest the loaded material contact point slid from where it stood
   double roll_m = 0.0;           // rolled distance of the contact point
   double centre_motion_m = 0.0;  // horizontal displacement of the foot centre, start to end
   bool slip = false;             // a slip event: slide_m above the truth's threshold (2 mm)

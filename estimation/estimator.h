@@ -60,6 +60,13 @@ struct ContactDecision {
   std::vector<bool> contact;
 };
 
+// A foot the estimator found slipping (e.g. a released foothold): when, and which foot in
+// the robot's leg order.
+struct SlipDecision {
+  int64_t t_ns = 0;
+  int foot = 0;
+};
+
 // A pose estimate with its covariance, [dp (W); dphi (B)] with q_true = q * Exp(dphi): the
 // PoseManifold tangent of state_blocks.h. For consistency checks (NEES).
 struct StampedPoseCovariance {
@@ -87,6 +94,9 @@ class Estimator {
   // Contact decisions per tick, for estimators that make them (scored against truth by
   // freedog-bench); nullptr otherwise.
   virtual const std::vector<ContactDecision>* contact_decisions() const { return nullptr; }
+  // Slips found, for estimators that look for them (scored against truth/stances.csv);
+  // nullptr otherwise.
+  virtual const std::vector<SlipDecision>* slip_decisions() const { return nullptr; }
   // Pose covariances at some instants, for estimators that report them; nullptr otherwise.
   virtual const std::vector<StampedPoseCovariance>* pose_covariances() const { return nullptr; }
 };

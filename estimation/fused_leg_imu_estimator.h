@@ -179,6 +179,8 @@ class FusedLegImuEstimator : public Estimator {
   const std::vector<StampedPose>& trajectory() const override { return trajectory_; }
   const EstimatorHealth& health() const override { return health_; }
   const std::vector<ContactDecision>* contact_decisions() const override { return &contacts_; }
+  // The footholds released as slipped (slip_release_sigma).
+  const std::vector<SlipDecision>* slip_decisions() const override { return &legs_.slips(); }
   // The newest node's pose covariance every covariance_every_nodes nodes (window mode).
   const std::vector<StampedPoseCovariance>* pose_covariances() const override { return &covariances_; }
 

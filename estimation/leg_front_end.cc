@@ -28,6 +28,7 @@ void LegFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* healt
   robot_ = setup.robot;
   estimator_health_ = health;
   health_ = Health();
+  slips_.clear();
   RequireRobotOrder(*robot_, setup.joint_names, setup.foot_names);
   leg_noise_ = LegNoiseOptions::FromCalibration(setup.calibration, options_.leg_noise);
   leg_velocity_noise_ = options_.leg_velocity;
@@ -324,6 +325,7 @@ void LegFrontEnd::ReleaseSlips(int64_t t_ns, SlidingWindowSmoother* smoother) {
     const std::optional<double> norm = smoother->ResidualNorm(observation_[k]);
     if (norm && *norm > options_.slip_release_sigma) {
       ++health_.slips_released;
+      slips_.push_back({t_ns, k});
       estimator_health_->Note("foot " + robot_->leg(k).name + " slipped at " + Seconds(t_ns) + " (residual " +
                               std::to_string(*norm) + " sigma): foothold released");
       smoother->CloseLandmark(foothold_[k]);

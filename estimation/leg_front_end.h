@@ -114,6 +114,8 @@ class LegFrontEnd {
 
   const ContactEstimate& contact_estimate() const { return contact_detector_.estimate(); }
   const Health& health() const { return health_; }
+  // Every foothold released as slipped, in order.
+  const std::vector<SlipDecision>& slips() const { return slips_; }
 
  private:
   Eigen::Vector3d LegAngles(const Eigen::VectorXd& q, int leg) const;
@@ -136,6 +138,7 @@ class LegFrontEnd {
   const RobotModel* robot_ = nullptr;
   EstimatorHealth* estimator_health_ = nullptr;
   Health health_;
+  std::vector<SlipDecision> slips_;
   ContactDetector contact_detector_;
   JointForcePairing pairing_;   // joint ticks wait for their foot-force sample
   std::vector<int> joint_leg_;  // robot joint -> its leg

@@ -24,7 +24,6 @@ void ContactTruth::FlushWindow(int foot) {
   slip_m_[foot] += slide;
   roll_m_[foot] += roll;
   if (open_[foot].active) {
-    open_[foot].slide_m += slide;
     open_[foot].roll_m += roll;
   }
   slide_window_[foot].setZero();
@@ -64,7 +63,12 @@ void ContactTruth::Update(const MujocoRobot& sim, int64_t t_ns, double dt_s) {
       } else if (contact_[i]) {
         // In contact on this step and the last: the touchdown (or re-touch) impact is over.
         const Eigen::Vector3d v = sim.FootPointVelocity(k, c.point_w);
-        slide_window_[i] += (v - v.dot(c.normal_w) * c.normal_w) * dt_s;
+        const Eigen::Vector3d slide = (v - v.dot(c.normal_w) * c.normal_w) * dt_s;
+        slide_window_[i] += slide;
+        if (c.force_w.dot(c.normal_w) >= options_.min_load_n) {
+          open.slide_w += slide;
+          open.slide_m = std::max(open.slide_m, open.slide_w.norm());
+        }
         const Eigen::Vector3d w = sim.FootAngularVelocity(k);
         roll_window_[i] += sim.FootRadius(k) * w.cross(c.normal_w) * dt_s;
       }

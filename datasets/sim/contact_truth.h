@@ -22,8 +22,15 @@ struct ContactTruthOptions {
   // Contact gaps up to this long do not end a stance [s]: a lightly loaded foot chatters on
   // and off the ground at the physics rate while it unloads before a lift-off.
   double bridge_gap_s = 0.02;
-  // A stance whose contact point slides more than this is a slip event [m].
+  // A stance whose loaded contact point slides farther than this is a slip event [m].
   double slip_event_m = 0.002;
+  // A stance's slide counts only while the foot carries at least this normal force [N]
+  // (0: always). A foot unloading before lift-off carries a few newtons or less and is
+  // dragged as the swing begins: on grippy ground the crawl's feet slide 2-4 mm in the last
+  // 0.15 s of a stance, and counting that made 65 % of walk_straight's stances slip events
+  // at 2 mm. The simulation sets a quarter of one foot's share of the weight (m g / 16,
+  // 1.8 N on the nominal robot, near the contact detector's 1.5 N release threshold).
+  double min_load_n = 0.0;
 };
 
 // Ground-truth foot contact, sliding and rolling, updated every physics step from MuJoCo's
@@ -32,8 +39,12 @@ struct ContactTruthOptions {
 //  - sliding: the tangential velocity of that material point, v_m = v_c + w x (-r n), summed;
 //  - rolling: the motion of the contact point over the ground caused by the foot turning,
 //    r (w x n) (§4.2: a sphere rolled through theta moves its centre r theta), summed.
-// Both are path lengths in 10 ms windows (options above). The first physics step of each
-// stance (the touchdown impact) is not counted: the foot is then still a swing foot.
+// The cumulative slip_m() and roll_m() are path lengths in 10 ms windows (options above).
+// A stance's slide_m is how far its material contact point got, while loaded (min_load_n),
+// from where it stood: the largest |integral of v_m dt|. The stiff contacts make loaded feet
+// rock back and forth by a few 0.1 mm (windowed path 1-4 mm, net under 0.5 mm on grippy
+// ground), which a path length would count as slip. The first physics step of each stance
+// (the touchdown impact) is not counted: the foot is then still a swing foot.
 class ContactTruth {
  public:
   ContactTruth(const std::vector<std::string>& foot_names, const ContactTruthOptions& options = {});
@@ -70,7 +81,8 @@ class ContactTruth {
     int64_t t_last_contact_ns = 0;  // last step in contact (a gap runs from here)
     Eigen::Vector3d centre_start_w = Eigen::Vector3d::Zero();
     Eigen::Vector3d centre_last_w = Eigen::Vector3d::Zero();
-    double slide_m = 0.0;
+    Eigen::Vector3d slide_w = Eigen::Vector3d::Zero();  // loaded sliding so far, a vector
+    double slide_m = 0.0;                               // largest |slide_w| so far
     double roll_m = 0.0;
   };
   void FlushWindow(int foot);

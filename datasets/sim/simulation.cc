@@ -27,8 +27,8 @@
 #include "datasets/sim/sim_camera.h"
 #include "datasets/sim/sim_scene.h"
 #include "datasets/sim/trot_gait.h"
-#include "kinematics/urdf_writer.h"
 #include "kinematics/leg_kinematics.h"
+#include "kinematics/urdf_writer.h"
 
 namespace freedog {
 namespace {
@@ -247,7 +247,9 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   ImuModel imu(options.imu, seed);
   FootForceModel foot_force(options.foot_force, num_feet, seed);
   MocapModel mocap(options.mocap, seed);
-  ContactTruth contact_truth(robot.foot_names());
+  ContactTruthOptions truth_options;
+  truth_options.min_load_n = 0.25 * variation.robot.total_mass() * sim.Gravity().norm() / num_feet;
+  ContactTruth contact_truth(robot.foot_names(), truth_options);
 
   SimResult result;
   Dataset& ds = result.dataset;

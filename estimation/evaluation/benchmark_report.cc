@@ -77,6 +77,10 @@ nlohmann::ordered_json RecordJson(const BenchmarkRecord& r) {
   out["rpe_trans_pct"] = JsonNumber(r.rpe_trans_pct);
   out["contact_min_precision"] = JsonNumber(r.contact_min_precision);
   out["contact_min_recall"] = JsonNumber(r.contact_min_recall);
+  out["slip_events"] = r.slips.events;
+  out["slip_decisions"] = r.slips.decisions;
+  out["slip_precision"] = JsonNumber(r.slips.precision);
+  out["slip_recall"] = JsonNumber(r.slips.recall);
   out["wall_s"] = JsonNumber(r.wall_s);
   out["realtime_factor"] = JsonNumber(r.realtime_factor);
   out["nees_samples"] = r.nees_samples;

@@ -38,6 +38,37 @@ std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string
                               std::string(kMocapBodyObject) + "' and no truth/body.csv)");
 }
 
+SlipScore ScoreSlips(const std::vector<SlipDecision>& decisions, const std::vector<std::string>& foot_names,
+                     const std::vector<StanceSample>& stances, double late_s) {
+  SlipScore score;
+  if (stances.empty()) return score;
+  const int64_t late_ns = static_cast<int64_t>(late_s * 1e9);
+  std::vector<bool> found(stances.size(), false);
+  size_t true_decisions = 0;
+  for (const SlipDecision& d : decisions) {
+    if (d.foot < 0 || d.foot >= static_cast<int>(foot_names.size())) continue;
+    ++score.decisions;
+    for (size_t i = 0; i < stances.size(); ++i) {
+      const StanceSample& s = stances[i];
+      if (s.foot != foot_names[d.foot] || d.t_ns < s.t_start_ns || d.t_ns > s.t_end_ns + late_ns) continue;
+      if (s.slip) {
+        ++true_decisions;
+        found[i] = true;
+      }
+      break;
+    }
+  }
+  size_t recalled = 0;
+  for (size_t i = 0; i < stances.size(); ++i) {
+    if (!stances[i].slip) continue;
+    ++score.events;
+    if (found[i]) ++recalled;
+  }
+  if (score.decisions > 0) score.precision = static_cast<double>(true_decisions) / score.decisions;
+  if (score.events > 0) score.recall = static_cast<double>(recalled) / score.events;
+  return score;
+}
+
 void ScoreContacts(const std::vector<ContactDecision>& decisions, const std::vector<std::string>& foot_names,
                    const Dataset& dataset, std::vector<double>* precision, std::vector<double>* recall) {
   const size_t n = foot_names.size();
@@ -157,6 +188,10 @@ BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_na
         r.contact_min_recall = r.contact_recall[k];
       }
     }
+  }
+
+  if (const std::vector<SlipDecision>* slips = estimator.slip_decisions()) {
+    r.slips = ScoreSlips(*slips, robot.foot_names(), dataset.truth.stances);
   }
 
   if (const std::vector<StampedPoseCovariance>* covariances = estimator.pose_covariances()) {

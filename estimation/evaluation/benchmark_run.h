@@ -24,6 +24,19 @@ struct BenchmarkOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Slip decisions against the truth's slip events (truth/stances.csv, stances with slip set),
+// per stance: a decision matches a stance of its foot whose interval, extended by
+// `late_s` after lift-off (a release waits for the solve that sees the slip), contains it.
+// precision = decisions in slipping stances / decisions matched to any stance or none,
+// recall = slipping stances with a decision / slipping stances; NaN where undefined (no
+// decisions, no events). Truth without stances leaves everything NaN and events 0.
+struct SlipScore {
+  size_t events = 0;     // truth slip events
+  size_t decisions = 0;  // slip decisions
+  double precision = std::nan("");
+  double recall = std::nan("");
+};
+
 // One row of results.json.
 struct BenchmarkRecord {
   std::string dataset;   // dataset folder name
@@ -48,6 +61,8 @@ struct BenchmarkRecord {
   std::vector<double> contact_recall;
   double contact_min_precision = std::nan("");
   double contact_min_recall = std::nan("");
+  // Slip decisions against truth slip events (estimators that report them; ScoreSlips).
+  SlipScore slips;
   // Consistency of the reported pose covariance (estimators that report one): mean NEES of
   // the 6-dof pose and of the 3-dof position over nees_samples instants; NaN otherwise.
   size_t nees_samples = 0;
@@ -90,6 +105,10 @@ std::vector<StampedPose> ReferenceTrajectory(const Dataset& dataset, std::string
 // or before it. Feet absent from the truth get NaN.
 void ScoreContacts(const std::vector<ContactDecision>& decisions, const std::vector<std::string>& foot_names,
                    const Dataset& dataset, std::vector<double>* precision, std::vector<double>* recall);
+
+// Slip decisions scored against the truth stances (SlipScore above).
+SlipScore ScoreSlips(const std::vector<SlipDecision>& decisions, const std::vector<std::string>& foot_names,
+                     const std::vector<StanceSample>& stances, double late_s = 0.1);
 
 // Runs `estimator` (fresh, not yet initialised) on every measurement of `dataset` in time
 // order, starting from the reference pose at the first joint sample, and scores it.

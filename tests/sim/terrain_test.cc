@@ -6,6 +6,7 @@
 #include <mujoco/mujoco.h>
 
 #include "datasets/sim/mujoco_robot.h"
+#include "datasets/sim/simulation.h"
 #include "kinematics/robot_model.h"
 
 namespace freedog {
@@ -122,6 +123,20 @@ TEST(Terrain, RoughHeightFieldInMujocoMatchesTheTerrain) {
   const Eigen::Vector2d g = terrain.Gradient(p);
   EXPECT_NEAR(g.x(), (terrain.Height(p + dx) - terrain.Height(p - dx)) / 2e-6, 1e-6);
   EXPECT_NEAR(g.y(), (terrain.Height(p + dy) - terrain.Height(p - dy)) / 2e-6, 1e-6);
+}
+
+// walk_slippery: the mats under a third of the footholds make loaded feet slide. Issue
+// target: >= 5 slip events per run (stances whose loaded contact point slides > 2 mm);
+// measured 18-30 on seeds 0-4, against 1-20 on walk_straight's varied robots and none on
+// the trot. The robot keeps walking.
+TEST(Terrain, SlipperyWalkRecordsSlipEvents) {
+  const SimResult r = RunSimulation(RobotModel::LittleDog(), ScenarioPreset("walk_slippery"), 0);
+  EXPECT_EQ(r.summary.steps_completed, 40);
+  EXPECT_FALSE(r.summary.body_touched_ground);
+  EXPECT_GE(r.summary.slip_events, 5);
+  int slips = 0;
+  for (const StanceSample& s : r.dataset.truth.stances) slips += s.slip;
+  EXPECT_EQ(slips, r.summary.slip_events);
 }
 
 }  // namespace

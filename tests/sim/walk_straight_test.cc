@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -60,15 +62,19 @@ TEST(SimWalkStraight, TruthSeparatesRollingFromSliding) {
   ASSERT_GE(truth.stances.size(), 44u);
   EXPECT_LT(truth.stances.size(), 44u * 2);
   int slips = 0;
+  std::vector<double> slides;
   for (const StanceSample& s : truth.stances) {
     EXPECT_LE(s.t_start_ns, s.t_end_ns);
-    // The foot centre moves by the contact point's sliding plus its rolling (c' = v_m +
-    // r w x n); the two windowed path lengths bound the centre's net motion (1 mm margin for
-    // the touchdown step, which neither counts).
-    EXPECT_LE(s.centre_motion_m, s.slide_m + s.roll_m + 1e-3) << s.foot << " " << s.t_start_ns;
+    EXPECT_GE(s.slide_m, 0.0);
+    slides.push_back(s.slide_m);
     slips += s.slip;
   }
   EXPECT_EQ(slips, r.summary.slip_events);
+  // On grippy ground (mu 0.6-1.0) a loaded foot holds: half the stances slide less than
+  // 1 mm, half the 2 mm of a slip event (seeds 0-4: 0.5-1.3 mm). Counting the sliding of the
+  // unloading foot as well put the median at 2.7 mm (contact_truth.h, min_load_n).
+  std::nth_element(slides.begin(), slides.begin() + slides.size() / 2, slides.end());
+  EXPECT_LT(slides[slides.size() / 2], 1e-3);
   // The feet roll: the lower legs pitch by about 0.3 rad per stance as the body passes over
   // them, r theta = 3 mm; summed rolled distance of each foot above a centimetre.
   const ContactSample& last = truth.contacts.back();

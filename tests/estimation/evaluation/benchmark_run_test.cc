@@ -158,5 +158,40 @@ TEST(BenchmarkRunTest, ColumnsInAnotherOrderGiveTheSameEstimate) {
   EXPECT_THROW(MakeEstimator("fused_leg_imu")->Initialize(setup), std::invalid_argument);
 }
 
+// ScoreSlips matches a decision to the stance of its foot that contains it (or ended at most
+// late_s before it) and counts per stance: here 2 of 3 decisions fall in slipping stances,
+// one in a stance that did not slip, and 2 of the 3 slip events are found.
+TEST(ScoreSlips, PerStancePrecisionAndRecall) {
+  const std::vector<std::string> feet = {"fl", "fr", "hl", "hr"};
+  auto stance = [](const std::string& foot, double t0, double t1, bool slip) {
+    StanceSample s;
+    s.foot = foot;
+    s.t_start_ns = static_cast<int64_t>(t0 * 1e9);
+    s.t_end_ns = static_cast<int64_t>(t1 * 1e9);
+    s.slip = slip;
+    return s;
+  };
+  const std::vector<StanceSample> stances = {stance("fl", 0.0, 1.0, true), stance("fr", 0.0, 1.0, false),
+                                             stance("fl", 2.0, 3.0, true), stance("hl", 0.0, 1.0, true)};
+  const std::vector<SlipDecision> decisions = {
+      {static_cast<int64_t>(0.5e9), 0},   // fl, first stance: a slip
+      {static_cast<int64_t>(0.6e9), 0},   // the same stance again: not a second event
+      {static_cast<int64_t>(1.05e9), 2},  // hl, 50 ms after its slipping stance ended
+      {static_cast<int64_t>(0.5e9), 1}};  // fr: its stance did not slip
+  const SlipScore score = ScoreSlips(decisions, feet, stances, 0.1);
+  EXPECT_EQ(score.events, 3u);
+  EXPECT_EQ(score.decisions, 4u);
+  EXPECT_DOUBLE_EQ(score.precision, 3.0 / 4.0);
+  EXPECT_DOUBLE_EQ(score.recall, 2.0 / 3.0);
+  // A decision later than late_s after the stance matches nothing and counts against
+  // precision; no decisions leave precision undefined; no truth stances score nothing.
+  EXPECT_DOUBLE_EQ(ScoreSlips({{static_cast<int64_t>(1.5e9), 2}}, feet, stances, 0.1).precision, 0.0);
+  const SlipScore none = ScoreSlips({}, feet, stances);
+  EXPECT_TRUE(std::isnan(none.precision));
+  EXPECT_DOUBLE_EQ(none.recall, 0.0);
+  EXPECT_EQ(ScoreSlips(decisions, feet, {}).events, 0u);
+  EXPECT_TRUE(std::isnan(ScoreSlips(decisions, feet, {}).recall));
+}
+
 }  // namespace
 }  // namespace freedog
