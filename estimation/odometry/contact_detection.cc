@@ -27,6 +27,9 @@ bool ContactDetectorOptions::IsValid(std::string* error) const {
     return fail("force thresholds must be finite with force_off_n <= force_on_n");
   }
   if (!(baseline_rate > 0.0 && baseline_rate <= 1.0)) return fail("baseline_rate must be in (0, 1]");
+  if (!(height_roughness_rate >= 0.0 && height_roughness_rate <= 1.0)) {
+    return fail("height_roughness_rate must be in [0, 1]");
+  }
   if (!(baseline_min_height_m >= 0.0) || !(max_baseline_abs_n > 0.0)) {
     return fail("baseline_min_height_m must be >= 0 and max_baseline_abs_n > 0");
   }
@@ -70,6 +73,10 @@ void ContactDetector::SetContact(const FootFlags& contact) {
 
 const ContactEstimate& ContactDetector::Update(const ContactEvidence& evidence) {
   const ContactDetectorOptions& o = options_;
+  // Roughness within the cue's own scale is what that scale is for (on flat ground the legs'
+  // kinematic error, 1-1.4 mm on walk_straight): only the excess widens it.
+  const double height_scale =
+      std::sqrt(std::max(o.height_scale_m * o.height_scale_m, estimate_.ground_roughness_sq_m2));
   for (int i = 0; i < kOdometryLegs; ++i) {
     const FootContactEvidence& e = evidence[i];
     double logodds = Logit(o.prior_probability);
@@ -85,7 +92,13 @@ const ContactEstimate& ContactDetector::Update(const ContactEvidence& evidence) 
     }
     if (std::isfinite(e.height_m)) {
       logodds +=
-          o.height_weight * Clamp(-(e.height_m - o.height_mid_m) / o.height_scale_m, o.max_evidence_logodds);
+          o.height_weight * Clamp(-(e.height_m - o.height_mid_m) / height_scale, o.max_evidence_logodds);
+      // The roughness learns from feet the force alone puts on the ground, so that the
+      // height cue it widens never decides what it learns from.
+      if (std::isfinite(e.force_n) && estimate_.force_contact[i]) {
+        estimate_.ground_roughness_sq_m2 +=
+            o.height_roughness_rate * (e.height_m * e.height_m - estimate_.ground_roughness_sq_m2);
+      }
     }
     if (std::isfinite(e.speed_mps)) {
       logodds += o.speed_weight *

@@ -60,6 +60,15 @@ struct ContactDetectorOptions {
   double height_mid_m = 0.004;
   double height_scale_m = 0.002;
   double height_weight = 2.0;
+  // Rough ground: the height cue compares a foot with the other stance feet, so on bumps a
+  // stance foot sits centimetres above or below them and the cue calls it airborne (contact
+  // recall 0.59 on walk_rough's +-1.5 cm). The detector learns the ground's roughness as the
+  // mean square height of feet the force alone places in stance, a running mean at this rate
+  // per such foot and tick (0.005: about 2 s of a crawl), and uses it as the height scale
+  // where it exceeds height_scale_m (walk_rough: 4-18 mm). On flat ground the learned
+  // roughness is the legs' own kinematic error (1-1.4 mm), within height_scale_m, and the
+  // cue is unchanged. 0 turns the learning off.
+  double height_roughness_rate = 0.005;
   // Foot-centre speed in W (m/s): stance feet roll at < 1 cm/s, swing feet move at ~0.1 m/s.
   double speed_mid_mps = 0.04;
   double speed_scale_mps = 0.015;
@@ -90,6 +99,8 @@ struct ContactDetectorOptions {
     v.Field("height_mid_m", height_mid_m, "height cue midpoint [m]");
     v.Field("height_scale_m", height_scale_m, "height cue scale [m]");
     v.Field("height_weight", height_weight, "height cue weight");
+    v.Field("height_roughness_rate", height_roughness_rate,
+            "learning rate of the ground roughness that widens the height scale (0: off)");
     v.Field("speed_mid_mps", speed_mid_mps, "speed cue midpoint [m/s]");
     v.Field("speed_scale_mps", speed_scale_mps, "speed cue scale [m/s]");
     v.Field("speed_weight", speed_weight, "speed cue weight");
@@ -120,6 +131,9 @@ struct ContactEstimate {
   FootFlags force_contact{};                                // force-only decision (with hysteresis)
   std::array<double, kOdometryLegs> force_compensated_n{};  // force minus baseline
   std::array<double, kOdometryLegs> baseline_n{};
+  // Mean square height of force-detected stance feet relative to the other stance feet [m^2]
+  // (height_roughness_rate).
+  double ground_roughness_sq_m2 = 0.0;
 };
 
 class ContactDetector {

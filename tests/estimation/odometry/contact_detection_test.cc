@@ -24,6 +24,9 @@ struct Cues {
   bool force = true;
   bool kinematics = true;
   bool schedule = false;
+  // Rough ground: each stance puts its foot this far above or below the others (uniform in
+  // +-bumps_m, drawn at touchdown) and the height cue reads that offset [m].
+  double bumps_m = 0.0;
 };
 
 // Synthetic sensor signals from the rolling crawl's truth:
@@ -38,6 +41,8 @@ std::array<Counts, 4> RunDetector(const ContactDetectorOptions& options, const C
   const double r = TestRobot().leg(0).foot_radius;
   std::mt19937 rng(seed);
   std::normal_distribution<double> force_noise(0.0, 0.8), height_noise(0.0, 1e-3), speed_noise(0.0, 5e-3);
+  std::uniform_real_distribution<double> bump(-cues.bumps_m, cues.bumps_m);
+  std::array<double, 4> ground{};
   ContactDetector detector(options);
   detector.SetContact(trial.ticks[0].stance);
   std::array<Counts, 4> counts;
@@ -51,8 +56,9 @@ std::array<Counts, 4> RunDetector(const ContactDetectorOptions& options, const C
     for (int i = 0; i < 4; ++i) {
       const double drift = 1.0 + 3.0 * t / 55.0;
       if (cues.force) evidence[i].force_n = (tick.stance[i] ? 27.0 / stance : 0.0) + drift + force_noise(rng);
+      if (tick.stance[i] && !prev.stance[i]) ground[i] = bump(rng);
       if (cues.kinematics) {
-        evidence[i].height_m = tick.p_w_f[i].z() - r + height_noise(rng);
+        evidence[i].height_m = tick.p_w_f[i].z() - r + (tick.stance[i] ? ground[i] : 0.0) + height_noise(rng);
         evidence[i].speed_mps = (tick.p_w_f[i] - prev.p_w_f[i]).norm() / 0.01 + std::abs(speed_noise(rng));
       }
       if (cues.schedule) evidence[i].schedule = tick.stance[i] ? 1 : 0;
@@ -97,6 +103,22 @@ TEST(ContactDetector, ForceAloneWithDriftCompensationAbove95Percent) {
 
 TEST(ContactDetector, KinematicsAloneAbove95Percent) {
   ExpectAtLeast(RunDetector({}, Cues{false, true, false}, 13), 0.95, "kinematics");
+}
+
+// On +-1.5 cm bumps (walk_rough's amplitude) a stance foot reads up to 1.5 cm above the
+// others, which the 2 mm height scale calls airborne against the force. The learned
+// roughness (height_roughness_rate) widens the scale; without it the fused recall falls.
+TEST(ContactDetector, RoughGroundWidensTheHeightCue) {
+  ContactDetectorOptions fixed;
+  fixed.height_roughness_rate = 0.0;
+  const std::array<Counts, 4> learned = RunDetector({}, Cues{true, true, false, 0.015}, 15);
+  const std::array<Counts, 4> without = RunDetector(fixed, Cues{true, true, false, 0.015}, 15);
+  for (int i = 0; i < 4; ++i) {
+    std::printf("rough leg %d: recall %.4f learned, %.4f fixed scale; precision %.4f / %.4f\n", i,
+                learned[i].recall(), without[i].recall(), learned[i].precision(), without[i].precision());
+    EXPECT_LT(without[i].recall(), learned[i].recall()) << i;
+  }
+  ExpectAtLeast(learned, 0.95, "rough");
 }
 
 TEST(ContactDetector, AllCuesWithScheduleAbove95Percent) {
