@@ -15,8 +15,8 @@
 //  * payload: the centres of mass of the links fixed to the body that carry mass (the camera
 //    boom and the camera, docs/littledog.md) moved by one common offset, +-payload_offset_m
 //    per body axis (the payload mounted elsewhere on its saddle). Only the masses move: the
-//    camera's optical frame keeps the description's pose, since its error is the camera
-//    calibration's (SimCameraOptions::nominal_translation_error_m);
+//    camera's optical frame keeps the description's pose here: its mount error is drawn with
+//    the camera (SimCameraOptions::mount_*, TrueCameraMount);
 //  * encoder zero offsets: +-encoder_zero_offset_rad per joint, a constant added to what the
 //    encoder reports (the calibration pose not quite met);
 //  * gear backlash: per joint in [backlash_min_rad, backlash_max_rad] ("a few degrees",

@@ -103,8 +103,19 @@ Calibration TrueCameraCalibration(const SimCameraOptions& options, const Pinhole
   return base;
 }
 
+Rigid3d TrueCameraMount(const Rigid3d& T_b_c_described, const SimCameraOptions& options, uint64_t seed) {
+  RandomStream rng(seed, "camera_mount");
+  Eigen::Vector3d dt = options.mount_offset_m, dr = options.mount_offset_rad;
+  for (int k = 0; k < 3; ++k) dt[k] += rng.Uniform(-1.0, 1.0) * options.mount_translation_error_m;
+  for (int k = 0; k < 3; ++k) dr[k] += rng.Uniform(-1.0, 1.0) * options.mount_rotation_error_rad;
+  Eigen::Quaterniond q = T_b_c_described.q.normalized();
+  const double angle = dr.norm();
+  if (angle > 0.0) q = (q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, dr / angle))).normalized();
+  return Rigid3d(q, T_b_c_described.t + dt);
+}
+
 Calibration NominalCameraCalibration(const SimCameraOptions& options, const PinholeRadtand& intrinsics,
-                                     const Rigid3d& T_b_c, uint64_t seed, Calibration base) {
+                                     const Rigid3d& T_b_c_described, uint64_t seed, Calibration base) {
   RandomStream rng(seed, "camera_nominal");
   auto u = [&rng]() { return rng.Uniform(-1.0, 1.0); };
   PinholeRadtand nominal = intrinsics;
@@ -115,14 +126,8 @@ Calibration NominalCameraCalibration(const SimCameraOptions& options, const Pinh
   for (double* k : {&nominal.k1, &nominal.k2, &nominal.p1, &nominal.p2, &nominal.k3}) {
     *k *= 1.0 + u() * options.nominal_distortion_error;
   }
-  Eigen::Vector3d dt, dr;
-  for (int k = 0; k < 3; ++k) dt[k] = u() * options.nominal_translation_error_m;
-  for (int k = 0; k < 3; ++k) dr[k] = u() * options.nominal_rotation_error_rad;
-  const double angle = dr.norm();
-  Eigen::Quaterniond q = T_b_c.q.normalized();
-  if (angle > 0.0) q = (q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, dr / angle))).normalized();
   base.camera = ToIntrinsics(nominal, options.image_width, options.image_height);
-  base.T_b_c = StoredTransform{T_b_c.t + dt, q};
+  base.T_b_c = StoredTransform{T_b_c_described.t, T_b_c_described.q.normalized()};
   base.td_s = options.td_s + u() * options.nominal_td_error_s;
   return base;
 }

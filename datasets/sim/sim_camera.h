@@ -61,10 +61,15 @@ class SimCamera {
   double write_time_s_ = 0.0;
 };
 
-// The nominal calibration of calibration.yaml: the true intrinsics, T_b_c and td perturbed
-// by uniform errors within the bounds of `options` (stream "camera_nominal" of `seed`).
+// The nominal calibration of calibration.yaml: the true intrinsics and td perturbed by
+// uniform errors within the bounds of `options` (stream "camera_nominal" of `seed`), and the
+// described mount T_b_c_described (the robot description's, not the true one).
 Calibration NominalCameraCalibration(const SimCameraOptions& options, const PinholeRadtand& intrinsics,
-                                     const Rigid3d& T_b_c, uint64_t seed, Calibration base);
+                                     const Rigid3d& T_b_c_described, uint64_t seed, Calibration base);
+
+// The camera as mounted on this seed's robot: T_b_c_described moved by the mount draw and
+// offset of `options` (SimCameraOptions::mount_*; stream "camera_mount" of `seed`).
+Rigid3d TrueCameraMount(const Rigid3d& T_b_c_described, const SimCameraOptions& options, uint64_t seed);
 
 // The same fields from the truth.
 Calibration TrueCameraCalibration(const SimCameraOptions& options, const PinholeRadtand& intrinsics,

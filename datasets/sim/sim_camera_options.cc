@@ -28,9 +28,17 @@ bool SimCameraOptions::IsValid(std::string* error) const {
     return fail("camera.noise must be >= 0 and camera.gamma > 0");
   if (!finite_nonneg(nominal_focal_error) || nominal_focal_error >= 0.5 ||
       !finite_nonneg(nominal_principal_point_error_px) || !finite_nonneg(nominal_distortion_error) ||
-      !finite_nonneg(nominal_translation_error_m) || !finite_nonneg(nominal_rotation_error_rad) ||
       !finite_nonneg(nominal_td_error_s)) {
     return fail("nominal calibration errors must be >= 0 (focal error below 0.5)");
+  }
+  if (!finite_nonneg(mount_translation_error_m) || mount_translation_error_m > 0.05 ||
+      !finite_nonneg(mount_rotation_error_rad) || mount_rotation_error_rad > 0.5) {
+    return fail(
+        "camera.mount_translation_error must be in [0, 0.05] m, camera.mount_rotation_error in [0, 0.5] rad");
+  }
+  if (!mount_offset_m.allFinite() || mount_offset_m.cwiseAbs().maxCoeff() > 0.05 ||
+      !mount_offset_rad.allFinite() || mount_offset_rad.norm() > 0.5) {
+    return fail("camera.mount_dx/dy/dz must be within 0.05 m and the rotation mount_rx/ry/rz within 0.5 rad");
   }
   return true;
 }

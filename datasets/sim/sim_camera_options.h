@@ -2,6 +2,8 @@
 #define FREEDOG_DATASETS_SIM_SIM_CAMERA_OPTIONS_H_
 
 #include <string>
+
+#include <Eigen/Core>
 #include <vector>
 
 namespace freedog {
@@ -45,9 +47,17 @@ struct SimCameraOptions {
   double nominal_focal_error = 0.02;              // relative, on fx and fy
   double nominal_principal_point_error_px = 5.0;  // on cx and cy
   double nominal_distortion_error = 0.2;          // relative, on the coefficients
-  double nominal_translation_error_m = 0.005;     // per axis of T_b_c's translation
-  double nominal_rotation_error_rad = 0.02;       // per axis of T_b_c's rotation
   double nominal_td_error_s = 0.02;               // on td_s
+  // The camera as mounted (§5.2.2: taken off and put back, the mount is only known to a few
+  // mm and degrees): the true T_b_c is the robot description's, moved by a per-seed draw
+  // uniform within these bounds per axis (stream "camera_mount") plus the fixed offset
+  // below. calibration.yaml states the description's T_b_c, so its error is exactly the
+  // mount's. The translation is in B's axes, t_true = t + dt; the rotation turns the camera
+  // about its own axes, R_true = R Exp(dr).
+  double mount_translation_error_m = 0.005;
+  double mount_rotation_error_rad = 0.035;                     // 2 degrees
+  Eigen::Vector3d mount_offset_m = Eigen::Vector3d::Zero();    // dt added to the draw [m]
+  Eigen::Vector3d mount_offset_rad = Eigen::Vector3d::Zero();  // dr added to the draw [rad]
 
   bool IsValid(std::string* error) const;
 };

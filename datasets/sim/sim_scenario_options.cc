@@ -206,10 +206,19 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
           "cx, cy error bound [px]");
   v.Field("camera.nominal_distortion_error", camera_options.nominal_distortion_error,
           "distortion error bound (relative)");
-  v.Field("camera.nominal_translation_error", camera_options.nominal_translation_error_m,
-          "T_b_c translation error bound [m]");
-  v.Field("camera.nominal_rotation_error", camera_options.nominal_rotation_error_rad,
-          "T_b_c rotation error bound [rad]");
+  v.Field("camera.mount_translation_error", camera_options.mount_translation_error_m,
+          "true T_b_c: per-seed translation draw bound per B axis [m]");
+  v.Field("camera.mount_rotation_error", camera_options.mount_rotation_error_rad,
+          "true T_b_c: per-seed rotation draw bound per camera axis [rad]");
+  v.Field("camera.mount_dx", camera_options.mount_offset_m.x(), "true T_b_c: translation offset, B x [m]");
+  v.Field("camera.mount_dy", camera_options.mount_offset_m.y(), "true T_b_c: translation offset, B y [m]");
+  v.Field("camera.mount_dz", camera_options.mount_offset_m.z(), "true T_b_c: translation offset, B z [m]");
+  v.Field("camera.mount_rx", camera_options.mount_offset_rad.x(),
+          "true T_b_c: rotation about camera x [rad]");
+  v.Field("camera.mount_ry", camera_options.mount_offset_rad.y(),
+          "true T_b_c: rotation about camera y [rad]");
+  v.Field("camera.mount_rz", camera_options.mount_offset_rad.z(),
+          "true T_b_c: rotation about camera z [rad]");
   v.Field("camera.nominal_td_error", camera_options.nominal_td_error_s, "td error bound [s]");
   // Scene.
   v.Field("scene", scene.kind, "what the camera sees: ground, chessboard, obstacles, line");

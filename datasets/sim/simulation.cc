@@ -262,8 +262,12 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
   std::unique_ptr<SimCamera> camera;
   const Rigid3d T_w_b0(Eigen::Quaterniond::Identity(), motion->initial_body_position());
   const bool has_camera = options.camera != "none";
-  const Rigid3d T_b_c = has_camera || options.mocap_chessboard ? robot.T_b_c() : Rigid3d();
-  RenderScene scene = MakeSimScene(options.scene, T_w_b0 * T_b_c, seed);
+  // The scene is laid out from the described mount (the same scene whatever the draw); the
+  // camera looks through the true one (SimCameraOptions::mount_*).
+  const Rigid3d T_b_c_described = has_camera || options.mocap_chessboard ? robot.T_b_c() : Rigid3d();
+  const Rigid3d T_b_c =
+      has_camera ? TrueCameraMount(T_b_c_described, options.camera_options, seed) : T_b_c_described;
+  RenderScene scene = MakeSimScene(options.scene, T_w_b0 * T_b_c_described, seed);
   for (const SlipperyMat& mat : terrain.mats()) {
     // The mats show as glossy grey-blue sheets on the ground.
     RenderGroundPatch patch;
@@ -280,7 +284,7 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
                                          motion->duration_s(), seed, output.frame_dir);
     ds.info.rates_hz["cam0"] = options.camera_options.rate_hz;
     ds.calibration =
-        NominalCameraCalibration(options.camera_options, intrinsics, T_b_c, seed, ds.calibration);
+        NominalCameraCalibration(options.camera_options, intrinsics, T_b_c_described, seed, ds.calibration);
     ds.truth.calibration =
         TrueCameraCalibration(options.camera_options, intrinsics, T_b_c, *ds.truth.calibration);
   }

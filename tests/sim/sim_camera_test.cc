@@ -117,13 +117,18 @@ TEST(SimCameraInTheLoop, ImagesShowTheSceneAtStampPlusTd) {
   ASSERT_TRUE(d.truth.calibration && d.truth.calibration->camera && d.calibration.camera);
   EXPECT_DOUBLE_EQ(*d.truth.calibration->td_s, -0.15);
   EXPECT_EQ(d.truth.calibration->camera->image_width, 160);
+  // T_b_c: calibration.yaml states the described mount, the truth is the mount as drawn for
+  // this seed, within the draw's bounds (and off it: the draw is not zero).
   const Rigid3d T_b_c = robot.T_b_c();
-  EXPECT_LT((d.truth.calibration->T_b_c->translation - T_b_c.t).norm(), 1e-12);
+  EXPECT_LT((d.calibration.T_b_c->translation - T_b_c.t).norm(), 1e-12);
+  const Eigen::Vector3d dt = d.truth.calibration->T_b_c->translation - T_b_c.t;
+  EXPECT_LE(dt.cwiseAbs().maxCoeff(), options.camera_options.mount_translation_error_m);
+  EXPECT_GT(dt.norm(), 1e-4);
+  const double angle = d.truth.calibration->T_b_c->rotation.angularDistance(T_b_c.q);
+  EXPECT_LE(angle, std::sqrt(3.0) * options.camera_options.mount_rotation_error_rad + 1e-12);
   EXPECT_NE(*d.calibration.td_s, *d.truth.calibration->td_s);
   EXPECT_LE(std::abs(*d.calibration.td_s - *d.truth.calibration->td_s),
             options.camera_options.nominal_td_error_s);
-  EXPECT_LE((d.calibration.T_b_c->translation - T_b_c.t).cwiseAbs().maxCoeff(),
-            options.camera_options.nominal_translation_error_m);
   EXPECT_LE(std::abs(d.calibration.camera->fx / d.truth.calibration->camera->fx - 1.0),
             options.camera_options.nominal_focal_error);
 
@@ -152,8 +157,10 @@ TEST(SimCameraInTheLoop, ImagesShowTheSceneAtStampPlusTd) {
   renderer_options.image_height = 120;
   renderer_options.supersampling = options.camera_options.supersampling;
   const CameraRenderer renderer(camera, renderer_options);
+  // The scene is laid out from the described mount; the camera looks through the true one.
   const RenderScene scene = MakeSimScene(
       options.scene, Rigid3d(Eigen::Quaterniond::Identity(), d.truth.body.front().p_w_b) * T_b_c, 2);
+  const Rigid3d T_b_c_true(d.truth.calibration->T_b_c->rotation, d.truth.calibration->T_b_c->translation);
   auto pose_at = [&](int64_t t_ns) {
     // truth/body.csv is at the physics rate; interpolate as the simulator does.
     const BodyStateSample* a = &d.truth.body.front();
@@ -166,7 +173,8 @@ TEST(SimCameraInTheLoop, ImagesShowTheSceneAtStampPlusTd) {
       }
     }
     const double u = b->t_ns > a->t_ns ? static_cast<double>(t_ns - a->t_ns) / (b->t_ns - a->t_ns) : 0.0;
-    return Rigid3d(a->q_w_b.slerp(u, b->q_w_b).normalized(), a->p_w_b + u * (b->p_w_b - a->p_w_b)) * T_b_c;
+    return Rigid3d(a->q_w_b.slerp(u, b->q_w_b).normalized(), a->p_w_b + u * (b->p_w_b - a->p_w_b)) *
+           T_b_c_true;
   };
   const size_t k = d.frames.size() / 2;  // mid-walk, at full speed
   const CameraFrame& frame = d.frames[k];
@@ -212,6 +220,33 @@ TEST(SimCameraInTheLoop, FramesStreamToAFolderWhenAsked) {
     EXPECT_TRUE(fs::is_regular_file(image.source_png)) << image.source_png;
   }
   fs::remove_all(dir);
+}
+
+// The true mount: the description's T_b_c moved by a per-seed draw within the bounds, the
+// same for the same seed, and exactly the offset when the draw is off (as --set
+// camera.mount_*=... gives it).
+TEST(SimCameraMount, DrawnPerSeedOrSetExactly) {
+  const Rigid3d described = RobotModel::LittleDog().T_b_c();
+  SimCameraOptions o;
+  const Rigid3d a = TrueCameraMount(described, o, 3), b = TrueCameraMount(described, o, 4);
+  EXPECT_LT((TrueCameraMount(described, o, 3).t - a.t).norm(), 1e-15);
+  EXPECT_GT((a.t - b.t).norm(), 1e-4);
+  EXPECT_LE((a.t - described.t).cwiseAbs().maxCoeff(), o.mount_translation_error_m);
+  EXPECT_LE(a.q.angularDistance(described.q), std::sqrt(3.0) * o.mount_rotation_error_rad + 1e-12);
+  o.mount_translation_error_m = 0.0;
+  o.mount_rotation_error_rad = 0.0;
+  o.mount_offset_m = Eigen::Vector3d(0.003, 0.0, -0.002);
+  o.mount_offset_rad = Eigen::Vector3d(0.0, 0.01, 0.0);
+  const Rigid3d set = TrueCameraMount(described, o, 3);
+  EXPECT_LT((set.t - described.t - o.mount_offset_m).norm(), 1e-15);
+  // About the camera's own y axis: R_true = R Exp(dr).
+  const Eigen::Quaterniond turn = described.q.conjugate() * set.q;
+  EXPECT_NEAR(Eigen::AngleAxisd(turn).angle(), 0.01, 1e-12);
+  EXPECT_NEAR(std::abs(Eigen::AngleAxisd(turn).axis().y()), 1.0, 1e-9);
+  o.mount_offset_rad = Eigen::Vector3d(0.0, 0.6, 0.0);
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("mount"), std::string::npos) << error;
 }
 
 TEST(SimCameraInTheLoop, OptionsAreChecked) {

@@ -46,9 +46,11 @@ TEST(SimScenarios, SwayLatencySeesTheWholeChessboard) {
   const SimResult r = RunSimulation(RobotModel::LittleDog(), options, 0);
   ASSERT_GT(r.dataset.frames.size(), 30u);
   const RobotModel robot = RobotModel::LittleDog();
-  const Rigid3d T_w_c0 =
-      Rigid3d(Eigen::Quaterniond::Identity(), r.dataset.truth.body.front().p_w_b) * robot.T_b_c();
-  const RenderScene scene = MakeSimScene(options.scene, T_w_c0, 0);
+  // The scene is laid out from the described mount, the image taken through the true one.
+  const Rigid3d T_w_b0(Eigen::Quaterniond::Identity(), r.dataset.truth.body.front().p_w_b);
+  const StoredTransform& mount = *r.dataset.truth.calibration->T_b_c;
+  const Rigid3d T_w_c0 = T_w_b0 * Rigid3d(mount.rotation, mount.translation);
+  const RenderScene scene = MakeSimScene(options.scene, T_w_b0 * robot.T_b_c(), 0);
   ASSERT_EQ(scene.chessboards.size(), 1u);
   const RenderChessboard& board = scene.chessboards[0];
   const PinholeRadtand camera = FromIntrinsics(*r.dataset.truth.calibration->camera);
