@@ -3,7 +3,8 @@
 # Ceres here (freedog::estimation: state blocks, IMU preintegration, leg-kinematics,
 # leg-velocity and attitude factors, priors, Schur marginalisation, the sliding-window and
 # batch smoother, the fused estimator, the registry of every estimator by name), and the
-# evaluation harness apart from it (evaluation/, freedog::evaluation).
+# evaluation harness apart from it (evaluation/, freedog::evaluation), and the offline
+# calibration estimates on poses (calibration/, freedog::calibration: hand-eye AX = XB, AX = ZB).
 add_subdirectory(odometry)
 
 freedog_add_library(estimation
@@ -31,3 +32,4 @@ freedog_add_library(estimation
 )
 
 add_subdirectory(evaluation)
+add_subdirectory(calibration)

@@ -1,7 +1,8 @@
 # Tests of the factor graph (freedog::estimation); odometry/ and evaluation/ hold those of
-# the libraries beside it.
+# the libraries beside it (calibration/ those of freedog::calibration).
 add_subdirectory(odometry)
 add_subdirectory(evaluation)
+add_subdirectory(calibration)
 
 freedog_add_test(estimation_state_blocks_test
   SOURCES state_blocks_test.cc

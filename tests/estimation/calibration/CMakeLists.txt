@@ -1,0 +1,25 @@
+# Tests of freedog::calibration (estimation/calibration/).
+find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
+
+# Where real recordings live; the tests that read them skip when the folder is absent. The
+# environment variable of the same name overrides it at run time.
+set(FREEDOG_REALDATA_DIR "${CMAKE_SOURCE_DIR}/../shared/realdata" CACHE PATH
+    "Folder holding real datasets (tabb-rwhe-dataset1/ ...) for the real-data tests")
+
+# Closed forms, refinement, Jacobians, covariance, unobservable input, pose-file readers.
+freedog_add_test(calibration_hand_eye_test
+  SOURCES hand_eye_test.cc
+  DEPS freedog::calibration Ceres::ceres)
+
+# OpenCV's hand-eye protocol (reimplemented), ours against cv::calibrateHandEye's five methods
+# and cv::calibrateRobotWorldHandEye's two.
+freedog_add_test(calibration_hand_eye_opencv_protocol_test
+  SOURCES hand_eye_opencv_protocol_test.cc
+  DEPS freedog::calibration ${OpenCV_LIBS})
+
+# Amy Tabb's robot-world hand-eye dataset 1 (skips without it).
+freedog_add_test(calibration_hand_eye_tabb_test
+  SOURCES hand_eye_tabb_test.cc
+  DEPS freedog::calibration)
+target_compile_definitions(calibration_hand_eye_tabb_test PRIVATE
+  FREEDOG_REALDATA_DIR="${FREEDOG_REALDATA_DIR}")
