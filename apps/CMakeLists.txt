@@ -13,7 +13,7 @@ freedog_add_app(freedog-sim freedog_sim.cc
   DEPS freedog::sim freedog::datasets freedog::kinematics)
 
 freedog_add_app(freedog-calibrate freedog_calibrate.cc
-  DEPS freedog::vision freedog::datasets freedog::kinematics)
+  DEPS freedog::vision freedog::calibration freedog::datasets freedog::kinematics)
 
 freedog_add_app(freedog-bench freedog_bench.cc
   DEPS freedog::evaluation freedog::estimation freedog::sim freedog::datasets freedog::kinematics)

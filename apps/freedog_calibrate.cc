@@ -2,16 +2,24 @@
 //
 //   freedog-calibrate intrinsics --images DIR|GLOB --board 9x6 --square 0.025 --out camera.yaml
 //   freedog-calibrate intrinsics --dataset DIR ...         (the dataset's cam0/ stills)
+//   freedog-calibrate hand-eye --body-poses FILE --camera-poses FILE [--model ax=xb|ax=zb]
+//                              [--format freedog|tabb] --out hand_eye.yaml
 //
-// The intrinsics are written as OpenCV FileStorage YAML with the key names of OpenCV's
+// hand-eye solves AX = XB or AX = ZB (estimation/calibration/hand_eye.h) from paired body and
+// camera poses and writes the transforms with their 1σ as YAML. The intrinsics are written
+// as OpenCV FileStorage YAML with the key names of OpenCV's
 // calibration sample (samples/cpp/calibration.cpp), so OpenCV tools read them unchanged.
 // The file is written only on success, and atomically (temporary file + rename), so a
 // failed run never leaves a half-written or stale-looking result.
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <initializer_list>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -19,12 +27,16 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets/atomic_file.h"
 #include "datasets/dataset.h"
 #include "datasets/dataset_error.h"
+#include "datasets/number_format.h"
+#include "estimation/calibration/hand_eye.h"
+#include "estimation/calibration/hand_eye_io.h"
 #include "vision/camera_model.h"
 #include "vision/intrinsic_calibration.h"
 
@@ -209,6 +221,179 @@ int RunIntrinsics(const IntrinsicsArgs& args) {
   return 0;
 }
 
+// ---- hand-eye ----
+
+constexpr char kHandEyeHelp[] = R"(Pose files (--format freedog, the default): one pose per line,
+    stop px py pz qw qx qy qz
+  stop: an integer key (stop index or t_ns) pairing the two files; p in metres; q a unit
+  quaternion (w first); separated by spaces, tabs or commas; '#' starts a comment.
+  --body-poses holds T_w_b, the body (gripper) pose in the world (robot base): it maps body
+  coordinates into the world, p_w = T_w_b p_b. --camera-poses holds T_c_t, the target (board)
+  pose in the camera, p_c = T_c_t p_t. Both files must list the same stops.
+--format tabb: Amy Tabb's robot-world hand-eye files, --body-poses robot_cali.txt (count, then
+  4x4 row-major B_i = T_gripper_base, mm) and --camera-poses cali.txt (count, then per image:
+  name, K, R, t in mm of T_camera_board, 8 distortion numbers), paired in file order.
+--model ax=xb (eye-in-hand): X = T_b_c, the camera in the body frame (also T_w_t, the target in
+  the world). --model ax=zb (robot-world, A_i X = Z B_i with A_i = T_c_t, B_i = T_b_w):
+  X = T_t_w (world in the target frame) and Z = T_c_b (body in the camera frame).
+The YAML holds each transform as a 4x4, translation [m] and quaternion (w x y z), the 1 sigma of
+its translation [m] and rotation [rad, as Exp(d) R in the frame it maps into], scaled by the
+a-posteriori variance factor; the residual medians of A_i X = Z B_i; the number of stops. On any
+failure nothing is written.
+)";
+
+struct HandEyeArgs {
+  std::string body_poses;
+  std::string camera_poses;
+  std::string model = "ax=xb";
+  std::string format = "freedog";
+  std::string out;
+  freedog::HandEyeOptions options;
+};
+
+std::string Numbers(std::initializer_list<double> values) {
+  std::string text = "[";
+  bool first = true;
+  for (double v : values) {
+    text += (first ? "" : ", ") + freedog::FormatDouble(v);
+    first = false;
+  }
+  return text + "]";
+}
+
+std::string TransformYaml(const std::string& name, const std::string& role, const std::string& meaning,
+                          const freedog::Rigid3d& T, const freedog::TransformSigma& sigma, bool have_sigma) {
+  std::ostringstream out;
+  const Eigen::Matrix4d M = T.Matrix();
+  out << "  " << name << ":  # " << meaning << "\n";
+  out << "    role: " << role << "\n";
+  out << "    matrix:\n";
+  for (int r = 0; r < 4; ++r) out << "      - " << Numbers({M(r, 0), M(r, 1), M(r, 2), M(r, 3)}) << "\n";
+  out << "    translation: " << Numbers({T.t.x(), T.t.y(), T.t.z()}) << "  # m\n";
+  out << "    quaternion_wxyz: " << Numbers({T.q.w(), T.q.x(), T.q.y(), T.q.z()}) << "\n";
+  if (have_sigma) {
+    out << "    translation_sigma: "
+        << Numbers({sigma.translation.x(), sigma.translation.y(), sigma.translation.z()})
+        << "  # m, 1 sigma\n";
+    out << "    rotation_sigma: " << Numbers({sigma.rotation.x(), sigma.rotation.y(), sigma.rotation.z()})
+        << "  # rad, 1 sigma\n";
+  }
+  return out.str();
+}
+
+// A YAML single-quoted scalar ('' stands for ').
+std::string Quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string Fixed(double value, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
+  return buffer;
+}
+
+std::string TransformReport(const std::string& name, const freedog::Rigid3d& T,
+                            const freedog::TransformSigma& s, bool have_sigma) {
+  const Eigen::AngleAxisd aa(T.q);
+  std::ostringstream out;
+  out << "  " << name << ": t = [" << Fixed(T.t.x(), 4) << ", " << Fixed(T.t.y(), 4) << ", "
+      << Fixed(T.t.z(), 4) << "] m";
+  if (have_sigma) out << " (1 sigma " << Fixed(s.translation.norm() * 1e3, 2) << " mm)";
+  out << ", rotation " << Fixed(aa.angle() * 180.0 / M_PI, 3) << " deg about [" << Fixed(aa.axis().x(), 3)
+      << ", " << Fixed(aa.axis().y(), 3) << ", " << Fixed(aa.axis().z(), 3) << "]";
+  if (have_sigma) out << " (1 sigma " << Fixed(s.rotation.norm() * 180.0 / M_PI, 3) << " deg)";
+  return out.str() + "\n";
+}
+
+int RunHandEye(const HandEyeArgs& args) {
+  if (args.model != "ax=xb" && args.model != "ax=zb")
+    throw UserError{"--model '" + args.model + "': expected ax=xb or ax=zb"};
+  if (args.format != "freedog" && args.format != "tabb")
+    throw UserError{"--format '" + args.format + "': expected freedog or tabb"};
+  std::string error;
+  if (!args.options.IsValid(&error)) throw UserError{error};
+  // Body poses as T_w_b, camera poses as T_c_t, in stop order.
+  std::vector<freedog::Rigid3d> T_w_b, T_c_t;
+  try {
+    if (args.format == "freedog") {
+      freedog::PairPoseLists(freedog::ReadPoseList(args.body_poses), args.body_poses,
+                             freedog::ReadPoseList(args.camera_poses), args.camera_poses, &T_w_b, &T_c_t);
+    } else {
+      for (const freedog::Rigid3d& T_b_w : freedog::ReadTabbRobotPoses(args.body_poses)) {
+        T_w_b.push_back(T_b_w.Inverse());
+      }
+      T_c_t = freedog::ReadTabbCameraPoses(args.camera_poses);
+    }
+  } catch (const freedog::HandEyeIoError& e) {
+    throw UserError{e.what()};
+  }
+  freedog::HandEyeResult result;
+  const bool xb = args.model == "ax=xb";
+  std::vector<freedog::Rigid3d> A, B;  // as the residual statistics pose them
+  try {
+    if (xb) {
+      result = freedog::CalibrateHandEyeAXXB(T_w_b, T_c_t, args.options);
+    } else {
+      std::vector<freedog::Rigid3d> T_b_w;
+      for (const freedog::Rigid3d& T : T_w_b) T_b_w.push_back(T.Inverse());
+      result = freedog::CalibrateHandEyeAXZB(T_c_t, T_b_w, args.options);
+    }
+  } catch (const freedog::HandEyeError& e) {
+    throw UserError{std::string("calibration failed: ") + e.what()};
+  }
+  const bool sigma = result.covariance_ok;
+  const std::string x_name = xb ? "T_b_c" : "T_t_w", z_name = xb ? "T_w_t" : "T_c_b";
+  const std::string x_meaning = xb ? "X: the camera in the body frame, p_b = T_b_c p_c"
+                                   : "X: the world in the target frame, p_t = T_t_w p_w";
+  const std::string z_meaning =
+      xb ? "the target in the world, p_w = T_w_t p_t" : "Z: the body in the camera frame, p_c = T_c_b p_b";
+  std::ostringstream yaml;
+  yaml << "# freedog-calibrate hand-eye, " << LocalTime() << "\n";
+  yaml << "model: " << args.model << "\n";
+  yaml << "format: " << args.format << "\n";
+  yaml << "body_poses: " << Quoted(args.body_poses) << "\n";
+  yaml << "camera_poses: " << Quoted(args.camera_poses) << "\n";
+  yaml << "stops: " << result.num_stops << "\n";
+  yaml << "transforms:\n";
+  yaml << TransformYaml(x_name, "X", x_meaning, result.X, result.X_sigma, sigma);
+  yaml << TransformYaml(z_name, xb ? "target" : "Z", z_meaning, result.Z, result.Z_sigma, sigma);
+  const freedog::HandEyeResidualStats& r = result.residuals;
+  yaml << "residuals:  # of A_i X = Z B_i over the stops"
+       << (xb ? " (T_w_b X = T_w_t T_t_c: the camera in the world, two ways)\n" : "\n");
+  yaml << "  translation_median_m: " << freedog::FormatDouble(r.translation_median_m) << "\n";
+  yaml << "  translation_max_m: " << freedog::FormatDouble(r.translation_max_m) << "\n";
+  yaml << "  rotation_median_rad: " << freedog::FormatDouble(r.rotation_median_rad) << "\n";
+  yaml << "  rotation_max_rad: " << freedog::FormatDouble(r.rotation_max_rad) << "\n";
+  yaml << "sigma_scaled_by_variance_factor: " << (args.options.scale_covariance ? "true" : "false") << "\n";
+  yaml << "variance_factor: " << freedog::FormatDouble(result.variance_factor) << "\n";
+  yaml << "covariance_ok: " << (sigma ? "true" : "false") << "\n";
+  const freedog::HandEyeOptions& o = args.options;
+  yaml << "options:\n";
+  yaml << "  camera_rotation_sigma_rad: " << freedog::FormatDouble(o.camera_rotation_sigma_rad) << "\n";
+  yaml << "  camera_translation_sigma_m: " << freedog::FormatDouble(o.camera_translation_sigma_m) << "\n";
+  yaml << "  body_rotation_sigma_rad: " << freedog::FormatDouble(o.body_rotation_sigma_rad) << "\n";
+  yaml << "  body_translation_sigma_m: " << freedog::FormatDouble(o.body_translation_sigma_m) << "\n";
+  yaml << "  huber_scale: " << freedog::FormatDouble(o.huber_scale) << "\n";
+  try {
+    freedog::WriteTextFileAtomically(yaml.str(), args.out);
+  } catch (const std::runtime_error& e) {
+    throw UserError{e.what()};
+  }
+  std::ostringstream report;
+  report << "Hand-eye calibration (" << args.model << "), " << result.num_stops << " stops\n";
+  report << TransformReport(x_name, result.X, result.X_sigma, sigma);
+  report << TransformReport(z_name, result.Z, result.Z_sigma, sigma);
+  report << "residual of A_i X = Z B_i: median " << Fixed(r.translation_median_m * 1e3, 2) << " mm (max "
+         << Fixed(r.translation_max_m * 1e3, 2) << "), " << Fixed(r.rotation_median_rad * 180.0 / M_PI, 3)
+         << " deg (max " << Fixed(r.rotation_max_rad * 180.0 / M_PI, 3) << ")\n";
+  report << "variance factor " << Fixed(result.variance_factor, 3)
+         << (sigma ? "" : " (covariance unavailable: no sigma written)") << "\n";
+  std::cout << report.str() << "wrote " << args.out << "\n";
+  return 0;
+}
+
 int NotImplemented(const std::string& name) {
   std::cerr << "freedog-calibrate " << name << ": not implemented yet\n";
   return 2;
@@ -218,7 +403,8 @@ int NotImplemented(const std::string& name) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "freedog-calibrate: offline batch calibration of the camera (intrinsics, extrinsics, latency)"};
+      "freedog-calibrate: offline batch calibration of the camera (intrinsics, hand-eye, extrinsics, "
+      "latency)"};
   app.require_subcommand(1);
 
   IntrinsicsArgs intrinsics;
@@ -237,6 +423,41 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cmd_intrinsics->add_option("--out", intrinsics.out, "output YAML (OpenCV FileStorage)")->required();
 
+  HandEyeArgs hand_eye;
+  CLI::App* cmd_hand_eye = app.add_subcommand(
+      "hand-eye", "hand-eye calibration from paired body and camera poses (AX = XB or AX = ZB)");
+  cmd_hand_eye
+      ->add_option("--body-poses", hand_eye.body_poses,
+                   "body (gripper) poses T_w_b, or Tabb's robot_cali.txt")
+      ->required();
+  cmd_hand_eye
+      ->add_option("--camera-poses", hand_eye.camera_poses,
+                   "target poses in the camera T_c_t, or Tabb's cali.txt")
+      ->required();
+  cmd_hand_eye->add_option("--model", hand_eye.model, "ax=xb (eye-in-hand) or ax=zb (robot-world)")
+      ->capture_default_str();
+  cmd_hand_eye->add_option("--format", hand_eye.format, "pose files: freedog or tabb")->capture_default_str();
+  cmd_hand_eye
+      ->add_option("--camera-rotation-sigma", hand_eye.options.camera_rotation_sigma_rad,
+                   "1 sigma of a camera pose's rotation [rad]")
+      ->capture_default_str();
+  cmd_hand_eye
+      ->add_option("--camera-translation-sigma", hand_eye.options.camera_translation_sigma_m,
+                   "1 sigma of a camera pose's translation [m]")
+      ->capture_default_str();
+  cmd_hand_eye
+      ->add_option("--body-rotation-sigma", hand_eye.options.body_rotation_sigma_rad,
+                   "1 sigma of a body pose's rotation [rad]")
+      ->capture_default_str();
+  cmd_hand_eye
+      ->add_option("--body-translation-sigma", hand_eye.options.body_translation_sigma_m,
+                   "1 sigma of a body pose's translation [m]")
+      ->capture_default_str();
+  cmd_hand_eye->add_option("--huber", hand_eye.options.huber_scale, "Huber loss scale in sigmas (0: off)")
+      ->capture_default_str();
+  cmd_hand_eye->add_option("--out", hand_eye.out, "output YAML")->required();
+  cmd_hand_eye->footer(kHandEyeHelp);
+
   CLI::App* cmd_extrinsics =
       app.add_subcommand("extrinsics", "body-to-camera extrinsic T_b_c (not implemented yet)");
   CLI::App* cmd_latency = app.add_subcommand("latency", "camera latency td (not implemented yet)");
@@ -250,6 +471,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*cmd_intrinsics) return RunIntrinsics(intrinsics);
+    if (*cmd_hand_eye) return RunHandEye(hand_eye);
     if (*cmd_extrinsics) return NotImplemented("extrinsics");
     if (*cmd_latency) return NotImplemented("latency");
     if (*cmd_all) return NotImplemented("all");

@@ -23,3 +23,11 @@ freedog_add_test(calibration_hand_eye_tabb_test
   DEPS freedog::calibration)
 target_compile_definitions(calibration_hand_eye_tabb_test PRIVATE
   FREEDOG_REALDATA_DIR="${FREEDOG_REALDATA_DIR}")
+
+# freedog-calibrate hand-eye as a process: a good run, bad input (message, no output file).
+freedog_add_test(calibration_freedog_calibrate_hand_eye_test
+  SOURCES freedog_calibrate_hand_eye_test.cc
+  DEPS freedog::calibration yaml-cpp)
+target_compile_definitions(calibration_freedog_calibrate_hand_eye_test PRIVATE
+  FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
+add_dependencies(calibration_freedog_calibrate_hand_eye_test freedog-calibrate)
