@@ -14,14 +14,14 @@
 // (HAND_EYE_PROTOCOL_SEED), 0–2 of 100 trials there end 25–33 mm off, 3.3–4.5 σ under the
 // covariance we report (1σ ≈ 11–16 mm for those draws), as often as 100 draws of χ²(3)
 // predict; the 180° setting stays under 13 mm on all of them. So besides the bound, each
-// trial's error must be explained by its reported covariance (under 6 σ), which holds for
-// any seed.
+// trial's error must be explained by its reported covariance (under 6 σ; the largest on
+// seeds 1–10 was 4.6 σ), a bound that does not hinge on the draw.
 //
-// Measured (Release, seeds as below): median rotation / translation error, failures of 100:
+// Measured (Release, the seeds below): median rotation / translation error, failures of 100:
 //   5–45°:  ours 1.75 mrad / 9.1 mm, 0; cv Tsai 3.25 / 12.6, 5; Park 3.32 / 12.7, 5;
 //           Horaud 3.29 / 12.7, 5; Andreff 2.69 / 13.3, 7; Daniilidis 2.69 / 12.4, 7.
-//   5–180°: ours 1.02 mrad / 3.3 mm, 0; cv Tsai 66 / 22, 91; Park 1.29 / 4.8, 0;
-//           Horaud and Andreff about Park's, 0; Daniilidis 37 / 240, 90.
+//   5–180°: ours 1.03 mrad / 3.4 mm, 0; cv Tsai 54 / 21, 81; Park 1.35 / 4.4, 0;
+//           Horaud 1.48 / 4.4, 0; Andreff 1.65 / 4.5, 0; Daniilidis 37 / 316, 88.
 // (Re-measured figures are in docs/architecture.md, "Hand-eye calibration".)
 #include <algorithm>
 #include <cmath>
@@ -131,8 +131,8 @@ void RunProtocol(const char* label, double max_gripper_angle, uint64_t seed) {
     const Trial trial = DrawTrial(rng, max_gripper_angle);
     const HandEyeResult r = CalibrateHandEyeAXXB(trial.T_base_g, trial.T_c_t);
     ours.Add(r.X, trial.X);
-    // Whatever the seed: the error is explained by the reported covariance (a solver that
-    // stopped early or converged elsewhere would be tens of σ off).
+    // The error must be explained by the reported covariance (a solver that stopped early or
+    // converged elsewhere would be tens of σ off).
     const Eigen::Vector3d e = r.X.t - trial.X.t;
     const Eigen::Matrix3d C = r.X_covariance.bottomRightCorner<3, 3>();
     max_mahalanobis = std::max(max_mahalanobis, std::sqrt(e.dot(C.ldlt().solve(e))));
