@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "kinematics/rotation.h"
+#include "tests/run_tool.h"
 #include "vision/chessboard_detector.h"
 
 namespace freedog {
@@ -66,15 +67,7 @@ class FreedogCalibrateTest : public ::testing::Test {
 
   // Runs the tool with `args`; returns the exit status and fills `output` (stdout + stderr).
   int Run(const std::string& args, std::string* output = nullptr) {
-    const fs::path log = dir_ / "log.txt";
-    const std::string command =
-        std::string(FREEDOG_CALIBRATE_BIN) + " " + args + " > " + log.string() + " 2>&1";
-    const int status = std::system(command.c_str());
-    std::ifstream in(log);
-    std::stringstream text;
-    text << in.rdbuf();
-    if (output) *output = text.str();
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return RunTool(std::string(FREEDOG_CALIBRATE_BIN) + " " + args, dir_ / "log.txt", output);
   }
 
   fs::path dir_;

@@ -18,6 +18,7 @@
 
 #include "estimation/calibration/hand_eye_io.h"
 #include "tests/estimation/calibration/hand_eye_test_poses.h"
+#include "tests/run_tool.h"
 
 namespace freedog {
 namespace {
@@ -47,15 +48,7 @@ class FreedogCalibrateHandEyeTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   int Run(const std::string& args, std::string* output = nullptr) {
-    const fs::path log = dir_ / "log.txt";
-    const std::string command =
-        std::string(FREEDOG_CALIBRATE_BIN) + " " + args + " > " + log.string() + " 2>&1";
-    const int status = std::system(command.c_str());
-    std::ifstream in(log);
-    std::stringstream text;
-    text << in.rdbuf();
-    if (output) *output = text.str();
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return RunTool(std::string(FREEDOG_CALIBRATE_BIN) + " " + args, dir_ / "log.txt", output);
   }
   std::string Files(const std::string& body = "body.txt", const std::string& camera = "camera.txt") const {
     return " --body-poses " + (dir_ / body).string() + " --camera-poses " + (dir_ / camera).string();
