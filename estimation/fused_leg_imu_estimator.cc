@@ -43,6 +43,8 @@ LegFrontEndOptions LegOptions(const FusedLegImuOptions& o) {
   legs.slip_release_sigma = o.slip_release_sigma;
   legs.loss = o.window.leg_loss;
   legs.loss_scale = o.window.leg_loss_scale;
+  legs.flank_tracking = o.flank_tracking;
+  legs.learn_backlash = o.learn_backlash;
   return legs;
 }
 

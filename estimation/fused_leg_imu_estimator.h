@@ -112,6 +112,12 @@ struct FusedLegImuOptions {
   // and the pose covariances; about 1 MB per minute) for trajectory() and the benchmark.
   // Off, only the newest entry of each is kept, so an online process runs in flat memory.
   bool record_history = true;
+  // Gear flanks tracked and held (BacklashFlankTracker), each joint's backlash width learned
+  // from its switch steps in stance. Off, each tick's torque alone decides the flank. On
+  // trot_straight seeds 0-9 the fused error went 3.16 -> 0.89 cm (lateral drift from the
+  // hip-roll joints, whose torques sit near zero); the crawl 2.63 -> 1.88 cm (seeds 0-4).
+  bool flank_tracking = true;
+  bool learn_backlash = true;
   // Pose covariance (ceres::Covariance) is computed every this many nodes (0: never).
   int covariance_every_nodes = 10;
 
@@ -148,6 +154,8 @@ struct FusedLegImuOptions {
             "joint step that leaves a leg out of the velocity factor [rad]");
     v.Field("slip_release_sigma", slip_release_sigma, "whitened leg residual that releases a foothold");
     v.Field("record_history", record_history, "keep the per-tick output history");
+    v.Field("flank_tracking", flank_tracking, "track and hold each gear flank between switches");
+    v.Field("learn_backlash", learn_backlash, "learn each joint's backlash width from its flank switches");
     v.Field("covariance_every_nodes", covariance_every_nodes,
             "pose covariance every this many nodes (0: never)");
   }

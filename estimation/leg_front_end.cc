@@ -55,6 +55,13 @@ void LegFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* healt
   jump_tau_after_ = jump_tau_before_;
   tau_history_.clear();
   previous_step_ = Eigen::VectorXd::Zero(robot_->num_joints());
+  BacklashFlankTrackerOptions flank_options;
+  flank_options.backlash_rad = leg_noise_.backlash_rad;
+  flank_options.spread = leg_noise_.backlash_spread;
+  flank_options.resolution_rad = leg_noise_.encoder_resolution_rad;
+  flank_options.confident_torque_nm = leg_noise_.measured_torque_nm;
+  flank_options.learn_widths = options_.learn_backlash;
+  flanks_ = BacklashFlankTracker(robot_->num_joints(), flank_options);
 }
 
 Eigen::Vector3d LegFrontEnd::LegAngles(const Eigen::VectorXd& q, int leg) const {
@@ -142,6 +149,12 @@ LegFrontEnd::Tick LegFrontEnd::Update(int64_t t_ns, Eigen::VectorXd q, const Eig
   const ContactEstimate& contact =
       contact_detector_.Update(TickContactEvidence(*robot_, contact_detector_.estimate(), cues));
   const FootFlags stance = contact.contact;
+  if (options_.flank_tracking) {
+    std::vector<bool> joint_in_stance(q.size(), false);
+    for (Eigen::Index i = 0; i < q.size(); ++i)
+      joint_in_stance[i] = joint_leg_[i] >= 0 && stance[joint_leg_[i]];
+    flanks_.Update(q, tau_, joint_in_stance);
+  }
 
   // Merge a repaired leg back: an unusable leg keeps its previous angles for the next check.
   Eigen::VectorXd q_keep = q_prev_;
@@ -282,8 +295,14 @@ void LegFrontEnd::ObserveStanceLeg(int k, const Eigen::VectorXd& q, const Rigid3
   const Eigen::Vector3d q_leg = LegAngles(q, k);
   const Eigen::Vector3d tau_leg =
       tau_.size() > 0 ? LegAngles(tau_, k) : Eigen::Vector3d::Constant(std::nan(""));
-  const LegKinematicsMeasurement m =
-      MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
+  LegKinematicsMeasurement m;
+  if (options_.flank_tracking && leg_noise_.backlash_compensation && tau_leg.allFinite()) {
+    Eigen::Vector3d q_link, variance;
+    flanks_.Compensate(q_leg, leg.first_joint_index, &q_link, &variance);
+    m = MakeLegKinematicsMeasurementFromLink(leg, q_link, variance, leg_noise_.foot_sigma_m);
+  } else {
+    m = MakeLegKinematicsMeasurement(leg, q_leg, leg_noise_, &load, tau_leg.allFinite() ? &tau_leg : nullptr);
+  }
   // The foot turns with the link-side angles FK sees (the backlash taken out as for the
   // position), as odometry II's rolling_bc.
   const Eigen::Matrix3d R_w_f = (T_w_b.q * FootPose<double>(leg, m.q_link).q).toRotationMatrix();

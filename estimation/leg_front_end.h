@@ -35,6 +35,7 @@
 #include "estimation/estimator.h"
 #include "estimation/leg_kinematics_factor.h"
 #include "estimation/leg_velocity_factor.h"
+#include "estimation/odometry/backlash_flank_tracker.h"
 #include "estimation/odometry/contact_detection.h"
 #include "estimation/odometry/joint_force_pairing.h"
 #include "estimation/odometry/leg_odometry.h"
@@ -60,6 +61,9 @@ struct LegFrontEndOptions {
   double slip_release_sigma = 8.0;
   SlidingWindowOptions::Loss loss = SlidingWindowOptions::Loss::kHuber;
   double loss_scale = 3.0;
+  // BacklashFlankTracker instead of each tick's torque (FusedLegImuOptions documents them).
+  bool flank_tracking = true;
+  bool learn_backlash = true;
 };
 
 class LegFrontEnd {
@@ -145,8 +149,9 @@ class LegFrontEnd {
   LegNoiseOptions leg_noise_;
   LegVelocityNoiseOptions leg_velocity_noise_;
 
-  Eigen::VectorXd tau_;     // this tick's actuator torques in robot order (empty: none)
-  Eigen::VectorXd q_prev_;  // last finite joint vector
+  Eigen::VectorXd tau_;          // this tick's actuator torques in robot order (empty: none)
+  BacklashFlankTracker flanks_;  // gear flanks and learned widths, robot order
+  Eigen::VectorXd q_prev_;       // last finite joint vector
   int64_t t_prev_ns_ = 0;
   Eigen::VectorXd q_last_;  // last tick's joints and contact (for the closing node)
   FootFlags stance_last_{};

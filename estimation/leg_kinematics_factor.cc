@@ -62,7 +62,6 @@ LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const
                                                       const LegNoiseOptions& noise,
                                                       const Eigen::Vector3d* ground_force_b,
                                                       const Eigen::Vector3d* tau_leg) {
-  LegKinematicsMeasurement m;
   BacklashModel model;
   model.backlash_rad = noise.backlash_rad;
   model.spread = noise.backlash_spread;
@@ -80,11 +79,19 @@ LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const
     q = c.q;
     joint_variance = c.variance;
   }
-  m.q_link = q;
-  m.p_b_f = FootPosition<double>(leg, q);
-  const Eigen::Matrix3d J = FootJacobian<double>(leg, q);
+  return MakeLegKinematicsMeasurementFromLink(leg, q, joint_variance, noise.foot_sigma_m);
+}
+
+LegKinematicsMeasurement MakeLegKinematicsMeasurementFromLink(const LegModel& leg,
+                                                              const Eigen::Vector3d& q_link,
+                                                              const Eigen::Vector3d& joint_variance,
+                                                              double foot_sigma_m) {
+  LegKinematicsMeasurement m;
+  m.q_link = q_link;
+  m.p_b_f = FootPosition<double>(leg, q_link);
+  const Eigen::Matrix3d J = FootJacobian<double>(leg, q_link);
   m.covariance = J * joint_variance.asDiagonal() * J.transpose() +
-                 noise.foot_sigma_m * noise.foot_sigma_m * Eigen::Matrix3d::Identity();
+                 foot_sigma_m * foot_sigma_m * Eigen::Matrix3d::Identity();
   // Sigma^-1 = U^T U with U = L^T from the Cholesky factor of Sigma^-1; r = U e then has
   // unit covariance.
   const Eigen::Matrix3d information = m.covariance.inverse();

@@ -102,6 +102,13 @@ LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const
                                                       const Eigen::Vector3d* ground_force_b = nullptr,
                                                       const Eigen::Vector3d* tau_leg = nullptr);
 
+// FK and covariance at link-side angles already freed of the backlash (e.g. by a
+// BacklashFlankTracker), with their per-joint variances [rad^2].
+LegKinematicsMeasurement MakeLegKinematicsMeasurementFromLink(const LegModel& leg,
+                                                              const Eigen::Vector3d& q_link,
+                                                              const Eigen::Vector3d& joint_variance,
+                                                              double foot_sigma_m);
+
 // A new cost function over [pose (7), foothold (3)] with 3 residuals (state_blocks.h).
 // d_roll_w: rolling displacement of the centre since touchdown, in W.
 ceres::CostFunction* MakeLegKinematicsFactor(const LegKinematicsMeasurement& measurement,

@@ -6,6 +6,7 @@
 freedog_add_library(odometry
   SOURCES
     backlash_compensation.cc
+    backlash_flank_tracker.cc
     contact_cues.cc
     contact_detection.cc
     joint_force_pairing.cc

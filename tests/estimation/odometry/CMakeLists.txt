@@ -4,6 +4,7 @@ freedog_add_test(odometry_models_test
   SOURCES synthetic_crawl.cc joint_velocity_filter_test.cc naive_odometry_test.cc
           rolling_contact_odometry_test.cc kinodynamic_odometry_test.cc odometry_bad_input_test.cc
           backlash_compensation_test.cc
+          backlash_flank_tracker_test.cc
   DEPS freedog::odometry)
 
 freedog_add_test(odometry_contact_test
