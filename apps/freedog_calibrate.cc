@@ -4,6 +4,13 @@
 //   freedog-calibrate intrinsics --dataset DIR ...         (the dataset's cam0/ stills)
 //   freedog-calibrate hand-eye --body-poses FILE --camera-poses FILE [--model ax=xb|ax=zb]
 //                              [--format freedog|tabb] --out hand_eye.yaml
+//   freedog-calibrate extrinsics DATASET [--out T_b_c.yaml] [--board 9x6] [--square 0.03]
+//
+// extrinsics estimates T_b_c from a recording in front of a mocap-tracked chessboard rig
+// (estimation/calibration/extrinsic_calibration.h): the thesis' per-frame RANSAC (§5.2.2),
+// our AX = XB and AX = ZB solvers and OpenCV's seven, side by side in a Markdown table
+// (errors against truth/calibration.yaml when the dataset has one), and writes our AX = XB
+// answer with its 1σ (the same layout as hand-eye's YAML).
 //
 // hand-eye solves AX = XB or AX = ZB (estimation/calibration/hand_eye.h) from paired body and
 // camera poses and writes the transforms with their 1σ as YAML. The intrinsics are written
@@ -19,6 +26,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -35,6 +43,7 @@
 #include "datasets/dataset.h"
 #include "datasets/dataset_error.h"
 #include "datasets/number_format.h"
+#include "estimation/calibration/extrinsic_calibration.h"
 #include "estimation/calibration/hand_eye.h"
 #include "estimation/calibration/hand_eye_io.h"
 #include "vision/camera_model.h"
@@ -394,6 +403,281 @@ int RunHandEye(const HandEyeArgs& args) {
   return 0;
 }
 
+// ---- extrinsics ----
+
+constexpr char kExtrinsicsHelp[] =
+    R"(DATASET: a freedog dataset with cam0/ images of a chessboard, mocap.csv objects "body"
+(T_w_b) and "chessboard" (the board rig, here its corner frame: origin at the first inner
+corner, x along a row, z the normal) and calibration.yaml with the camera intrinsics and td_s
+(mocap is interpolated at t_stamp + td_s). --board/--square default to the freedog-sim
+chessboard scene: 9x6 inner corners; the square from dataset.yaml's notes
+(scene.board_square) when stated, else 0.03 m.
+Methods: the thesis baseline (per-frame T_b_c = T_w_b^-1 T_w_board T_c_board^-1, RANSAC over
+triples, inliers within --inlier-distance, >= 40 % needed, inliers averaged), our AX = XB
+(T_w_b, T_c_board; the board's world pose is estimated too, so a rig offset does not matter)
+and AX = ZB, OpenCV's calibrateHandEye (Tsai, Park, Horaud, Andreff, Daniilidis) and
+calibrateRobotWorldHandEye (Shah, Li). The table gives the errors against
+truth/calibration.yaml when the dataset has one (read only for the report).
+--out: our AX = XB result as YAML (T_b_c and T_w_board with 1 sigma, as hand-eye writes), and
+the Markdown table next to it (same name, .md). Nothing is written on failure.
+)";
+
+struct ExtrinsicsArgs {
+  std::string dataset;
+  std::string out;
+  std::string board;    // empty: 9x6
+  double square = 0.0;  // 0: from the dataset's notes, else 0.03
+  double inlier_distance = freedog::ExtrinsicRansacOptions().inlier_translation_m;
+  bool quiet = false;
+};
+
+// The board square freedog-sim states in dataset.yaml's notes ("scene.board_square=0.03").
+double SquareFromNotes(const std::string& notes) {
+  const std::string key = "scene.board_square=";
+  const size_t at = notes.find(key);
+  if (at == std::string::npos) return 0.0;
+  try {
+    const double value = std::stod(notes.substr(at + key.size()));
+    return value > 0.0 && std::isfinite(value) ? value : 0.0;
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
+freedog::Rigid3d ToRigid(const freedog::StoredTransform& T) {
+  return freedog::Rigid3d(T.rotation.normalized(), T.translation);
+}
+
+std::string ExtrinsicsTable(const std::vector<freedog::ExtrinsicMethodResult>& rows,
+                            const freedog::Rigid3d* truth) {
+  std::ostringstream out;
+  out << "| method | frames | inliers | T_b_c translation [m] | error [mm] | error [deg] | 1σ [mm] | 1σ "
+         "[deg] |\n";
+  out << "|---|---:|---:|---|---:|---:|---:|---:|\n";
+  for (const freedog::ExtrinsicMethodResult& r : rows) {
+    out << "| " << r.method << " | " << r.frames << " | " << (r.inliers >= 0 ? std::to_string(r.inliers) : "")
+        << " | ";
+    if (!r.ok) {
+      std::string why = r.error;
+      std::replace(why.begin(), why.end(), '\n', ' ');
+      std::replace(why.begin(), why.end(), '|', '/');
+      if (why.size() > 80) why = why.substr(0, 77) + "...";
+      out << "failed: " << why << " | | | | |\n";
+      continue;
+    }
+    out << "[" << Fixed(r.T_b_c.t.x(), 4) << ", " << Fixed(r.T_b_c.t.y(), 4) << ", "
+        << Fixed(r.T_b_c.t.z(), 4) << "] | ";
+    if (truth) {
+      double dt = 0.0, dr = 0.0;
+      freedog::TransformError(r.T_b_c, *truth, &dt, &dr);
+      out << Fixed(dt * 1e3, 2) << " | " << Fixed(dr * 180.0 / M_PI, 3) << " | ";
+    } else {
+      out << " | | ";
+    }
+    if (r.have_sigma) {
+      out << Fixed(r.sigma.translation.norm() * 1e3, 2) << " | "
+          << Fixed(r.sigma.rotation.norm() * 180.0 / M_PI, 3) << " |\n";
+    } else {
+      out << " | |\n";
+    }
+  }
+  return out.str();
+}
+
+int RunExtrinsics(const ExtrinsicsArgs& args) {
+  freedog::ReadOptions read;
+  read.read_truth = false;  // calibration must not see the simulator's answer
+  freedog::Dataset dataset;
+  try {
+    dataset = freedog::ReadDataset(args.dataset, read);
+  } catch (const freedog::DatasetError& e) {
+    throw UserError{"cannot read dataset '" + args.dataset + "': " + e.what()};
+  }
+  freedog::ExtrinsicFrameOptions frame_options;
+  if (!args.board.empty()) ParseBoard(args.board, &frame_options.board.cols, &frame_options.board.rows);
+  const double noted_square = SquareFromNotes(dataset.info.notes);
+  frame_options.board.square_size = args.square > 0.0    ? args.square
+                                    : noted_square > 0.0 ? noted_square
+                                                         : 0.03;
+  freedog::ExtrinsicRansacOptions ransac;
+  ransac.inlier_translation_m = args.inlier_distance;
+  std::string error;
+  if (!frame_options.IsValid(&error) || !ransac.IsValid(&error)) throw UserError{error};
+  if (!args.quiet) {
+    std::cerr << "extrinsics: " << dataset.frames.size() << " cam0 frames, board " << frame_options.board.cols
+              << "x" << frame_options.board.rows << " inner corners of "
+              << Fixed(frame_options.board.square_size * 1e3, 1) << " mm, td "
+              << (dataset.calibration.td_s ? Fixed(*dataset.calibration.td_s * 1e3, 1) + " ms" : "missing")
+              << "\n";
+  }
+  int next_report = 0;
+  const freedog::ExtrinsicProgress progress = [&](int done, int total) {
+    if (args.quiet || done < next_report) return;
+    std::cerr << "  detecting the board: " << done << " / " << total << " frames\n";
+    next_report = done + std::max(1, total / 10);
+  };
+  freedog::ExtrinsicFrameStats stats;
+  std::vector<freedog::ExtrinsicFrame> frames;
+  try {
+    frames = freedog::CollectExtrinsicFrames(dataset, frame_options, &stats, progress);
+  } catch (const freedog::ExtrinsicCalibrationError& e) {
+    throw UserError{"dataset '" + args.dataset + "': " + e.what()};
+  }
+  std::ostringstream summary;
+  summary << stats.frames << " frames, board found in " << stats.board_detected << ", PnP rejected "
+          << stats.pnp_rejected << ", mocap missing " << stats.mocap_missing << ", usable " << stats.usable;
+  if (!args.quiet) std::cerr << "  " << summary.str() << "\n";
+  if (stats.usable < 3) {
+    throw UserError{"fewer than 3 usable frames (" + summary.str() +
+                    "): need the board and both mocap objects in at least 3 frames"};
+  }
+
+  std::vector<freedog::Rigid3d> per_frame, T_w_b, T_c_board, T_b_w;
+  for (const freedog::ExtrinsicFrame& f : frames) {
+    per_frame.push_back(f.T_b_c());
+    T_w_b.push_back(f.T_w_b);
+    T_b_w.push_back(f.T_w_b.Inverse());
+    T_c_board.push_back(f.T_c_board);
+  }
+  std::vector<freedog::ExtrinsicMethodResult> rows;
+  {
+    freedog::ExtrinsicMethodResult row;
+    row.method = "thesis RANSAC (§5.2.2)";
+    row.frames = stats.usable;
+    try {
+      const freedog::ExtrinsicRansacResult r = freedog::RansacAverageTransforms(per_frame, ransac);
+      row.ok = true;
+      row.T_b_c = r.T_b_c;
+      row.inliers = static_cast<int>(r.inliers.size());
+      if (!args.quiet) {
+        std::cerr << "  thesis RANSAC: " << r.inliers.size() << " of " << per_frame.size()
+                  << " inliers, scatter " << Fixed(r.translation_rms_m * 1e3, 2) << " mm / "
+                  << Fixed(r.rotation_rms_rad * 180.0 / M_PI, 3) << " deg RMS\n";
+      }
+    } catch (const freedog::ExtrinsicCalibrationError& e) {
+      row.error = e.what();
+    }
+    rows.push_back(row);
+  }
+  // Ours, AX = XB: the answer written. Refusal here (e.g. rotation about one axis only) fails
+  // the run: the other methods would then be as undetermined.
+  freedog::HandEyeOptions hand_eye_options;
+  freedog::HandEyeResult ours;
+  try {
+    if (!args.quiet) std::cerr << "  hand-eye AX = XB on " << T_w_b.size() << " frames\n";
+    ours = freedog::CalibrateHandEyeAXXB(T_w_b, T_c_board, hand_eye_options);
+  } catch (const freedog::HandEyeError& e) {
+    throw UserError{std::string("calibration failed: ") + e.what()};
+  }
+  {
+    freedog::ExtrinsicMethodResult row;
+    row.method = "ours AX=XB (written)";
+    row.ok = true;
+    row.T_b_c = ours.X;
+    row.have_sigma = ours.covariance_ok;
+    row.sigma = ours.X_sigma;
+    row.frames = ours.num_stops;
+    rows.push_back(row);
+  }
+  {
+    freedog::ExtrinsicMethodResult row;
+    row.method = "ours AX=ZB";
+    row.frames = stats.usable;
+    try {
+      // A_i = T_c_board, B_i = T_b_w: X = T_board_w, Z = T_c_b.
+      const freedog::HandEyeResult r = freedog::CalibrateHandEyeAXZB(T_c_board, T_b_w, hand_eye_options);
+      row.ok = true;
+      row.T_b_c = r.Z.Inverse();
+    } catch (const freedog::HandEyeError& e) {
+      row.error = e.what();
+    }
+    rows.push_back(row);
+  }
+  if (!args.quiet) std::cerr << "  OpenCV calibrateHandEye / calibrateRobotWorldHandEye\n";
+  for (const freedog::ExtrinsicMethodResult& row : freedog::OpenCvHandEyeT_b_c(T_w_b, T_c_board))
+    rows.push_back(row);
+  {
+    freedog::ExtrinsicMethodResult row;
+    row.method = "calibration.yaml (as described)";
+    row.ok = dataset.calibration.T_b_c.has_value();
+    if (row.ok) row.T_b_c = ToRigid(*dataset.calibration.T_b_c);
+    if (!row.ok) row.error = "no T_b_c";
+    rows.push_back(row);
+  }
+
+  // The truth, for the report only.
+  std::optional<freedog::Rigid3d> truth;
+  const fs::path truth_path = fs::path(args.dataset) / "truth" / "calibration.yaml";
+  std::error_code ec;
+  if (fs::is_regular_file(truth_path, ec)) {
+    try {
+      const freedog::Calibration c =
+          freedog::ReadCalibrationYaml(truth_path.string(), "truth/calibration.yaml");
+      if (c.T_b_c) truth = ToRigid(*c.T_b_c);
+    } catch (const freedog::DatasetError& e) {
+      std::cerr << "freedog-calibrate: warning: ignoring " << truth_path.string() << ": " << e.what() << "\n";
+    }
+  }
+
+  std::ostringstream report;
+  report << "# freedog-calibrate extrinsics\n\n";
+  report << "Dataset " << args.dataset << " (" << summary.str() << "); board " << frame_options.board.cols
+         << "x" << frame_options.board.rows << " inner corners of "
+         << Fixed(frame_options.board.square_size * 1e3, 1) << " mm; td "
+         << Fixed(*dataset.calibration.td_s * 1e3, 1) << " ms (calibration.yaml). "
+         << (truth ? "Errors against truth/calibration.yaml." : "No truth/calibration.yaml: no errors.")
+         << "\n\n";
+  report << ExtrinsicsTable(rows, truth ? &*truth : nullptr);
+  const freedog::HandEyeResidualStats& r = ours.residuals;
+  report << "\nOurs AX=XB: residual of T_w_b X = T_w_board T_board_c median "
+         << Fixed(r.translation_median_m * 1e3, 2) << " mm (max " << Fixed(r.translation_max_m * 1e3, 2)
+         << "), " << Fixed(r.rotation_median_rad * 180.0 / M_PI, 3) << " deg (max "
+         << Fixed(r.rotation_max_rad * 180.0 / M_PI, 3) << "); variance factor "
+         << Fixed(ours.variance_factor, 3)
+         << (ours.covariance_ok ? "" : " (covariance unavailable: no sigma)") << ".\n";
+
+  if (!args.out.empty()) {
+    const bool sigma = ours.covariance_ok;
+    std::ostringstream yaml;
+    yaml << "# freedog-calibrate extrinsics, " << LocalTime() << "\n";
+    yaml << "model: ax=xb\n";
+    yaml << "dataset: " << Quoted(args.dataset) << "\n";
+    yaml << "board: {cols: " << frame_options.board.cols << ", rows: " << frame_options.board.rows
+         << ", square_size: " << freedog::FormatDouble(frame_options.board.square_size) << "}\n";
+    yaml << "td_s: " << freedog::FormatDouble(*dataset.calibration.td_s)
+         << "  # calibration.yaml, used as given\n";
+    yaml << "stops: " << ours.num_stops << "\n";
+    yaml << "transforms:\n";
+    yaml << TransformYaml("T_b_c", "X", "X: the camera in the body frame, p_b = T_b_c p_c", ours.X,
+                          ours.X_sigma, sigma);
+    yaml << TransformYaml("T_w_t", "target", "the board (corner frame) in the world, p_w = T_w_t p_t", ours.Z,
+                          ours.Z_sigma, sigma);
+    yaml << "residuals:  # of A_i X = Z B_i over the stops (T_w_b X = T_w_t T_t_c: the camera in the world, "
+            "two ways)\n";
+    yaml << "  translation_median_m: " << freedog::FormatDouble(r.translation_median_m) << "\n";
+    yaml << "  translation_max_m: " << freedog::FormatDouble(r.translation_max_m) << "\n";
+    yaml << "  rotation_median_rad: " << freedog::FormatDouble(r.rotation_median_rad) << "\n";
+    yaml << "  rotation_max_rad: " << freedog::FormatDouble(r.rotation_max_rad) << "\n";
+    yaml << "sigma_scaled_by_variance_factor: " << (hand_eye_options.scale_covariance ? "true" : "false")
+         << "\n";
+    yaml << "variance_factor: " << freedog::FormatDouble(ours.variance_factor) << "\n";
+    yaml << "covariance_ok: " << (sigma ? "true" : "false") << "\n";
+    const std::string report_path = fs::path(args.out).replace_extension(".md").string();
+    try {
+      if (report_path != args.out) freedog::WriteTextFileAtomically(report.str(), report_path);
+      freedog::WriteTextFileAtomically(yaml.str(), args.out);
+    } catch (const std::runtime_error& e) {
+      std::error_code ignored;
+      if (report_path != args.out) fs::remove(report_path, ignored);
+      throw UserError{e.what()};
+    }
+    std::cout << report.str() << "wrote " << args.out << " and " << report_path << "\n";
+  } else {
+    std::cout << report.str();
+  }
+  return 0;
+}
+
 int NotImplemented(const std::string& name) {
   std::cerr << "freedog-calibrate " << name << ": not implemented yet\n";
   return 2;
@@ -458,11 +742,23 @@ int main(int argc, char** argv) {
   cmd_hand_eye->add_option("--out", hand_eye.out, "output YAML")->required();
   cmd_hand_eye->footer(kHandEyeHelp);
 
-  CLI::App* cmd_extrinsics =
-      app.add_subcommand("extrinsics", "body-to-camera extrinsic T_b_c (not implemented yet)");
+  ExtrinsicsArgs extrinsics;
+  CLI::App* cmd_extrinsics = app.add_subcommand(
+      "extrinsics", "body-to-camera extrinsic T_b_c from a dataset with a mocap-tracked chessboard rig");
+  cmd_extrinsics->add_option("dataset", extrinsics.dataset, "the dataset folder")->required();
+  cmd_extrinsics->add_option("--out", extrinsics.out, "output YAML (our AX = XB T_b_c with 1 sigma)");
+  cmd_extrinsics->add_option("--board", extrinsics.board, "inner corners COLSxROWS (default 9x6)");
+  cmd_extrinsics->add_option("--square", extrinsics.square,
+                             "square size [m] (default: dataset.yaml's scene.board_square, else 0.03)");
+  cmd_extrinsics
+      ->add_option("--inlier-distance", extrinsics.inlier_distance,
+                   "thesis RANSAC: inlier translation distance [m]")
+      ->capture_default_str();
+  cmd_extrinsics->add_flag("-q,--quiet", extrinsics.quiet, "no progress output");
+  cmd_extrinsics->footer(kExtrinsicsHelp);
   CLI::App* cmd_latency = app.add_subcommand("latency", "camera latency td (not implemented yet)");
   CLI::App* cmd_all = app.add_subcommand("all", "intrinsics, extrinsics and latency (not implemented yet)");
-  for (CLI::App* cmd : {cmd_extrinsics, cmd_latency, cmd_all}) cmd->allow_extras();
+  for (CLI::App* cmd : {cmd_latency, cmd_all}) cmd->allow_extras();
 
   try {
     app.parse(argc, argv);
@@ -472,7 +768,7 @@ int main(int argc, char** argv) {
   try {
     if (*cmd_intrinsics) return RunIntrinsics(intrinsics);
     if (*cmd_hand_eye) return RunHandEye(hand_eye);
-    if (*cmd_extrinsics) return NotImplemented("extrinsics");
+    if (*cmd_extrinsics) return RunExtrinsics(extrinsics);
     if (*cmd_latency) return NotImplemented("latency");
     if (*cmd_all) return NotImplemented("all");
   } catch (const UserError& e) {

@@ -31,3 +31,18 @@ freedog_add_test(calibration_freedog_calibrate_hand_eye_test
 target_compile_definitions(calibration_freedog_calibrate_hand_eye_test PRIVATE
   FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
 add_dependencies(calibration_freedog_calibrate_hand_eye_test freedog-calibrate)
+
+# Extrinsic T_b_c (§5.2.2): mocap interpolation, the thesis' RANSAC averaging with outliers,
+# and a 5 s simulated wiggle_extrinsic on which the baseline, ours and OpenCV's Park recover
+# the true mount.
+freedog_add_test(calibration_extrinsic_test
+  SOURCES extrinsic_calibration_test.cc
+  DEPS freedog::calibration freedog::sim)
+
+# freedog-calibrate extrinsics as a process on bad datasets (message, no output files).
+freedog_add_test(calibration_freedog_calibrate_extrinsics_test
+  SOURCES freedog_calibrate_extrinsics_test.cc
+  DEPS freedog::datasets)
+target_compile_definitions(calibration_freedog_calibrate_extrinsics_test PRIVATE
+  FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
+add_dependencies(calibration_freedog_calibrate_extrinsics_test freedog-calibrate)
