@@ -419,7 +419,8 @@ and AX = ZB, OpenCV's calibrateHandEye (Tsai, Park, Horaud, Andreff, Daniilidis)
 calibrateRobotWorldHandEye (Shah, Li). The table gives the errors against
 truth/calibration.yaml when the dataset has one (read only for the report).
 --out: our AX = XB result as YAML (T_b_c and T_w_board with 1 sigma, as hand-eye writes), and
-the Markdown table next to it (same name, .md). Nothing is written on failure.
+the Markdown table next to it (same name, .md). Nothing is written on failure, nor when
+our AX = XB 1 sigma exceeds --max-sigma / --max-sigma-deg (motion about nearly one axis).
 )";
 
 struct ExtrinsicsArgs {
@@ -428,6 +429,8 @@ struct ExtrinsicsArgs {
   std::string board;    // empty: 9x6
   double square = 0.0;  // 0: from the dataset's notes, else 0.03
   double inlier_distance = freedog::ExtrinsicRansacOptions().inlier_translation_m;
+  double max_sigma_m = 0.02;  // refuse our AX = XB answer beyond these 1σ
+  double max_sigma_deg = 1.0;
   bool quiet = false;
 };
 
@@ -568,6 +571,20 @@ int RunExtrinsics(const ExtrinsicsArgs& args) {
     ours = freedog::CalibrateHandEyeAXXB(T_w_b, T_c_board, hand_eye_options);
   } catch (const freedog::HandEyeError& e) {
     throw UserError{std::string("calibration failed: ") + e.what()};
+  }
+  // A hand-eye answer this uncertain is not a calibration: say why (the motion) rather than
+  // write it. The limits are several times our 1σ on wiggle_extrinsic (2–8 mm, 0.2°).
+  if (ours.covariance_ok && (ours.X_sigma.translation.norm() > args.max_sigma_m ||
+                             ours.X_sigma.rotation.norm() > args.max_sigma_deg * M_PI / 180.0)) {
+    const Eigen::Vector3d spread = freedog::RotationSpread(T_w_b) * 180.0 / M_PI;
+    throw UserError{"calibration failed: the AX = XB answer is undetermined (1 sigma " +
+                    Fixed(ours.X_sigma.translation.norm() * 1e3, 1) + " mm / " +
+                    Fixed(ours.X_sigma.rotation.norm() * 180.0 / M_PI, 2) + " deg, limits " +
+                    Fixed(args.max_sigma_m * 1e3, 1) + " mm / " + Fixed(args.max_sigma_deg, 2) +
+                    " deg): the body rotates " + Fixed(spread(0), 2) +
+                    " deg RMS about its main axis but only " + Fixed(spread(1), 2) + " / " +
+                    Fixed(spread(2), 2) +
+                    " deg about the other two, nearly rotation about one axis only; rotate about more axes"};
   }
   {
     freedog::ExtrinsicMethodResult row;
@@ -753,6 +770,14 @@ int main(int argc, char** argv) {
   cmd_extrinsics
       ->add_option("--inlier-distance", extrinsics.inlier_distance,
                    "thesis RANSAC: inlier translation distance [m]")
+      ->capture_default_str();
+  cmd_extrinsics
+      ->add_option("--max-sigma", extrinsics.max_sigma_m,
+                   "refuse an AX = XB answer whose translation 1 sigma exceeds this [m]")
+      ->capture_default_str();
+  cmd_extrinsics
+      ->add_option("--max-sigma-deg", extrinsics.max_sigma_deg,
+                   "refuse an AX = XB answer whose rotation 1 sigma exceeds this [deg]")
       ->capture_default_str();
   cmd_extrinsics->add_flag("-q,--quiet", extrinsics.quiet, "no progress output");
   cmd_extrinsics->footer(kExtrinsicsHelp);

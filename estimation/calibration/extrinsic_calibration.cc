@@ -335,6 +335,17 @@ std::vector<ExtrinsicMethodResult> OpenCvHandEyeT_b_c(const std::vector<Rigid3d>
   return rows;
 }
 
+Eigen::Vector3d RotationSpread(const std::vector<Rigid3d>& poses) {
+  if (poses.empty()) return Eigen::Vector3d::Zero();
+  std::vector<Eigen::Quaterniond> rotations;
+  for (const Rigid3d& T : poses) rotations.push_back(T.q);
+  const Eigen::Quaterniond mean = AverageRotations(rotations);
+  Eigen::MatrixXd M(poses.size(), 3);
+  for (size_t i = 0; i < poses.size(); ++i)
+    M.row(i) = QuaternionLog<double>(mean.conjugate() * rotations[i].normalized()).transpose();
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues() / std::sqrt(static_cast<double>(poses.size()));
+}
+
 void TransformError(const Rigid3d& estimate, const Rigid3d& truth, double* translation_m,
                     double* rotation_rad) {
   *translation_m = (estimate.t - truth.t).norm();

@@ -169,6 +169,12 @@ struct ExtrinsicMethodResult {
 std::vector<ExtrinsicMethodResult> OpenCvHandEyeT_b_c(const std::vector<Rigid3d>& T_w_b,
                                                       const std::vector<Rigid3d>& T_c_board);
 
+// How the poses' rotations spread about their mean: the singular values (descending, RMS
+// [rad]) of their rotation vectors Log(R̄ᵀ R_i). The second one small means rotation about
+// one axis only, which leaves the camera's rotation about that axis and its offset along it
+// undetermined for hand-eye (Tsai & Lenz 1989), while the per-frame baseline is not affected.
+Eigen::Vector3d RotationSpread(const std::vector<Rigid3d>& poses);
+
 // Translation [m] and rotation [rad] error of `estimate` against `truth`: ‖t − t_true‖ and the
 // angle of R_trueᵀ R.
 void TransformError(const Rigid3d& estimate, const Rigid3d& truth, double* translation_m,

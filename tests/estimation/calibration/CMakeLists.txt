@@ -39,10 +39,11 @@ freedog_add_test(calibration_extrinsic_test
   SOURCES extrinsic_calibration_test.cc
   DEPS freedog::calibration freedog::sim)
 
-# freedog-calibrate extrinsics as a process on bad datasets (message, no output files).
+# freedog-calibrate extrinsics as a process: a short simulated wiggle (YAML and report), bad
+# datasets (message, no output files).
 freedog_add_test(calibration_freedog_calibrate_extrinsics_test
   SOURCES freedog_calibrate_extrinsics_test.cc
-  DEPS freedog::datasets)
+  DEPS freedog::datasets freedog::sim yaml-cpp)
 target_compile_definitions(calibration_freedog_calibrate_extrinsics_test PRIVATE
   FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
 add_dependencies(calibration_freedog_calibrate_extrinsics_test freedog-calibrate)

@@ -1,13 +1,17 @@
-// freedog-calibrate extrinsics, run as a process on bad datasets: each exits with status 1, a
-// message naming what is missing, and writes nothing (neither the YAML nor the report).
+// freedog-calibrate extrinsics, run as a process: on a short simulated wiggle it writes the YAML
+// (T_b_c near the truth, with 1σ) and the Markdown report beside it; on bad datasets it exits
+// with status 1, a message naming what is missing, and writes nothing (neither file).
 #include <chrono>
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "datasets/dataset.h"
 #include "datasets/example_dataset.h"
+#include "datasets/sim/simulation.h"
+#include "kinematics/robot_model.h"
 #include "tests/run_tool.h"
 
 namespace freedog {
@@ -36,8 +40,65 @@ class FreedogCalibrateExtrinsicsTest : public ::testing::Test {
     return output;
   }
 
+  // A short wiggle_extrinsic with calibrated intrinsics and td in calibration.yaml.
+  void WriteWiggle(const fs::path& path, double duration_s, bool yaw_only = false) {
+    SimScenarioOptions options = ScenarioPreset("wiggle_extrinsic");
+    options.oscillation.duration_s = duration_s;
+    options.camera_options.nominal_focal_error = 0.0;
+    options.camera_options.nominal_principal_point_error_px = 0.0;
+    options.camera_options.nominal_distortion_error = 0.0;
+    options.camera_options.nominal_td_error_s = 0.0;
+    if (yaw_only) options.oscillation.amplitude_rad = Eigen::Vector3d(0.0, 0.0, 0.1);
+    WriteDataset(RunSimulation(RobotModel::LittleDog(), options, 0).dataset, path.string());
+  }
+
   fs::path dir_;
 };
+
+// 4 s of wiggle (as calibration_extrinsic_test, which measured ours at 2.5 mm / 0.21° on this
+// seed): the YAML holds T_b_c within 7 mm / 0.6° of the truth, its 1σ, and the report lists
+// every method with its error.
+TEST_F(FreedogCalibrateExtrinsicsTest, WritesTheYamlAndTheReport) {
+  WriteWiggle(dir_ / "ds", 4.0);
+  std::string output;
+  const int status = RunTool(std::string(FREEDOG_CALIBRATE_BIN) + " extrinsics " + (dir_ / "ds").string() +
+                                 " --out " + (dir_ / "out" / "T_b_c.yaml").string(),
+                             dir_ / "log.txt", &output);
+  ASSERT_EQ(status, 0) << output;
+  EXPECT_NE(output.find("detecting the board"), std::string::npos) << output;  // progress
+  EXPECT_NE(output.find("| thesis RANSAC"), std::string::npos) << output;
+  EXPECT_NE(output.find("| OpenCV Daniilidis"), std::string::npos) << output;
+  ASSERT_TRUE(fs::is_regular_file(dir_ / "out" / "T_b_c.md"));
+  const YAML::Node yaml = YAML::LoadFile((dir_ / "out" / "T_b_c.yaml").string());
+  const YAML::Node T = yaml["transforms"]["T_b_c"];
+  ASSERT_TRUE(T) << output;
+  const Calibration truth =
+      ReadCalibrationYaml((dir_ / "ds" / "truth" / "calibration.yaml").string(), "truth");
+  const Eigen::Vector3d t(T["translation"][0].as<double>(), T["translation"][1].as<double>(),
+                          T["translation"][2].as<double>());
+  const Eigen::Quaterniond q(T["quaternion_wxyz"][0].as<double>(), T["quaternion_wxyz"][1].as<double>(),
+                             T["quaternion_wxyz"][2].as<double>(), T["quaternion_wxyz"][3].as<double>());
+  EXPECT_LT((t - truth.T_b_c->translation).norm(), 0.007);
+  EXPECT_LT(Eigen::AngleAxisd(truth.T_b_c->rotation.conjugate() * q).angle(), 0.6 * 3.14159265 / 180.0);
+  EXPECT_GT(T["translation_sigma"][0].as<double>(), 0.0);
+  EXPECT_EQ(yaml["covariance_ok"].as<bool>(), true);
+  // The files are the only ones there (no temporaries left).
+  int files = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir_ / "out"))
+    files += entry.is_regular_file();
+  EXPECT_EQ(files, 2);
+}
+
+// The body only yaws (plus the ~0.7° of tilt the physics adds, enough to pass the hand-eye
+// solver's 2° axis-spread check): AX = XB then lands 83 mm / 18° off with a 1σ of 255 mm /
+// 5.3° (measured), so the tool refuses it and names the motion, while the baseline alone
+// would have been 0.18 mm off; nothing is written.
+TEST_F(FreedogCalibrateExtrinsicsTest, RotationAboutOneAxisIsNamed) {
+  WriteWiggle(dir_ / "ds", 2.0, /*yaw_only=*/true);
+  const std::string output = RunExpectingFailure(dir_ / "ds");
+  EXPECT_NE(output.find("calibration failed"), std::string::npos) << output;
+  EXPECT_NE(output.find("about one axis only"), std::string::npos) << output;
+}
 
 // The example dataset tracks a rig named "board", not "chessboard".
 TEST_F(FreedogCalibrateExtrinsicsTest, NoMocapChessboardIsNamed) {
