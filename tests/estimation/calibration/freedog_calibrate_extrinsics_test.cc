@@ -89,8 +89,8 @@ TEST_F(FreedogCalibrateExtrinsicsTest, WritesTheYamlAndTheReport) {
   EXPECT_EQ(files, 2);
 }
 
-// The body only yaws (plus the ~0.7° of tilt the physics adds, enough to pass the hand-eye
-// solver's 2° axis-spread check): AX = XB then lands 83 mm / 18° off with a 1σ of 255 mm /
+// The body only yaws (2.3° RMS; the physics adds 0.06° / 0.04° RMS about the other axes,
+// enough to pass the hand-eye solver's 2° axis-spread check): AX = XB then lands 83 mm / 18° off with a 1σ of 255 mm /
 // 5.3° (measured), so the tool refuses it and names the motion, while the baseline alone
 // would have been 0.18 mm off; nothing is written.
 TEST_F(FreedogCalibrateExtrinsicsTest, RotationAboutOneAxisIsNamed) {
