@@ -90,9 +90,9 @@ TEST_F(FreedogCalibrateExtrinsicsTest, WritesTheYamlAndTheReport) {
 }
 
 // The body only yaws (2.3° RMS; the physics adds 0.06° / 0.04° RMS about the other axes,
-// enough to pass the hand-eye solver's 2° axis-spread check): AX = XB then lands 83 mm / 18° off with a 1σ of 255 mm /
-// 5.3° (measured), so the tool refuses it and names the motion, while the baseline alone
-// would have been 0.18 mm off; nothing is written.
+// enough to pass the hand-eye solver's 2° axis-spread check): AX = XB then lands 83 mm / 18°
+// off with a 1σ of 255 mm / 5.3° (measured), so the tool refuses it and names the motion,
+// while the baseline alone would have been 0.18 mm off; nothing is written.
 TEST_F(FreedogCalibrateExtrinsicsTest, RotationAboutOneAxisIsNamed) {
   WriteWiggle(dir_ / "ds", 2.0, /*yaw_only=*/true);
   const std::string output = RunExpectingFailure(dir_ / "ds");
