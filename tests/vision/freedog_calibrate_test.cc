@@ -163,7 +163,7 @@ TEST_F(FreedogCalibrateTest, BadInputIsNamed) {
 
 TEST_F(FreedogCalibrateTest, OtherSubcommandsAreNotImplementedYet) {
   std::string output;
-  for (const std::string cmd : {"extrinsics", "latency", "all"}) {
+  for (const std::string cmd : {"latency", "all"}) {
     EXPECT_NE(Run(cmd, &output), 0) << cmd;
     EXPECT_NE(output.find("not implemented yet"), std::string::npos) << output;
   }
