@@ -26,7 +26,6 @@
 #include <filesystem>
 #include <initializer_list>
 #include <iostream>
-#include <optional>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -432,7 +431,52 @@ struct ExtrinsicsArgs {
   double max_sigma_m = 0.02;  // refuse our AX = XB answer beyond these 1σ
   double max_sigma_deg = 1.0;
   bool quiet = false;
+  // Overrides of the dataset's calibration.yaml: the intrinsics `freedog-calibrate
+  // intrinsics` wrote, and the latency td [s]. With the simulator's nominal calibration
+  // (focal +-2 %, td +-20 ms) every method ends further from the true T_b_c than the
+  // described mount; with the true intrinsics and td they reach 0.05-0.4 mm.
+  std::string intrinsics;
+  double td_s = std::nan("");  // NaN: calibration.yaml's
 };
+
+// The camera of an OpenCV FileStorage YAML as `freedog-calibrate intrinsics` writes it
+// (image_width, image_height, camera_matrix, distortion_coefficients).
+freedog::CameraIntrinsics ReadIntrinsicsYaml(const std::string& path) {
+  cv::FileStorage file;
+  try {
+    file.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw UserError{"cannot read intrinsics '" + path + "': " + e.what()};
+  }
+  if (!file.isOpened()) throw UserError{"cannot open intrinsics '" + path + "'"};
+  cv::Mat K, d;
+  int width = 0, height = 0;
+  file["camera_matrix"] >> K;
+  file["distortion_coefficients"] >> d;
+  file["image_width"] >> width;
+  file["image_height"] >> height;
+  if (K.rows != 3 || K.cols != 3) throw UserError{path + ": field 'camera_matrix': missing or not 3x3"};
+  if (d.total() != 4 && d.total() != 5) {
+    throw UserError{path +
+                    ": field 'distortion_coefficients': missing or not 4 or 5 values (k1 k2 p1 p2 [k3])"};
+  }
+  if (width <= 0 || height <= 0)
+    throw UserError{path + ": fields 'image_width', 'image_height': missing or not > 0"};
+  K.convertTo(K, CV_64F);
+  d.convertTo(d, CV_64F);
+  freedog::CameraIntrinsics c;
+  c.image_width = width;
+  c.image_height = height;
+  c.fx = K.at<double>(0, 0);
+  c.fy = K.at<double>(1, 1);
+  c.cx = K.at<double>(0, 2);
+  c.cy = K.at<double>(1, 2);
+  for (size_t i = 0; i < d.total(); ++i) c.distortion.push_back(d.at<double>(static_cast<int>(i)));
+  if (!(c.fx > 0.0) || !(c.fy > 0.0) || !std::isfinite(c.cx) || !std::isfinite(c.cy)) {
+    throw UserError{path + ": field 'camera_matrix': focal lengths must be > 0 and the centre finite"};
+  }
+  return c;
+}
 
 // The board square freedog-sim states in dataset.yaml's notes ("scene.board_square=0.03").
 double SquareFromNotes(const std::string& notes) {
@@ -495,6 +539,21 @@ int RunExtrinsics(const ExtrinsicsArgs& args) {
     dataset = freedog::ReadDataset(args.dataset, read);
   } catch (const freedog::DatasetError& e) {
     throw UserError{"cannot read dataset '" + args.dataset + "': " + e.what()};
+  }
+  if (!args.intrinsics.empty()) {
+    const freedog::CameraIntrinsics camera = ReadIntrinsicsYaml(args.intrinsics);
+    if (dataset.calibration.camera && (dataset.calibration.camera->image_width != camera.image_width ||
+                                       dataset.calibration.camera->image_height != camera.image_height)) {
+      throw UserError{args.intrinsics + ": image size " + std::to_string(camera.image_width) + "x" +
+                      std::to_string(camera.image_height) + " differs from the dataset's " +
+                      std::to_string(dataset.calibration.camera->image_width) + "x" +
+                      std::to_string(dataset.calibration.camera->image_height)};
+    }
+    dataset.calibration.camera = camera;
+  }
+  if (!std::isnan(args.td_s)) {
+    if (!std::isfinite(args.td_s) || std::abs(args.td_s) > 1.0) throw UserError{"--td must be within +-1 s"};
+    dataset.calibration.td_s = args.td_s;
   }
   freedog::ExtrinsicFrameOptions frame_options;
   if (!args.board.empty()) ParseBoard(args.board, &frame_options.board.cols, &frame_options.board.rows);
@@ -765,6 +824,10 @@ int main(int argc, char** argv) {
   cmd_extrinsics->add_option("dataset", extrinsics.dataset, "the dataset folder")->required();
   cmd_extrinsics->add_option("--out", extrinsics.out, "output YAML (our AX = XB T_b_c with 1 sigma)");
   cmd_extrinsics->add_option("--board", extrinsics.board, "inner corners COLSxROWS (default 9x6)");
+  cmd_extrinsics->add_option(
+      "--intrinsics", extrinsics.intrinsics,
+      "camera intrinsics YAML (as `intrinsics --out` writes it) instead of calibration.yaml's");
+  cmd_extrinsics->add_option("--td", extrinsics.td_s, "camera latency td [s] instead of calibration.yaml's");
   cmd_extrinsics->add_option("--square", extrinsics.square,
                              "square size [m] (default: dataset.yaml's scene.board_square, else 0.03)");
   cmd_extrinsics

@@ -2,7 +2,9 @@
 // (T_b_c near the truth, with 1σ) and the Markdown report beside it; on bad datasets it exits
 // with status 1, a message naming what is missing, and writes nothing (neither file).
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -41,13 +43,16 @@ class FreedogCalibrateExtrinsicsTest : public ::testing::Test {
   }
 
   // A short wiggle_extrinsic with calibrated intrinsics and td in calibration.yaml.
-  void WriteWiggle(const fs::path& path, double duration_s, bool yaw_only = false) {
+  // calibrated = false keeps freedog-sim's nominal calibration.yaml (focal +-2 %, td +-20 ms).
+  void WriteWiggle(const fs::path& path, double duration_s, bool yaw_only = false, bool calibrated = true) {
     SimScenarioOptions options = ScenarioPreset("wiggle_extrinsic");
     options.oscillation.duration_s = duration_s;
-    options.camera_options.nominal_focal_error = 0.0;
-    options.camera_options.nominal_principal_point_error_px = 0.0;
-    options.camera_options.nominal_distortion_error = 0.0;
-    options.camera_options.nominal_td_error_s = 0.0;
+    if (calibrated) {
+      options.camera_options.nominal_focal_error = 0.0;
+      options.camera_options.nominal_principal_point_error_px = 0.0;
+      options.camera_options.nominal_distortion_error = 0.0;
+      options.camera_options.nominal_td_error_s = 0.0;
+    }
     if (yaw_only) options.oscillation.amplitude_rad = Eigen::Vector3d(0.0, 0.0, 0.1);
     WriteDataset(RunSimulation(RobotModel::LittleDog(), options, 0).dataset, path.string());
   }
@@ -87,6 +92,57 @@ TEST_F(FreedogCalibrateExtrinsicsTest, WritesTheYamlAndTheReport) {
   for (const fs::directory_entry& entry : fs::directory_iterator(dir_ / "out"))
     files += entry.is_regular_file();
   EXPECT_EQ(files, 2);
+}
+
+// An OpenCV FileStorage YAML of `c`, as `freedog-calibrate intrinsics` writes one.
+void WriteIntrinsics(const CameraIntrinsics& c, const fs::path& path, bool with_matrix = true) {
+  std::ofstream out(path);
+  out << "%YAML:1.0\n---\nimage_width: " << c.image_width << "\nimage_height: " << c.image_height << "\n";
+  out.precision(17);
+  if (with_matrix) {
+    out << "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ " << c.fx << ", 0., "
+        << c.cx << ", 0., " << c.fy << ", " << c.cy << ", 0., 0., 1. ]\n";
+  }
+  out << "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: " << c.distortion.size()
+      << "\n   dt: d\n   data: [ ";
+  for (size_t i = 0; i < c.distortion.size(); ++i) out << (i ? ", " : "") << c.distortion[i];
+  out << " ]\n";
+}
+
+// calibration.yaml as freedog-sim writes it (nominal intrinsics and td), overridden with the
+// intrinsics and latency calibrated first: the same 7 mm / 0.6° as a calibrated dataset
+// (same seed and run as WritesTheYamlAndTheReport), and the report states the td used.
+// Without the overrides the same run ends 15.9 mm / 2.4° off (measured), so the bound tells.
+TEST_F(FreedogCalibrateExtrinsicsTest, IntrinsicsAndTdOverrideTheDatasets) {
+  WriteWiggle(dir_ / "ds", 4.0, /*yaw_only=*/false, /*calibrated=*/false);
+  const Calibration truth =
+      ReadCalibrationYaml((dir_ / "ds" / "truth" / "calibration.yaml").string(), "truth");
+  WriteIntrinsics(*truth.camera, dir_ / "camera.yaml");
+  std::string output;
+  const std::string td = std::to_string(*truth.td_s);
+  const int status = RunTool(std::string(FREEDOG_CALIBRATE_BIN) + " extrinsics " + (dir_ / "ds").string() +
+                                 " --intrinsics " + (dir_ / "camera.yaml").string() + " --td " + td +
+                                 " --out " + (dir_ / "out" / "T_b_c.yaml").string(),
+                             dir_ / "log.txt", &output);
+  ASSERT_EQ(status, 0) << output;
+  char td_ms[32];
+  std::snprintf(td_ms, sizeof(td_ms), "td %.1f ms", *truth.td_s * 1e3);
+  EXPECT_NE(output.find(td_ms), std::string::npos) << output;
+  const YAML::Node T = YAML::LoadFile((dir_ / "out" / "T_b_c.yaml").string())["transforms"]["T_b_c"];
+  const Eigen::Vector3d t(T["translation"][0].as<double>(), T["translation"][1].as<double>(),
+                          T["translation"][2].as<double>());
+  EXPECT_LT((t - truth.T_b_c->translation).norm(), 0.007);
+  // An intrinsics file without its camera matrix is named, and nothing is written.
+  fs::remove_all(dir_ / "out");
+  fs::create_directories(dir_ / "out");
+  WriteIntrinsics(*truth.camera, dir_ / "bad.yaml", /*with_matrix=*/false);
+  const int bad = RunTool(std::string(FREEDOG_CALIBRATE_BIN) + " extrinsics " + (dir_ / "ds").string() +
+                              " --intrinsics " + (dir_ / "bad.yaml").string() + " --out " +
+                              (dir_ / "out" / "T_b_c.yaml").string(),
+                          dir_ / "log.txt", &output);
+  EXPECT_EQ(bad, 1) << output;
+  EXPECT_NE(output.find("'camera_matrix'"), std::string::npos) << output;
+  EXPECT_TRUE(fs::is_empty(dir_ / "out"));
 }
 
 // The body only yaws (2.3° RMS; the physics adds 0.06° / 0.04° RMS about the other axes,
