@@ -56,9 +56,7 @@ void LegFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* healt
   tau_history_.clear();
   previous_step_ = Eigen::VectorXd::Zero(robot_->num_joints());
   BacklashFlankTrackerOptions flank_options;
-  flank_options.backlash_rad = leg_noise_.backlash_rad;
-  flank_options.spread = leg_noise_.backlash_spread;
-  flank_options.resolution_rad = leg_noise_.encoder_resolution_rad;
+  flank_options.gears = leg_noise_.Gears();
   flank_options.confident_torque_nm = leg_noise_.measured_torque_nm;
   flank_options.learn_widths = options_.learn_backlash;
   flanks_ = BacklashFlankTracker(robot_->num_joints(), flank_options);
@@ -202,9 +200,7 @@ void LegFrontEnd::DetectEncoderJumps(int64_t t_ns, Eigen::VectorXd* q, FootFlags
   // threshold.
   const double threshold = options_.max_joint_step_rad;
   const bool torques = tau_.size() == q->size();
-  BacklashModel flank;
-  flank.backlash_rad = leg_noise_.backlash_rad;
-  flank.spread = leg_noise_.backlash_spread;
+  const BacklashModel flank = leg_noise_.Gears();
   const double unknown_flank = (1.0 + flank.spread) * flank.backlash_rad;
   for (int i = 0; i < q->size(); ++i) {
     if (!std::isfinite((*q)[i]) || !std::isfinite(q_prev_[i])) continue;

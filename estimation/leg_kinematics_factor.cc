@@ -50,6 +50,15 @@ bool LegNoiseOptions::IsValid(std::string* error) const {
   return true;
 }
 
+BacklashModel LegNoiseOptions::Gears() const {
+  BacklashModel model;
+  model.backlash_rad = backlash_rad;
+  model.spread = backlash_spread;
+  model.resolution_rad = encoder_resolution_rad;
+  model.torque_sigma_nm = torque_sigma_nm;
+  return model;
+}
+
 LegNoiseOptions LegNoiseOptions::FromCalibration(const Calibration& calibration,
                                                  const LegNoiseOptions& defaults) {
   LegNoiseOptions options = defaults;
@@ -62,11 +71,8 @@ LegKinematicsMeasurement MakeLegKinematicsMeasurement(const LegModel& leg, const
                                                       const LegNoiseOptions& noise,
                                                       const Eigen::Vector3d* ground_force_b,
                                                       const Eigen::Vector3d* tau_leg) {
-  BacklashModel model;
-  model.backlash_rad = noise.backlash_rad;
-  model.spread = noise.backlash_spread;
-  model.resolution_rad = noise.encoder_resolution_rad;
-  if (tau_leg != nullptr && tau_leg->allFinite()) model.torque_sigma_nm = noise.torque_sigma_nm;
+  BacklashModel model = noise.Gears();
+  if (!(tau_leg != nullptr && tau_leg->allFinite())) model.torque_sigma_nm = 0.0;
   Eigen::Vector3d q = q_leg;
   Eigen::Vector3d joint_variance = UncompensatedVariance(3, model);
   const bool measured = tau_leg != nullptr && tau_leg->allFinite();

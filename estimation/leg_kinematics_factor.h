@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 
 #include "datasets/calibration.h"
+#include "estimation/odometry/backlash_compensation.h"
 #include "kinematics/robot_model.h"
 
 namespace freedog {
@@ -81,6 +82,8 @@ struct LegNoiseOptions {
   }
 
   bool IsValid(std::string* error) const;
+  // The gear model these figures describe (width, spread, quantisation; torque_sigma_nm).
+  BacklashModel Gears() const;
   // Takes encoder_resolution and encoder_backlash from calibration.noise when present.
   // `defaults` supplies everything calibration.yaml does not state.
   static LegNoiseOptions FromCalibration(const Calibration& calibration, const LegNoiseOptions& defaults);

@@ -16,8 +16,8 @@ BacklashFlankTracker::BacklashFlankTracker(int joints, const BacklashFlankTracke
 void BacklashFlankTracker::Update(const Eigen::VectorXd& q, const Eigen::VectorXd& tau,
                                   const std::vector<bool>& in_stance) {
   if (q.size() != flank_.size()) return;
-  const double b = options_.backlash_rad;
-  const double smallest = (1.0 - options_.spread) * b;  // the narrowest joint's width
+  const double b = options_.gears.backlash_rad;
+  const double smallest = (1.0 - options_.gears.spread) * b;  // the narrowest joint's width
   const bool torques = tau.size() == q.size();
   for (Eigen::Index i = 0; i < q.size(); ++i) {
     if (!std::isfinite(q[i])) continue;
@@ -58,7 +58,7 @@ bool BacklashFlankTracker::width_learned(int joint) const {
 }
 
 double BacklashFlankTracker::width(int joint) const {
-  if (!width_learned(joint)) return options_.backlash_rad;
+  if (!width_learned(joint)) return options_.gears.backlash_rad;
   std::vector<double> v = widths_[joint];
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
@@ -66,20 +66,18 @@ double BacklashFlankTracker::width(int joint) const {
 
 void BacklashFlankTracker::Compensate(const Eigen::Vector3d& q_motor, int first, Eigen::Vector3d* q_link,
                                       Eigen::Vector3d* variance) const {
-  const double b = options_.backlash_rad;
-  const double quantisation = options_.resolution_rad * options_.resolution_rad / 12.0;
+  const BacklashModel& gears = options_.gears;
+  const double quantisation = gears.resolution_rad * gears.resolution_rad / 12.0;
   *q_link = q_motor;
+  *variance = UncompensatedVariance(3, gears);  // uniform over the whole deadband
   for (int j = 0; j < 3; ++j) {
     const int i = first + j;
-    if (i < 0 || i >= flank_.size() || flank_[i] == 0.0) {
-      (*variance)[j] = quantisation + b * b / 12.0;  // uniform over the whole deadband
-      continue;
-    }
+    if (i < 0 || i >= flank_.size() || flank_[i] == 0.0) continue;
     // The link sits half a width from the motor: uncertain by the learned width's sigma, or
     // by the joint-to-joint spread of the nominal one (uniform within +-spread b / 2).
     const double w = width(i);
     const double width_variance = width_learned(i) ? std::pow(options_.learned_width_sigma_rad, 2)
-                                                   : std::pow(options_.spread * b, 2) / 12.0;
+                                                   : std::pow(gears.spread * gears.backlash_rad, 2) / 12.0;
     (*q_link)[j] -= 0.5 * w * flank_[i];
     (*variance)[j] = quantisation + 0.25 * width_variance;
   }

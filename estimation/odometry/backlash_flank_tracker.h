@@ -27,12 +27,14 @@
 
 #include <Eigen/Core>
 
+#include "estimation/odometry/backlash_compensation.h"
+
 namespace freedog {
 
 struct BacklashFlankTrackerOptions {
-  double backlash_rad = 0.035;   // nominal deadband width b [rad]
-  double spread = 0.3;           // joint-to-joint variation of b, as a fraction (uniform)
-  double resolution_rad = 1e-4;  // encoder quantisation at the joint [rad]
+  // Nominal width b, its joint-to-joint spread and the encoder quantisation
+  // (torque_sigma_nm is not used: the flank is held, not weighed).
+  BacklashModel gears;
   // Torque whose sign is trusted outright [N m] (3 sigma of the simulator's 0.02 N m noise).
   double confident_torque_nm = 0.06;
   // Learn each joint's width from its switch steps in stance.
