@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "datasets/random_stream.h"
+#include "datasets/sim/sim_camera.h"
 #include "kinematics/robot_model.h"
 #include "kinematics/rotation.h"
 
@@ -200,14 +201,9 @@ Dataset MakeChessboardIntrinsicsDataset(const ChessboardScenarioOptions& o,
   d.truth.calibration = truth;
 
   RandomStream nominal_random(o.seed, "chessboard_nominal_camera");
-  PinholeRadtand nominal = o.camera;
-  nominal.fx *= 1.0 + nominal_random.Uniform(-1.0, 1.0) * o.nominal_focal_error;
-  nominal.fy *= 1.0 + nominal_random.Uniform(-1.0, 1.0) * o.nominal_focal_error;
-  nominal.cx += nominal_random.Uniform(-1.0, 1.0) * o.nominal_principal_point_error_px;
-  nominal.cy += nominal_random.Uniform(-1.0, 1.0) * o.nominal_principal_point_error_px;
-  for (double* k : {&nominal.k1, &nominal.k2, &nominal.p1, &nominal.p2, &nominal.k3}) {
-    *k *= 1.0 + nominal_random.Uniform(-1.0, 1.0) * o.nominal_distortion_error;
-  }
+  const PinholeRadtand nominal =
+      PerturbedIntrinsics(o.camera, o.nominal_focal_error, o.nominal_principal_point_error_px,
+                          o.nominal_distortion_error, &nominal_random);
   d.calibration = truth;
   d.calibration.camera = ToIntrinsics(nominal, o.renderer.image_width, o.renderer.image_height);
   return d;

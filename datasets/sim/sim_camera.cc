@@ -114,21 +114,30 @@ Rigid3d TrueCameraMount(const Rigid3d& T_b_c_described, const SimCameraOptions& 
   return Rigid3d(q, T_b_c_described.t + dt);
 }
 
+PinholeRadtand PerturbedIntrinsics(const PinholeRadtand& intrinsics, double focal_error,
+                                   double principal_point_error_px, double distortion_error,
+                                   RandomStream* rng) {
+  auto u = [rng]() { return rng->Uniform(-1.0, 1.0); };
+  PinholeRadtand nominal = intrinsics;
+  nominal.fx *= 1.0 + u() * focal_error;
+  nominal.fy *= 1.0 + u() * focal_error;
+  nominal.cx += u() * principal_point_error_px;
+  nominal.cy += u() * principal_point_error_px;
+  for (double* k : {&nominal.k1, &nominal.k2, &nominal.p1, &nominal.p2, &nominal.k3}) {
+    *k *= 1.0 + u() * distortion_error;
+  }
+  return nominal;
+}
+
 Calibration NominalCameraCalibration(const SimCameraOptions& options, const PinholeRadtand& intrinsics,
                                      const Rigid3d& T_b_c_described, uint64_t seed, Calibration base) {
   RandomStream rng(seed, "camera_nominal");
-  auto u = [&rng]() { return rng.Uniform(-1.0, 1.0); };
-  PinholeRadtand nominal = intrinsics;
-  nominal.fx *= 1.0 + u() * options.nominal_focal_error;
-  nominal.fy *= 1.0 + u() * options.nominal_focal_error;
-  nominal.cx += u() * options.nominal_principal_point_error_px;
-  nominal.cy += u() * options.nominal_principal_point_error_px;
-  for (double* k : {&nominal.k1, &nominal.k2, &nominal.p1, &nominal.p2, &nominal.k3}) {
-    *k *= 1.0 + u() * options.nominal_distortion_error;
-  }
+  const PinholeRadtand nominal =
+      PerturbedIntrinsics(intrinsics, options.nominal_focal_error, options.nominal_principal_point_error_px,
+                          options.nominal_distortion_error, &rng);
   base.camera = ToIntrinsics(nominal, options.image_width, options.image_height);
   base.T_b_c = StoredTransform{T_b_c_described.t, T_b_c_described.q.normalized()};
-  base.td_s = options.td_s + u() * options.nominal_td_error_s;
+  base.td_s = options.td_s + rng.Uniform(-1.0, 1.0) * options.nominal_td_error_s;
   return base;
 }
 

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "datasets/dataset.h"
+#include "datasets/random_stream.h"
 #include "datasets/sim/camera_frame_schedule.h"
 #include "datasets/sim/render/camera_renderer.h"
 #include "datasets/sim/render/render_scene.h"
@@ -60,6 +61,13 @@ class SimCamera {
   double render_time_s_ = 0.0;
   double write_time_s_ = 0.0;
 };
+
+// Intrinsics as a nominal calibration states them: fx, fy scaled by 1 + U(-1, 1) *
+// focal_error, cx, cy shifted by U(-1, 1) * principal_point_error_px, each distortion
+// coefficient scaled by 1 + U(-1, 1) * distortion_error, drawn from `rng` in that order.
+PinholeRadtand PerturbedIntrinsics(const PinholeRadtand& intrinsics, double focal_error,
+                                   double principal_point_error_px, double distortion_error,
+                                   RandomStream* rng);
 
 // The nominal calibration of calibration.yaml: the true intrinsics and td perturbed by
 // uniform errors within the bounds of `options` (stream "camera_nominal" of `seed`), and the
