@@ -464,6 +464,11 @@ freedog::CameraIntrinsics ReadIntrinsicsYaml(const std::string& path) {
     throw UserError{path + ": fields 'image_width', 'image_height': missing or not > 0"};
   K.convertTo(K, CV_64F);
   d.convertTo(d, CV_64F);
+  // As calibration.yaml's reader: only the zero-skew pinhole form means anything to the model.
+  if (K.at<double>(0, 1) != 0.0 || K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 ||
+      K.at<double>(2, 1) != 0.0 || K.at<double>(2, 2) != 1.0) {
+    throw UserError{path + ": field 'camera_matrix': expected [fx 0 cx; 0 fy cy; 0 0 1]"};
+  }
   freedog::CameraIntrinsics c;
   c.image_width = width;
   c.image_height = height;
