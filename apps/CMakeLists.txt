@@ -2,7 +2,7 @@
 # "Executables").
 function(freedog_add_app name source)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
-  add_executable(${name} ${source})
+  add_executable(${name} ${source} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} CLI11::CLI11)
 endfunction()
 
@@ -12,7 +12,7 @@ freedog_add_app(freedog-inspect freedog_inspect.cc
 freedog_add_app(freedog-sim freedog_sim.cc
   DEPS freedog::sim freedog::datasets freedog::kinematics)
 
-freedog_add_app(freedog-calibrate freedog_calibrate.cc
+freedog_add_app(freedog-calibrate freedog_calibrate.cc calibrate_cli.cc calibrate_extrinsics.cc
   DEPS freedog::vision freedog::calibration freedog::datasets freedog::kinematics)
 
 freedog_add_app(freedog-bench freedog_bench.cc

@@ -38,24 +38,20 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "apps/calibrate_cli.h"
 #include "datasets/atomic_file.h"
 #include "datasets/dataset.h"
 #include "datasets/dataset_error.h"
 #include "datasets/number_format.h"
-#include "estimation/calibration/extrinsic_calibration.h"
 #include "estimation/calibration/hand_eye.h"
 #include "estimation/calibration/hand_eye_io.h"
 #include "vision/camera_model.h"
 #include "vision/intrinsic_calibration.h"
 
 namespace fs = std::filesystem;
+using namespace freedog::calibrate_cli;  // NOLINT: this file's subcommands share the CLI helpers
 
 namespace {
-
-// An error with a message for the user; main prints it and exits with status 1.
-struct UserError {
-  std::string message;
-};
 
 bool HasImageExtension(const fs::path& path) {
   std::string ext = path.extension().string();
@@ -105,27 +101,6 @@ std::vector<std::string> ListDatasetImages(const std::string& dir) {
   for (const freedog::FrameImage& image : dataset.frame_images) paths.push_back(image.source_png);
   if (paths.empty()) throw UserError{"dataset '" + dir + "' has no cam0/ images"};
   return paths;
-}
-
-// "9x6" -> (9, 6).
-void ParseBoard(const std::string& text, int* cols, int* rows) {
-  const size_t x = text.find_first_of("xX");
-  try {
-    size_t used_cols = 0, used_rows = 0;
-    if (x == std::string::npos) throw std::invalid_argument("no x");
-    *cols = std::stoi(text.substr(0, x), &used_cols);
-    *rows = std::stoi(text.substr(x + 1), &used_rows);
-    if (used_cols != x || used_rows != text.size() - x - 1) throw std::invalid_argument("trailing text");
-  } catch (const std::exception&) {
-    throw UserError{"--board '" + text + "': expected COLSxROWS inner corners, e.g. 9x6"};
-  }
-}
-
-std::string LocalTime() {
-  const std::time_t now = std::time(nullptr);
-  char buffer[64];
-  std::strftime(buffer, sizeof(buffer), "%Y-%m-%d %H:%M:%S", std::localtime(&now));
-  return buffer;
 }
 
 void WriteIntrinsicsYaml(const freedog::IntrinsicCalibrationResult& result, const std::string& out) {
@@ -259,49 +234,6 @@ struct HandEyeArgs {
   freedog::HandEyeOptions options;
 };
 
-std::string Numbers(std::initializer_list<double> values) {
-  std::string text = "[";
-  bool first = true;
-  for (double v : values) {
-    text += (first ? "" : ", ") + freedog::FormatDouble(v);
-    first = false;
-  }
-  return text + "]";
-}
-
-std::string TransformYaml(const std::string& name, const std::string& role, const std::string& meaning,
-                          const freedog::Rigid3d& T, const freedog::TransformSigma& sigma, bool have_sigma) {
-  std::ostringstream out;
-  const Eigen::Matrix4d M = T.Matrix();
-  out << "  " << name << ":  # " << meaning << "\n";
-  out << "    role: " << role << "\n";
-  out << "    matrix:\n";
-  for (int r = 0; r < 4; ++r) out << "      - " << Numbers({M(r, 0), M(r, 1), M(r, 2), M(r, 3)}) << "\n";
-  out << "    translation: " << Numbers({T.t.x(), T.t.y(), T.t.z()}) << "  # m\n";
-  out << "    quaternion_wxyz: " << Numbers({T.q.w(), T.q.x(), T.q.y(), T.q.z()}) << "\n";
-  if (have_sigma) {
-    out << "    translation_sigma: "
-        << Numbers({sigma.translation.x(), sigma.translation.y(), sigma.translation.z()})
-        << "  # m, 1 sigma\n";
-    out << "    rotation_sigma: " << Numbers({sigma.rotation.x(), sigma.rotation.y(), sigma.rotation.z()})
-        << "  # rad, 1 sigma\n";
-  }
-  return out.str();
-}
-
-// A YAML single-quoted scalar ('' stands for ').
-std::string Quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string Fixed(double value, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
-  return buffer;
-}
-
 std::string TransformReport(const std::string& name, const freedog::Rigid3d& T,
                             const freedog::TransformSigma& s, bool have_sigma) {
   const Eigen::AngleAxisd aa(T.q);
@@ -402,363 +334,6 @@ int RunHandEye(const HandEyeArgs& args) {
   return 0;
 }
 
-// ---- extrinsics ----
-
-constexpr char kExtrinsicsHelp[] =
-    R"(DATASET: a freedog dataset with cam0/ images of a chessboard, mocap.csv objects "body"
-(T_w_b) and "chessboard" (the board rig, here its corner frame: origin at the first inner
-corner, x along a row, z the normal) and calibration.yaml with the camera intrinsics and td_s
-(mocap is interpolated at t_stamp + td_s). --board/--square default to the freedog-sim
-chessboard scene: 9x6 inner corners; the square from dataset.yaml's notes
-(scene.board_square) when stated, else 0.03 m.
-Methods: the thesis baseline (per-frame T_b_c = T_w_b^-1 T_w_board T_c_board^-1, RANSAC over
-triples, inliers within --inlier-distance, >= 40 % needed, inliers averaged), our AX = XB
-(T_w_b, T_c_board; the board's world pose is estimated too, so a rig offset does not matter)
-and AX = ZB, OpenCV's calibrateHandEye (Tsai, Park, Horaud, Andreff, Daniilidis) and
-calibrateRobotWorldHandEye (Shah, Li). The table gives the errors against
-truth/calibration.yaml when the dataset has one (read only for the report).
---out: our AX = XB result as YAML (T_b_c and T_w_board with 1 sigma, as hand-eye writes), and
-the Markdown table next to it (same name, .md). Nothing is written on failure, nor when
-our AX = XB 1 sigma exceeds --max-sigma / --max-sigma-deg (motion about nearly one axis).
-)";
-
-struct ExtrinsicsArgs {
-  std::string dataset;
-  std::string out;
-  std::string board;    // empty: 9x6
-  double square = 0.0;  // 0: from the dataset's notes, else 0.03
-  double inlier_distance = freedog::ExtrinsicRansacOptions().inlier_translation_m;
-  double max_sigma_m = 0.02;  // refuse our AX = XB answer beyond these 1σ
-  double max_sigma_deg = 1.0;
-  bool quiet = false;
-  // Overrides of the dataset's calibration.yaml: the intrinsics `freedog-calibrate
-  // intrinsics` wrote, and the latency td [s]. With the simulator's nominal calibration
-  // (focal +-2 %, td +-20 ms) every method ends further from the true T_b_c than the
-  // described mount; with the true intrinsics and td they reach 0.05-0.4 mm.
-  std::string intrinsics;
-  double td_s = std::nan("");  // NaN: calibration.yaml's
-};
-
-// The camera of an OpenCV FileStorage YAML as `freedog-calibrate intrinsics` writes it
-// (image_width, image_height, camera_matrix, distortion_coefficients).
-freedog::CameraIntrinsics ReadIntrinsicsYaml(const std::string& path) {
-  cv::FileStorage file;
-  try {
-    file.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw UserError{"cannot read intrinsics '" + path + "': " + e.what()};
-  }
-  if (!file.isOpened()) throw UserError{"cannot open intrinsics '" + path + "'"};
-  cv::Mat K, d;
-  int width = 0, height = 0;
-  file["camera_matrix"] >> K;
-  file["distortion_coefficients"] >> d;
-  file["image_width"] >> width;
-  file["image_height"] >> height;
-  if (K.rows != 3 || K.cols != 3) throw UserError{path + ": field 'camera_matrix': missing or not 3x3"};
-  if (d.total() != 4 && d.total() != 5) {
-    throw UserError{path +
-                    ": field 'distortion_coefficients': missing or not 4 or 5 values (k1 k2 p1 p2 [k3])"};
-  }
-  if (width <= 0 || height <= 0)
-    throw UserError{path + ": fields 'image_width', 'image_height': missing or not > 0"};
-  K.convertTo(K, CV_64F);
-  d.convertTo(d, CV_64F);
-  // As calibration.yaml's reader: only the zero-skew pinhole form means anything to the model.
-  if (K.at<double>(0, 1) != 0.0 || K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 ||
-      K.at<double>(2, 1) != 0.0 || K.at<double>(2, 2) != 1.0) {
-    throw UserError{path + ": field 'camera_matrix': expected [fx 0 cx; 0 fy cy; 0 0 1]"};
-  }
-  freedog::CameraIntrinsics c;
-  c.image_width = width;
-  c.image_height = height;
-  c.fx = K.at<double>(0, 0);
-  c.fy = K.at<double>(1, 1);
-  c.cx = K.at<double>(0, 2);
-  c.cy = K.at<double>(1, 2);
-  for (size_t i = 0; i < d.total(); ++i) c.distortion.push_back(d.at<double>(static_cast<int>(i)));
-  if (!(c.fx > 0.0) || !(c.fy > 0.0) || !std::isfinite(c.cx) || !std::isfinite(c.cy)) {
-    throw UserError{path + ": field 'camera_matrix': focal lengths must be > 0 and the centre finite"};
-  }
-  return c;
-}
-
-// The board square freedog-sim states in dataset.yaml's notes ("scene.board_square=0.03").
-double SquareFromNotes(const std::string& notes) {
-  const std::string key = "scene.board_square=";
-  const size_t at = notes.find(key);
-  if (at == std::string::npos) return 0.0;
-  try {
-    const double value = std::stod(notes.substr(at + key.size()));
-    return value > 0.0 && std::isfinite(value) ? value : 0.0;
-  } catch (const std::exception&) {
-    return 0.0;
-  }
-}
-
-freedog::Rigid3d ToRigid(const freedog::StoredTransform& T) {
-  return freedog::Rigid3d(T.rotation.normalized(), T.translation);
-}
-
-std::string ExtrinsicsTable(const std::vector<freedog::ExtrinsicMethodResult>& rows,
-                            const freedog::Rigid3d* truth) {
-  std::ostringstream out;
-  out << "| method | frames | inliers | T_b_c translation [m] | error [mm] | error [deg] | 1σ [mm] | 1σ "
-         "[deg] |\n";
-  out << "|---|---:|---:|---|---:|---:|---:|---:|\n";
-  for (const freedog::ExtrinsicMethodResult& r : rows) {
-    out << "| " << r.method << " | " << r.frames << " | " << (r.inliers >= 0 ? std::to_string(r.inliers) : "")
-        << " | ";
-    if (!r.ok) {
-      std::string why = r.error;
-      std::replace(why.begin(), why.end(), '\n', ' ');
-      std::replace(why.begin(), why.end(), '|', '/');
-      if (why.size() > 80) why = why.substr(0, 77) + "...";
-      out << "failed: " << why << " | | | | |\n";
-      continue;
-    }
-    out << "[" << Fixed(r.T_b_c.t.x(), 4) << ", " << Fixed(r.T_b_c.t.y(), 4) << ", "
-        << Fixed(r.T_b_c.t.z(), 4) << "] | ";
-    if (truth) {
-      double dt = 0.0, dr = 0.0;
-      freedog::TransformError(r.T_b_c, *truth, &dt, &dr);
-      out << Fixed(dt * 1e3, 2) << " | " << Fixed(dr * 180.0 / M_PI, 3) << " | ";
-    } else {
-      out << " | | ";
-    }
-    if (r.have_sigma) {
-      out << Fixed(r.sigma.translation.norm() * 1e3, 2) << " | "
-          << Fixed(r.sigma.rotation.norm() * 180.0 / M_PI, 3) << " |\n";
-    } else {
-      out << " | |\n";
-    }
-  }
-  return out.str();
-}
-
-int RunExtrinsics(const ExtrinsicsArgs& args) {
-  freedog::ReadOptions read;
-  read.read_truth = false;  // calibration must not see the simulator's answer
-  freedog::Dataset dataset;
-  try {
-    dataset = freedog::ReadDataset(args.dataset, read);
-  } catch (const freedog::DatasetError& e) {
-    throw UserError{"cannot read dataset '" + args.dataset + "': " + e.what()};
-  }
-  if (!args.intrinsics.empty()) {
-    const freedog::CameraIntrinsics camera = ReadIntrinsicsYaml(args.intrinsics);
-    if (dataset.calibration.camera && (dataset.calibration.camera->image_width != camera.image_width ||
-                                       dataset.calibration.camera->image_height != camera.image_height)) {
-      throw UserError{args.intrinsics + ": image size " + std::to_string(camera.image_width) + "x" +
-                      std::to_string(camera.image_height) + " differs from the dataset's " +
-                      std::to_string(dataset.calibration.camera->image_width) + "x" +
-                      std::to_string(dataset.calibration.camera->image_height)};
-    }
-    dataset.calibration.camera = camera;
-  }
-  if (!std::isnan(args.td_s)) {
-    if (!std::isfinite(args.td_s) || std::abs(args.td_s) > 1.0) throw UserError{"--td must be within +-1 s"};
-    dataset.calibration.td_s = args.td_s;
-  }
-  freedog::ExtrinsicFrameOptions frame_options;
-  if (!args.board.empty()) ParseBoard(args.board, &frame_options.board.cols, &frame_options.board.rows);
-  const double noted_square = SquareFromNotes(dataset.info.notes);
-  frame_options.board.square_size = args.square > 0.0    ? args.square
-                                    : noted_square > 0.0 ? noted_square
-                                                         : 0.03;
-  freedog::ExtrinsicRansacOptions ransac;
-  ransac.inlier_translation_m = args.inlier_distance;
-  std::string error;
-  if (!frame_options.IsValid(&error) || !ransac.IsValid(&error)) throw UserError{error};
-  if (!args.quiet) {
-    std::cerr << "extrinsics: " << dataset.frames.size() << " cam0 frames, board " << frame_options.board.cols
-              << "x" << frame_options.board.rows << " inner corners of "
-              << Fixed(frame_options.board.square_size * 1e3, 1) << " mm, td "
-              << (dataset.calibration.td_s ? Fixed(*dataset.calibration.td_s * 1e3, 1) + " ms" : "missing")
-              << "\n";
-  }
-  int next_report = 0;
-  const freedog::ExtrinsicProgress progress = [&](int done, int total) {
-    if (args.quiet || done < next_report) return;
-    std::cerr << "  detecting the board: " << done << " / " << total << " frames\n";
-    next_report = done + std::max(1, total / 10);
-  };
-  freedog::ExtrinsicFrameStats stats;
-  std::vector<freedog::ExtrinsicFrame> frames;
-  try {
-    frames = freedog::CollectExtrinsicFrames(dataset, frame_options, &stats, progress);
-  } catch (const freedog::ExtrinsicCalibrationError& e) {
-    throw UserError{"dataset '" + args.dataset + "': " + e.what()};
-  }
-  std::ostringstream summary;
-  summary << stats.frames << " frames, board found in " << stats.board_detected << ", PnP rejected "
-          << stats.pnp_rejected << ", mocap missing " << stats.mocap_missing << ", usable " << stats.usable;
-  if (!args.quiet) std::cerr << "  " << summary.str() << "\n";
-  if (stats.usable < 3) {
-    throw UserError{"fewer than 3 usable frames (" + summary.str() +
-                    "): need the board and both mocap objects in at least 3 frames"};
-  }
-
-  std::vector<freedog::Rigid3d> per_frame, T_w_b, T_c_board, T_b_w;
-  for (const freedog::ExtrinsicFrame& f : frames) {
-    per_frame.push_back(f.T_b_c());
-    T_w_b.push_back(f.T_w_b);
-    T_b_w.push_back(f.T_w_b.Inverse());
-    T_c_board.push_back(f.T_c_board);
-  }
-  std::vector<freedog::ExtrinsicMethodResult> rows;
-  {
-    freedog::ExtrinsicMethodResult row;
-    row.method = "thesis RANSAC (§5.2.2)";
-    row.frames = stats.usable;
-    try {
-      const freedog::ExtrinsicRansacResult r = freedog::RansacAverageTransforms(per_frame, ransac);
-      row.ok = true;
-      row.T_b_c = r.T_b_c;
-      row.inliers = static_cast<int>(r.inliers.size());
-      if (!args.quiet) {
-        std::cerr << "  thesis RANSAC: " << r.inliers.size() << " of " << per_frame.size()
-                  << " inliers, scatter " << Fixed(r.translation_rms_m * 1e3, 2) << " mm / "
-                  << Fixed(r.rotation_rms_rad * 180.0 / M_PI, 3) << " deg RMS\n";
-      }
-    } catch (const freedog::ExtrinsicCalibrationError& e) {
-      row.error = e.what();
-    }
-    rows.push_back(row);
-  }
-  // Ours, AX = XB: the answer written. Refusal here (e.g. rotation about one axis only) fails
-  // the run: the other methods would then be as undetermined.
-  freedog::HandEyeOptions hand_eye_options;
-  freedog::HandEyeResult ours;
-  try {
-    if (!args.quiet) std::cerr << "  hand-eye AX = XB on " << T_w_b.size() << " frames\n";
-    ours = freedog::CalibrateHandEyeAXXB(T_w_b, T_c_board, hand_eye_options);
-  } catch (const freedog::HandEyeError& e) {
-    throw UserError{std::string("calibration failed: ") + e.what()};
-  }
-  // A hand-eye answer this uncertain is not a calibration: say why (the motion) rather than
-  // write it. The limits are several times our 1σ on wiggle_extrinsic (2–8 mm, 0.2°).
-  if (ours.covariance_ok && (ours.X_sigma.translation.norm() > args.max_sigma_m ||
-                             ours.X_sigma.rotation.norm() > args.max_sigma_deg * M_PI / 180.0)) {
-    const Eigen::Vector3d spread = freedog::RotationSpread(T_w_b) * 180.0 / M_PI;
-    throw UserError{"calibration failed: the AX = XB answer is undetermined (1 sigma " +
-                    Fixed(ours.X_sigma.translation.norm() * 1e3, 1) + " mm / " +
-                    Fixed(ours.X_sigma.rotation.norm() * 180.0 / M_PI, 2) + " deg, limits " +
-                    Fixed(args.max_sigma_m * 1e3, 1) + " mm / " + Fixed(args.max_sigma_deg, 2) +
-                    " deg): the body rotates " + Fixed(spread(0), 2) +
-                    " deg RMS about its main axis but only " + Fixed(spread(1), 2) + " / " +
-                    Fixed(spread(2), 2) +
-                    " deg about the other two, nearly rotation about one axis only; rotate about more axes"};
-  }
-  {
-    freedog::ExtrinsicMethodResult row;
-    row.method = "ours AX=XB (written)";
-    row.ok = true;
-    row.T_b_c = ours.X;
-    row.have_sigma = ours.covariance_ok;
-    row.sigma = ours.X_sigma;
-    row.frames = ours.num_stops;
-    rows.push_back(row);
-  }
-  {
-    freedog::ExtrinsicMethodResult row;
-    row.method = "ours AX=ZB";
-    row.frames = stats.usable;
-    try {
-      // A_i = T_c_board, B_i = T_b_w: X = T_board_w, Z = T_c_b.
-      const freedog::HandEyeResult r = freedog::CalibrateHandEyeAXZB(T_c_board, T_b_w, hand_eye_options);
-      row.ok = true;
-      row.T_b_c = r.Z.Inverse();
-    } catch (const freedog::HandEyeError& e) {
-      row.error = e.what();
-    }
-    rows.push_back(row);
-  }
-  if (!args.quiet) std::cerr << "  OpenCV calibrateHandEye / calibrateRobotWorldHandEye\n";
-  for (const freedog::ExtrinsicMethodResult& row : freedog::OpenCvHandEyeT_b_c(T_w_b, T_c_board))
-    rows.push_back(row);
-  {
-    freedog::ExtrinsicMethodResult row;
-    row.method = "calibration.yaml (as described)";
-    row.ok = dataset.calibration.T_b_c.has_value();
-    if (row.ok) row.T_b_c = ToRigid(*dataset.calibration.T_b_c);
-    if (!row.ok) row.error = "no T_b_c";
-    rows.push_back(row);
-  }
-
-  // The truth, for the report only.
-  std::optional<freedog::Rigid3d> truth;
-  const fs::path truth_path = fs::path(args.dataset) / "truth" / "calibration.yaml";
-  std::error_code ec;
-  if (fs::is_regular_file(truth_path, ec)) {
-    try {
-      const freedog::Calibration c =
-          freedog::ReadCalibrationYaml(truth_path.string(), "truth/calibration.yaml");
-      if (c.T_b_c) truth = ToRigid(*c.T_b_c);
-    } catch (const freedog::DatasetError& e) {
-      std::cerr << "freedog-calibrate: warning: ignoring " << truth_path.string() << ": " << e.what() << "\n";
-    }
-  }
-
-  std::ostringstream report;
-  report << "# freedog-calibrate extrinsics\n\n";
-  report << "Dataset " << args.dataset << " (" << summary.str() << "); board " << frame_options.board.cols
-         << "x" << frame_options.board.rows << " inner corners of "
-         << Fixed(frame_options.board.square_size * 1e3, 1) << " mm; td "
-         << Fixed(*dataset.calibration.td_s * 1e3, 1) << " ms (calibration.yaml). "
-         << (truth ? "Errors against truth/calibration.yaml." : "No truth/calibration.yaml: no errors.")
-         << "\n\n";
-  report << ExtrinsicsTable(rows, truth ? &*truth : nullptr);
-  const freedog::HandEyeResidualStats& r = ours.residuals;
-  report << "\nOurs AX=XB: residual of T_w_b X = T_w_board T_board_c median "
-         << Fixed(r.translation_median_m * 1e3, 2) << " mm (max " << Fixed(r.translation_max_m * 1e3, 2)
-         << "), " << Fixed(r.rotation_median_rad * 180.0 / M_PI, 3) << " deg (max "
-         << Fixed(r.rotation_max_rad * 180.0 / M_PI, 3) << "); variance factor "
-         << Fixed(ours.variance_factor, 3)
-         << (ours.covariance_ok ? "" : " (covariance unavailable: no sigma)") << ".\n";
-
-  if (!args.out.empty()) {
-    const bool sigma = ours.covariance_ok;
-    std::ostringstream yaml;
-    yaml << "# freedog-calibrate extrinsics, " << LocalTime() << "\n";
-    yaml << "model: ax=xb\n";
-    yaml << "dataset: " << Quoted(args.dataset) << "\n";
-    yaml << "board: {cols: " << frame_options.board.cols << ", rows: " << frame_options.board.rows
-         << ", square_size: " << freedog::FormatDouble(frame_options.board.square_size) << "}\n";
-    yaml << "td_s: " << freedog::FormatDouble(*dataset.calibration.td_s)
-         << "  # calibration.yaml, used as given\n";
-    yaml << "stops: " << ours.num_stops << "\n";
-    yaml << "transforms:\n";
-    yaml << TransformYaml("T_b_c", "X", "X: the camera in the body frame, p_b = T_b_c p_c", ours.X,
-                          ours.X_sigma, sigma);
-    yaml << TransformYaml("T_w_t", "target", "the board (corner frame) in the world, p_w = T_w_t p_t", ours.Z,
-                          ours.Z_sigma, sigma);
-    yaml << "residuals:  # of A_i X = Z B_i over the stops (T_w_b X = T_w_t T_t_c: the camera in the world, "
-            "two ways)\n";
-    yaml << "  translation_median_m: " << freedog::FormatDouble(r.translation_median_m) << "\n";
-    yaml << "  translation_max_m: " << freedog::FormatDouble(r.translation_max_m) << "\n";
-    yaml << "  rotation_median_rad: " << freedog::FormatDouble(r.rotation_median_rad) << "\n";
-    yaml << "  rotation_max_rad: " << freedog::FormatDouble(r.rotation_max_rad) << "\n";
-    yaml << "sigma_scaled_by_variance_factor: " << (hand_eye_options.scale_covariance ? "true" : "false")
-         << "\n";
-    yaml << "variance_factor: " << freedog::FormatDouble(ours.variance_factor) << "\n";
-    yaml << "covariance_ok: " << (sigma ? "true" : "false") << "\n";
-    const std::string report_path = fs::path(args.out).replace_extension(".md").string();
-    try {
-      if (report_path != args.out) freedog::WriteTextFileAtomically(report.str(), report_path);
-      freedog::WriteTextFileAtomically(yaml.str(), args.out);
-    } catch (const std::runtime_error& e) {
-      std::error_code ignored;
-      if (report_path != args.out) fs::remove(report_path, ignored);
-      throw UserError{e.what()};
-    }
-    std::cout << report.str() << "wrote " << args.out << " and " << report_path << "\n";
-  } else {
-    std::cout << report.str();
-  }
-  return 0;
-}
-
 int NotImplemented(const std::string& name) {
   std::cerr << "freedog-calibrate " << name << ": not implemented yet\n";
   return 2;
@@ -824,31 +399,8 @@ int main(int argc, char** argv) {
   cmd_hand_eye->footer(kHandEyeHelp);
 
   ExtrinsicsArgs extrinsics;
-  CLI::App* cmd_extrinsics = app.add_subcommand(
-      "extrinsics", "body-to-camera extrinsic T_b_c from a dataset with a mocap-tracked chessboard rig");
-  cmd_extrinsics->add_option("dataset", extrinsics.dataset, "the dataset folder")->required();
-  cmd_extrinsics->add_option("--out", extrinsics.out, "output YAML (our AX = XB T_b_c with 1 sigma)");
-  cmd_extrinsics->add_option("--board", extrinsics.board, "inner corners COLSxROWS (default 9x6)");
-  cmd_extrinsics->add_option(
-      "--intrinsics", extrinsics.intrinsics,
-      "camera intrinsics YAML (as `intrinsics --out` writes it) instead of calibration.yaml's");
-  cmd_extrinsics->add_option("--td", extrinsics.td_s, "camera latency td [s] instead of calibration.yaml's");
-  cmd_extrinsics->add_option("--square", extrinsics.square,
-                             "square size [m] (default: dataset.yaml's scene.board_square, else 0.03)");
-  cmd_extrinsics
-      ->add_option("--inlier-distance", extrinsics.inlier_distance,
-                   "thesis RANSAC: inlier translation distance [m]")
-      ->capture_default_str();
-  cmd_extrinsics
-      ->add_option("--max-sigma", extrinsics.max_sigma_m,
-                   "refuse an AX = XB answer whose translation 1 sigma exceeds this [m]")
-      ->capture_default_str();
-  cmd_extrinsics
-      ->add_option("--max-sigma-deg", extrinsics.max_sigma_deg,
-                   "refuse an AX = XB answer whose rotation 1 sigma exceeds this [deg]")
-      ->capture_default_str();
-  cmd_extrinsics->add_flag("-q,--quiet", extrinsics.quiet, "no progress output");
-  cmd_extrinsics->footer(kExtrinsicsHelp);
+  CLI::App* cmd_extrinsics = nullptr;
+  AddExtrinsicsCommand(&app, &extrinsics, &cmd_extrinsics);
   CLI::App* cmd_latency = app.add_subcommand("latency", "camera latency td (not implemented yet)");
   CLI::App* cmd_all = app.add_subcommand("all", "intrinsics, extrinsics and latency (not implemented yet)");
   for (CLI::App* cmd : {cmd_latency, cmd_all}) cmd->allow_extras();

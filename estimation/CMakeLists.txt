@@ -22,8 +22,11 @@ freedog_add_library(estimation
     marginalization.cc
     prior_factors.cc
     sliding_window_smoother.cc
+    smooth_motion_factor.cc
     state_blocks.cc
+    target_point_factor.cc
   DEPS
+    freedog::vision
     freedog::odometry
     freedog::kinematics
     freedog::datasets

@@ -82,7 +82,7 @@ bool ExtrinsicFrameOptions::IsValid(std::string* error) const {
   std::string sub;
   if (!board.IsValid(&sub)) return fail("board: " + sub);
   if (!detector.IsValid(&sub)) return fail("detector: " + sub);
-  if (body_object.empty() || board_object.empty()) return fail("mocap object names must not be empty");
+  if (body_object.empty()) return fail("the body's mocap object name must not be empty");
   if (body_object == board_object) return fail("body and board mocap objects must differ");
   if (!T_rig_board.t.allFinite() || !T_rig_board.q.coeffs().allFinite() ||
       std::abs(T_rig_board.q.norm() - 1.0) > 1e-6)
@@ -108,7 +108,7 @@ std::vector<ExtrinsicFrame> CollectExtrinsicFrames(const Dataset& dataset,
   std::map<std::string, std::vector<MocapSample>> mocap;
   for (const MocapSample& s : dataset.mocap) mocap[s.object].push_back(s);
   for (const std::string* object : {&options.body_object, &options.board_object}) {
-    if (mocap.count(*object) == 0) {
+    if (!object->empty() && mocap.count(*object) == 0) {
       std::string objects;
       for (const auto& [name, samples] : mocap) objects += (objects.empty() ? "" : ", ") + name;
       throw ExtrinsicCalibrationError(
@@ -118,7 +118,7 @@ std::vector<ExtrinsicFrame> CollectExtrinsicFrames(const Dataset& dataset,
     }
   }
   const std::vector<MocapSample>& body = mocap[options.body_object];
-  const std::vector<MocapSample>& rig = mocap[options.board_object];
+  const std::vector<MocapSample>& rig = mocap[options.board_object];  // empty when not tracked
 
   const CameraIntrinsics& K = *calibration.camera;
   cv::Mat camera_matrix;
@@ -178,9 +178,10 @@ std::vector<ExtrinsicFrame> CollectExtrinsicFrames(const Dataset& dataset,
     out.t_true_ns = CameraTrueTimeNs(frame.t_ns, *calibration.td_s);
     out.file = frame.file;
     out.reprojection_rms_px = rms;
+    for (const cv::Point2f& c : corners) out.corners.emplace_back(c.x, c.y);
     Rigid3d T_w_rig;
     if (!InterpolateMocapPose(body, out.t_true_ns, max_gap_ns, &out.T_w_b) ||
-        !InterpolateMocapPose(rig, out.t_true_ns, max_gap_ns, &T_w_rig)) {
+        (!options.board_object.empty() && !InterpolateMocapPose(rig, out.t_true_ns, max_gap_ns, &T_w_rig))) {
       ++stats.mocap_missing;
       continue;
     }

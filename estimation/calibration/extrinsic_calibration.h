@@ -21,8 +21,8 @@
 // (SimScenarioOptions::mocap_chessboard: the board frame of RenderChessboard, origin at the
 // first inner corner, x along a row, z the normal, OpenCV's object-point frame), so the
 // default offset is the identity. A real rig's markers sit elsewhere; then either state the
-// offset (ExtrinsicFrameOptions::T_rig_board) or rely on the hand-eye result. The joint
-// corner-level refinement with T_b_c, td and the rig offset free is not built yet.
+// offset (ExtrinsicFrameOptions::T_rig_board) or rely on the hand-eye result or the joint
+// corner-level refinement with T_b_c, td and the rig offset free (extrinsic_refinement.h).
 //
 // Units: metres, radians, nanoseconds for stamps.
 #ifndef FREEDOG_ESTIMATION_CALIBRATION_EXTRINSIC_CALIBRATION_H_
@@ -63,6 +63,9 @@ struct ExtrinsicFrameOptions {
   ChessboardGeometry board{9, 6, 0.03};
   ChessboardDetectorOptions detector;
   std::string body_object = kMocapBodyObject;
+  // Empty: the board is not tracked (a board on a stand, §5.2.3's sway): frames then need
+  // only the body's mocap, T_w_board is the identity as a placeholder, and only an estimate
+  // with the board's pose free (the joint refinement) can use them.
   std::string board_object = "chessboard";
   // The rig offset: the board's corner frame in the mocap object's frame (p_rig =
   // T_rig_board p_board). Identity in freedog-sim (see the file comment). Only the per-frame
@@ -88,6 +91,8 @@ struct ExtrinsicFrame {
   Rigid3d T_w_b;      // body in the world (mocap "body")
   Rigid3d T_w_board;  // board corner frame in the world: T_w_rig · T_rig_board
   Rigid3d T_c_board;  // board in the camera (PnP)
+  // The detected inner corners [px], in ChessboardGeometry::ObjectPoints' order.
+  std::vector<Eigen::Vector2d> corners;
   double reprojection_rms_px = 0.0;
   // This frame's own estimate T_w_b⁻¹ T_w_board T_c_board⁻¹ (the thesis' per-frame T_b_c).
   Rigid3d T_b_c() const { return T_w_b.Inverse() * T_w_board * T_c_board.Inverse(); }

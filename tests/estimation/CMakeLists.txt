@@ -18,6 +18,7 @@ freedog_add_test(estimation_imu_test
 
 freedog_add_test(estimation_factors_test
   SOURCES leg_kinematics_factor_test.cc leg_velocity_factor_test.cc attitude_factor_test.cc
+    target_point_factor_test.cc smooth_motion_factor_test.cc
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_registry_test

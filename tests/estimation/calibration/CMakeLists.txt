@@ -34,9 +34,10 @@ add_dependencies(calibration_freedog_calibrate_hand_eye_test freedog-calibrate)
 
 # Extrinsic T_b_c (§5.2.2): mocap interpolation, the thesis' RANSAC averaging with outliers,
 # and a 5 s simulated wiggle_extrinsic on which the baseline, ours and OpenCV's Park recover
-# the true mount.
+# the true mount; the joint corner-level refinement with T_b_c, td and the rig offset free on
+# the same wiggle (a far start, mis-ordered corners, refusals).
 freedog_add_test(calibration_extrinsic_test
-  SOURCES extrinsic_calibration_test.cc
+  SOURCES extrinsic_calibration_test.cc extrinsic_refinement_test.cc
   DEPS freedog::calibration freedog::sim)
 
 # freedog-calibrate extrinsics as a process: a short simulated wiggle (YAML and report), bad

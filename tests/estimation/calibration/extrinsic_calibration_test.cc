@@ -13,9 +13,8 @@
 
 #include <gtest/gtest.h>
 
-#include "datasets/sim/simulation.h"
-#include "kinematics/robot_model.h"
 #include "kinematics/rotation.h"
+#include "tests/estimation/calibration/short_wiggle.h"
 
 namespace freedog {
 namespace {
@@ -117,11 +116,8 @@ TEST(RansacAverageTransforms, RefusesTooFewFramesAndNoConsensus) {
   }
 }
 
-// A 5 s wiggle_extrinsic (4 s of wiggle, 0.5 s standing either side: ~75 frames at 15 fps,
-// about 4 s to simulate and render) with calibrated intrinsics and td in calibration.yaml
-// (nominal errors off: extrinsic calibration follows the intrinsic (§5.2.2) and latency
-// (§5.2.3) calibrations; with the sim's default nominal intrinsics, 2 % focal error, both
-// methods are off by 13–21 mm and 2.4°, with a 20 ms td error our AX = XB by 2.2°).
+// The short wiggle (short_wiggle.h; with the sim's default nominal intrinsics, 2 % focal
+// error, both methods are off by 13–21 mm and 2.4°, with a 20 ms td error our AX = XB by 2.2°).
 // Measured on seed 0: baseline 0.12 mm / 0.018°, ours AX = XB 2.5 mm / 0.21° (its 1σ 7.1 mm
 // / 0.18°: the ±0.1 rad wiggle of 4 s barely determines a hand-eye rotation-translation
 // coupling). Tolerances: baseline 1 mm / 0.1°, ours 7 mm / 0.6° (≈ 1σ in translation, 3σ in
@@ -129,13 +125,7 @@ TEST(RansacAverageTransforms, RefusesTooFewFramesAndNoConsensus) {
 // convention error (the mount is 5 mm / 2° from the described one, a wrong td or board
 // frame gives cm and degrees).
 TEST(ExtrinsicCalibration, ShortSimulatedWiggleRecoversTheMount) {
-  SimScenarioOptions options = ScenarioPreset("wiggle_extrinsic");
-  options.oscillation.duration_s = 4.0;
-  options.camera_options.nominal_focal_error = 0.0;
-  options.camera_options.nominal_principal_point_error_px = 0.0;
-  options.camera_options.nominal_distortion_error = 0.0;
-  options.camera_options.nominal_td_error_s = 0.0;
-  const SimResult sim = RunSimulation(RobotModel::LittleDog(), options, 0);
+  const SimResult& sim = ShortWiggle();
   const Dataset& dataset = sim.dataset;
   ASSERT_TRUE(dataset.truth.calibration && dataset.truth.calibration->T_b_c);
   const Rigid3d truth(dataset.truth.calibration->T_b_c->rotation,

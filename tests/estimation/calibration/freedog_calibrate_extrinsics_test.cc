@@ -60,9 +60,10 @@ class FreedogCalibrateExtrinsicsTest : public ::testing::Test {
   fs::path dir_;
 };
 
-// 4 s of wiggle (as calibration_extrinsic_test, which measured ours at 2.5 mm / 0.21° on this
-// seed): the YAML holds T_b_c within 7 mm / 0.6° of the truth, its 1σ, and the report lists
-// every method with its error.
+// 4 s of wiggle (as calibration_extrinsic_test, which measured the joint refinement at
+// 1.1 mm / 0.17° and td within 0.3 ms on this seed): the YAML holds the joint T_b_c within
+// 2 mm / 0.3° of the truth and td within 1 ms, with their 1σ, and the report lists every
+// method with its error.
 TEST_F(FreedogCalibrateExtrinsicsTest, WritesTheYamlAndTheReport) {
   WriteWiggle(dir_ / "ds", 4.0);
   std::string output;
@@ -83,10 +84,14 @@ TEST_F(FreedogCalibrateExtrinsicsTest, WritesTheYamlAndTheReport) {
                           T["translation"][2].as<double>());
   const Eigen::Quaterniond q(T["quaternion_wxyz"][0].as<double>(), T["quaternion_wxyz"][1].as<double>(),
                              T["quaternion_wxyz"][2].as<double>(), T["quaternion_wxyz"][3].as<double>());
-  EXPECT_LT((t - truth.T_b_c->translation).norm(), 0.007);
-  EXPECT_LT(Eigen::AngleAxisd(truth.T_b_c->rotation.conjugate() * q).angle(), 0.6 * 3.14159265 / 180.0);
+  EXPECT_LT((t - truth.T_b_c->translation).norm(), 0.002);
+  EXPECT_LT(Eigen::AngleAxisd(truth.T_b_c->rotation.conjugate() * q).angle(), 0.3 * 3.14159265 / 180.0);
   EXPECT_GT(T["translation_sigma"][0].as<double>(), 0.0);
   EXPECT_EQ(yaml["covariance_ok"].as<bool>(), true);
+  EXPECT_EQ(yaml["model"].as<std::string>(), "joint");
+  EXPECT_NEAR(yaml["td_s"].as<double>(), *truth.td_s, 0.001);
+  EXPECT_GT(yaml["td_sigma_s"].as<double>(), 0.0);
+  EXPECT_NE(output.find("| ours joint, corners (written)"), std::string::npos) << output;
   // The files are the only ones there (no temporaries left).
   int files = 0;
   for (const fs::directory_entry& entry : fs::directory_iterator(dir_ / "out"))
@@ -110,7 +115,7 @@ void WriteIntrinsics(const CameraIntrinsics& c, const fs::path& path, bool with_
 }
 
 // calibration.yaml as freedog-sim writes it (nominal intrinsics and td), overridden with the
-// intrinsics and latency calibrated first: the same 7 mm / 0.6° as a calibrated dataset
+// intrinsics and latency calibrated first: the same 2 mm as a calibrated dataset
 // (same seed and run as WritesTheYamlAndTheReport), and the report states the td used.
 // Without the overrides the same run ends 15.9 mm / 2.4° off (measured), so the bound tells.
 TEST_F(FreedogCalibrateExtrinsicsTest, IntrinsicsAndTdOverrideTheDatasets) {
@@ -131,7 +136,7 @@ TEST_F(FreedogCalibrateExtrinsicsTest, IntrinsicsAndTdOverrideTheDatasets) {
   const YAML::Node T = YAML::LoadFile((dir_ / "out" / "T_b_c.yaml").string())["transforms"]["T_b_c"];
   const Eigen::Vector3d t(T["translation"][0].as<double>(), T["translation"][1].as<double>(),
                           T["translation"][2].as<double>());
-  EXPECT_LT((t - truth.T_b_c->translation).norm(), 0.007);
+  EXPECT_LT((t - truth.T_b_c->translation).norm(), 0.002);
   // An intrinsics file without its camera matrix is named, and nothing is written.
   fs::remove_all(dir_ / "out");
   fs::create_directories(dir_ / "out");

@@ -1,0 +1,91 @@
+// Shared pieces of freedog-calibrate's subcommands (apps/freedog_calibrate.cc holds main,
+// intrinsics and hand-eye; calibrate_extrinsics.cc and calibrate_latency.cc the others):
+// the user-error type main reports, number and YAML formatting, the intrinsics file reader.
+#ifndef FREEDOG_APPS_CALIBRATE_CLI_H_
+#define FREEDOG_APPS_CALIBRATE_CLI_H_
+
+#include <cmath>
+#include <initializer_list>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "datasets/calibration.h"
+#include "estimation/calibration/extrinsic_refinement.h"
+#include "estimation/calibration/hand_eye.h"
+#include "kinematics/rigid_transform.h"
+#include "vision/camera_intrinsics.h"
+
+namespace freedog::calibrate_cli {
+
+// An error with a message for the user; main prints it and exits with status 1.
+struct UserError {
+  std::string message;
+};
+
+// "9x6" -> (9, 6); throws UserError naming --board.
+void ParseBoard(const std::string& text, int* cols, int* rows);
+// Local time "YYYY-MM-DD HH:MM:SS" for file headers.
+std::string LocalTime();
+// "[a, b, c]" with FormatDouble's round-trip digits.
+std::string Numbers(std::initializer_list<double> values);
+// One transform of an output YAML's "transforms:" map (matrix, translation, quaternion, 1σ).
+std::string TransformYaml(const std::string& name, const std::string& role, const std::string& meaning,
+                          const freedog::Rigid3d& T, const freedog::TransformSigma& sigma, bool have_sigma);
+// A YAML single-quoted scalar ('' stands for ').
+std::string Quoted(const std::string& text);
+// printf("%.*f").
+std::string Fixed(double value, int digits);
+// The camera of an OpenCV FileStorage YAML as `freedog-calibrate intrinsics` writes it;
+// throws UserError naming the file and field.
+freedog::CameraIntrinsics ReadIntrinsicsYaml(const std::string& path);
+// The board square freedog-sim states in dataset.yaml's notes ("scene.board_square=0.03"),
+// 0 when absent.
+double SquareFromNotes(const std::string& notes);
+freedog::Rigid3d ToRigid(const freedog::StoredTransform& T);
+
+// ---- extrinsics (calibrate_extrinsics.cc) ----
+struct ExtrinsicsArgs {
+  std::string dataset;
+  std::string out;
+  std::string board;    // empty: 9x6
+  double square = 0.0;  // 0: from the dataset's notes, else 0.03
+  double inlier_distance = freedog::ExtrinsicRansacOptions().inlier_translation_m;
+  double max_sigma_m = 0.02;  // refuse our AX = XB answer beyond these 1σ
+  double max_sigma_deg = 1.0;
+  // The joint corner-level refinement (extrinsic_refinement.h); its T_b_c and td are written.
+  freedog::ExtrinsicRefinementOptions joint;
+  bool fix_td = false;
+  bool fix_rig_offset = false;
+  bool fix_body_poses = false;
+  bool quiet = false;
+  // Overrides of the dataset's calibration.yaml: the intrinsics `freedog-calibrate
+  // intrinsics` wrote, and the latency td [s]. With the simulator's nominal calibration
+  // (focal +-2 %, td +-20 ms) every method ends further from the true T_b_c than the
+  // described mount; with the true intrinsics and td they reach 0.05-0.4 mm.
+  std::string intrinsics;
+  double td_s = std::nan("");  // NaN: calibration.yaml's
+};
+
+void AddExtrinsicsCommand(CLI::App* app, ExtrinsicsArgs* args, CLI::App** command);
+int RunExtrinsics(const ExtrinsicsArgs& args);
+
+// ---- latency (calibrate_latency.cc) ----
+struct LatencyArgs {
+  std::string dataset;
+  std::string out;      // YAML; the report (.md) and the plot (.png) beside it
+  std::string board;    // empty: 9x6
+  double square = 0.0;  // 0: from the dataset's notes, else 0.03
+  double max_offset_s = 0.25;
+  double td_s = std::nan("");  // NaN: start from the phase offset
+  bool estimate_extrinsic = false;
+  double stamp_jitter_s = freedog::ExtrinsicRefinementOptions().stamp_jitter_sigma_s;
+  bool quiet = false;
+};
+
+void AddLatencyCommand(CLI::App* app, LatencyArgs* args, CLI::App** command);
+int RunLatency(const LatencyArgs& args);
+
+}  // namespace freedog::calibrate_cli
+
+#endif  // FREEDOG_APPS_CALIBRATE_CLI_H_

@@ -1,0 +1,64 @@
+// Reprojection residuals of known 3-D points on a rigid target seen in one image: a
+// chessboard's inner corners, a coloured-band marker's or an AprilTag's four corners (§5.2.2,
+// §5.4), with the camera's extrinsic T_b_c and latency td as unknowns. For each point p_t:
+//
+//   t      = t_stamp + td                        (the true image time, docs/architecture.md)
+//   s      = (t - t_a) / (t_b - t_a)
+//   T_w_b  = Interpolate(T_w_b(a), T_w_b(b), s)  (position linearly, rotation by slerp)
+//   p_c    = T_b_c⁻¹ · T_w_b⁻¹ · T_w_r · T_r_t · p_t
+//   r      = (π(K, p_c) − z) / σ                (2 residuals per point)
+//
+// with a and b the two trajectory states bracketing t (any s is evaluated, so the bracket,
+// chosen from the initial td, stays differentiable when td moves; a caller re-brackets when
+// s leaves [0, 1] by much), T_w_r the target's rig in the world (a mocap object, or the
+// target itself), T_r_t the point frame in the rig (the rig offset; the identity when the rig
+// is the target), p_t the point in the point frame, K the intrinsics fx fy cx cy k1 k2 p1 p2
+// k3 (vision/camera_model.h) and z the observed pixel. Interpolating the states inside the
+// problem makes td continuous: its Jacobian is the trajectory's velocity seen through the
+// camera, so td is resolved far below a frame period (§5.2.3 calibrated it to one frame).
+//
+// Any block may be held constant: the mocap-tracked rig (T_w_r), a known rig offset, the
+// intrinsics outside a batch calibration, the states in a calibration that trusts mocap.
+// One residual block per image (not per point) evaluates the interpolation and the pose
+// chain once for all its points, a 50-fold saving on a chessboard; a robust loss on it then
+// acts per image, which is where a detector's errors come (a board with its corners in the
+// wrong order, a marker mistaken for another), rather than per point.
+#ifndef FREEDOG_ESTIMATION_TARGET_POINT_FACTOR_H_
+#define FREEDOG_ESTIMATION_TARGET_POINT_FACTOR_H_
+
+#include <vector>
+
+#include <ceres/cost_function.h>
+#include <Eigen/Core>
+
+namespace freedog {
+
+// Parameter blocks, in this order.
+enum TargetPointBlock {
+  kTargetPointPoseA = 0,      // T_w_b at t_a [7] (state_blocks.h pose layout, PoseManifold)
+  kTargetPointPoseB = 1,      // T_w_b at t_b [7]
+  kTargetPointT_b_c = 2,      // the camera in the body [7] (same layout and manifold)
+  kTargetPointTd = 3,         // td [1, s]
+  kTargetPointT_w_r = 4,      // the rig in the world [7]
+  kTargetPointT_r_t = 5,      // the point frame in the rig [7]
+  kTargetPointIntrinsics = 6  // fx fy cx cy k1 k2 p1 p2 k3 [9]
+};
+inline constexpr int kTargetPointIntrinsicsSize = 9;
+
+struct TargetPointsMeasurement {
+  double t_stamp_minus_t_a_s = 0.0;     // image stamp minus state a's time [s]
+  double t_b_minus_t_a_s = 0.0;         // state b's time minus a's [s], > 0
+  std::vector<Eigen::Vector3d> p_t;     // the points in the point frame [m]
+  std::vector<Eigen::Vector2d> pixels;  // observed [px], one per point
+  double sigma_px = 1.0;                // 1σ per image axis [px], > 0
+};
+
+// 2 N residuals (point k: rows 2k, 2k+1) over the seven blocks above (autodiff). Evaluation
+// fails (returns false) when a point is at or behind the camera, so that Ceres rejects such a
+// step. Throws std::invalid_argument for no points, mismatched sizes, or a non-positive
+// interval or σ.
+ceres::CostFunction* MakeTargetPointsFactor(const TargetPointsMeasurement& measurement);
+
+}  // namespace freedog
+
+#endif  // FREEDOG_ESTIMATION_TARGET_POINT_FACTOR_H_
