@@ -79,6 +79,9 @@ struct LatencyArgs {
   double max_offset_s = 0.25;
   double td_s = std::nan("");  // NaN: start from the phase offset
   bool estimate_extrinsic = false;
+  // Refuse a refined td with a larger 1σ [s]: a twelfth of a USB frame; the 20 s sway gives
+  // 0.2–0.5 ms.
+  double max_sigma_s = 0.005;
   double stamp_jitter_s = freedog::ExtrinsicRefinementOptions().stamp_jitter_sigma_s;
   bool quiet = false;
 };

@@ -401,9 +401,11 @@ int main(int argc, char** argv) {
   ExtrinsicsArgs extrinsics;
   CLI::App* cmd_extrinsics = nullptr;
   AddExtrinsicsCommand(&app, &extrinsics, &cmd_extrinsics);
-  CLI::App* cmd_latency = app.add_subcommand("latency", "camera latency td (not implemented yet)");
+  LatencyArgs latency;
+  CLI::App* cmd_latency = nullptr;
+  AddLatencyCommand(&app, &latency, &cmd_latency);
   CLI::App* cmd_all = app.add_subcommand("all", "intrinsics, extrinsics and latency (not implemented yet)");
-  for (CLI::App* cmd : {cmd_latency, cmd_all}) cmd->allow_extras();
+  cmd_all->allow_extras();
 
   try {
     app.parse(argc, argv);
@@ -414,7 +416,7 @@ int main(int argc, char** argv) {
     if (*cmd_intrinsics) return RunIntrinsics(intrinsics);
     if (*cmd_hand_eye) return RunHandEye(hand_eye);
     if (*cmd_extrinsics) return RunExtrinsics(extrinsics);
-    if (*cmd_latency) return NotImplemented("latency");
+    if (*cmd_latency) return RunLatency(latency);
     if (*cmd_all) return NotImplemented("all");
   } catch (const UserError& e) {
     std::cerr << "freedog-calibrate: " << e.message << "\n";

@@ -198,7 +198,14 @@ ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFram
   std::vector<int> bracket(n, -1);
   for (int i = 0; i < n; ++i)
     bracket[i] = BracketStart(input.body, CameraTrueTimeNs(frames[i].t_stamp_ns, *td_of(i)), max_gap_ns);
+  // The body's sample interval, for telling a settled td from one that moved far.
+  std::vector<double> intervals;
+  for (size_t k = 1; k < input.body.size(); ++k)
+    intervals.push_back(1e-9 * static_cast<double>(input.body[k].t_ns - input.body[k - 1].t_ns));
+  std::nth_element(intervals.begin(), intervals.begin() + intervals.size() / 2, intervals.end());
+  const double sample_interval_s = intervals.empty() ? 0.0 : intervals[intervals.size() / 2];
   for (int pass = 0; pass < options.max_passes; ++pass) {
+    const double td_at_start = td;
     // States keep their values from the previous pass; new ones start at their mocap sample.
     for (int i = 0; i < n; ++i) {
       if (bracket[i] < 0) continue;
@@ -366,7 +373,17 @@ ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFram
            << " ms";
       progress(line.str());
     }
-    if (next_used == used && next_bracket == bracket) break;
+    // A td that moved by more than a sample interval was solved with its frames' poses
+    // extrapolated far outside their brackets: the states and per-frame offsets it left are
+    // not a good start, so the next pass starts afresh from mocap at the new td.
+    const bool moved_far = std::abs(td - td_at_start) > sample_interval_s;
+    if (!moved_far && next_used == used && next_bracket == bracket) break;
+    if (moved_far) {
+      states.clear();
+      std::fill(frame_td.begin(), frame_td.end(), td);
+      for (int i = 0; i < n; ++i)
+        next_bracket[i] = BracketStart(input.body, CameraTrueTimeNs(frames[i].t_stamp_ns, td), max_gap_ns);
+    }
     used = next_used;
     bracket = next_bracket;
   }

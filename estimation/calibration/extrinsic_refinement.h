@@ -67,7 +67,10 @@ struct ExtrinsicRefinementOptions {
   // with these RMS values [m/s², rad/s²]: ten times what a calibration wiggle reaches
   // (freedog-sim's wiggle_extrinsic: 0.1 m/s², 1 rad/s² at most), so that it smooths the
   // mocap noise (whose second difference reads as 10 m/s², 35 rad/s² at 120 Hz) without
-  // bending the path. Off: only the two samples around each frame are states.
+  // bending the path. Off: only the two samples around each frame are states. A slower
+  // motion wants a tighter prior (SwayRefinementOptions: a sway with σ 1 rad/s² here
+  // alternated between passes from −49 to −71 ms and back, its td lying along a flat valley
+  // with the mocap rotation noise; 1 m/s², 10 rad/s² are what a wiggle needs).
   bool smooth_motion = true;
   double sigma_acceleration = 1.0;
   double sigma_angular_acceleration = 10.0;
@@ -82,8 +85,10 @@ struct ExtrinsicRefinementOptions {
   double static_rig_rotation_rad = 0.0087;  // 0.5°
   // Interpolate between body samples at most this far apart [s] (ExtrinsicFrameOptions').
   double max_mocap_gap_s = 0.025;
-  // Solve / reject / re-bracket passes, and Levenberg–Marquardt iterations per pass.
-  int max_passes = 4;
+  // Solve / reject / re-bracket passes, and Levenberg–Marquardt iterations per pass. A pass
+  // whose td moved by more than a body sample interval is followed by one started afresh
+  // at the new td.
+  int max_passes = 6;
   int max_iterations = 50;
 
   bool IsValid(std::string* error) const;

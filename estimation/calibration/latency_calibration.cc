@@ -138,6 +138,7 @@ bool LatencyCurveOptions::IsValid(std::string* error) const {
   if (lk_window_px < 5) return fail("lk_window_px must be >= 5");
   if (lk_levels < 0) return fail("lk_levels must be >= 0");
   if (!(lk_max_error > 0.0)) return fail("lk_max_error must be > 0");
+  if (!(min_sway_rms_m >= 0.0)) return fail("min_sway_rms_m must be >= 0");
   return true;
 }
 
@@ -169,6 +170,20 @@ LatencyCurves ComputeLatencyCurves(const Dataset& dataset, const RobotModel& rob
     curves.legs.t_s.push_back(1e-9 * static_cast<double>(s.t_ns));
   }
   curves.legs.value = NormalisedSquaredDistance(foot_centroids);
+  {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& c : foot_centroids) mean += c;
+    mean /= static_cast<double>(foot_centroids.size());
+    double sum2 = 0.0;
+    for (const Eigen::Vector3d& c : foot_centroids) sum2 += (c - mean).squaredNorm();
+    curves.sway_rms_m = std::sqrt(sum2 / foot_centroids.size());
+  }
+  if (curves.sway_rms_m < options.min_sway_rms_m) {
+    throw LatencyCalibrationError(
+        "no sway: the feet's centroid moves " + std::to_string(curves.sway_rms_m * 1e3) +
+        " mm RMS in the body frame, less than the " + std::to_string(options.min_sway_rms_m * 1e3) +
+        " mm needed (sway the body over planted feet, §5.2.3)");
+  }
 
   // Corners found once, then tracked (the thesis tracked them with Lucas–Kanade rather than
   // re-detecting, §5.2.3). Re-delivered frames (same stamp and file) count once.
@@ -233,6 +248,13 @@ LatencyCurves ComputeLatencyCurves(const Dataset& dataset, const RobotModel& rob
 ExtrinsicRefinementOptions SwayRefinementOptions() {
   ExtrinsicRefinementOptions options;
   options.estimate_extrinsic = false;
+  // A sway is slow (freedog-sim: 2 cm at 2 s, 0.2 m/s² at most, barely turning): a tighter
+  // smooth-motion prior averages more mocap noise, which a single axis of motion needs.
+  // Measured on sway_latency usb seeds 0 and 4: with the wiggle's 1 m/s² / 10 rad/s² the
+  // passes never settled (−49 ↔ −71 ms on seed 4); with 0.3 / 1 they settle in 2 passes at
+  // −59.9 and −60.6 ms.
+  options.sigma_acceleration = 0.3;
+  options.sigma_angular_acceleration = 1.0;
   return options;
 }
 

@@ -88,6 +88,11 @@ struct LatencyCurveOptions {
   // Corners lost by the tracker (status 0 or an error over this, in LK's per-pixel units)
   // are dropped; fewer than half the board left ends the curve there.
   double lk_max_error = 20.0;
+  // The feet's centroid must move at least this much RMS about its mean in the body frame
+  // [m]: the thesis' sway moves it by centimetres (freedog-sim: 2 cm amplitude, 14 mm RMS);
+  // a body that only settles moves it by a millimetre, and its curves would correlate on
+  // that alone.
+  double min_sway_rms_m = 0.003;
 
   bool IsValid(std::string* error) const;
 };
@@ -98,6 +103,7 @@ struct LatencyCurves {
   int first_frame = -1;     // the frame the board was found in
   int frames_tracked = 0;   // frames on the image curve
   int corners_tracked = 0;  // corners still tracked at the end
+  double sway_rms_m = 0.0;  // RMS of the feet's centroid about its mean, body frame
 };
 
 // Called after each frame (frames done, total) for progress output.
@@ -105,7 +111,8 @@ using LatencyProgress = std::function<void(int done, int total)>;
 
 // The two curves of `dataset` (cam0 images, joints.csv) for `robot` (its joint names must be
 // joints.csv's, in any order). Throws LatencyCalibrationError without cam0 frames or joints,
-// with joint names the robot lacks, and when no frame shows the complete board.
+// with joint names the robot lacks, when the feet's centroid moves less than min_sway_rms_m
+// (no sway), and when no frame shows the complete board.
 LatencyCurves ComputeLatencyCurves(const Dataset& dataset, const RobotModel& robot,
                                    const LatencyCurveOptions& options = {},
                                    const LatencyProgress& progress = {});
@@ -122,7 +129,8 @@ ExtrinsicRefinementResult RefineLatencyJointly(const Dataset& dataset, double td
                                                const ExtrinsicRefinementOptions& options,
                                                const ExtrinsicRefinementProgress& progress = {});
 
-// The refinement options for a sway: T_b_c held, the rest as ExtrinsicRefinementOptions.
+// The refinement options for a sway: T_b_c held and a tighter smooth-motion prior (0.3 m/s²,
+// 1 rad/s²: a sway is slow), the rest as ExtrinsicRefinementOptions.
 ExtrinsicRefinementOptions SwayRefinementOptions();
 
 }  // namespace freedog

@@ -161,14 +161,16 @@ TEST_F(FreedogCalibrateTest, BadInputIsNamed) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST_F(FreedogCalibrateTest, OtherSubcommandsAreNotImplementedYet) {
+TEST_F(FreedogCalibrateTest, AllIsNotImplementedYetAndHelpListsTheRest) {
   std::string output;
-  for (const std::string cmd : {"latency", "all"}) {
-    EXPECT_NE(Run(cmd, &output), 0) << cmd;
-    EXPECT_NE(output.find("not implemented yet"), std::string::npos) << output;
-  }
+  EXPECT_NE(Run("all", &output), 0);
+  EXPECT_NE(output.find("not implemented yet"), std::string::npos) << output;
   EXPECT_EQ(Run("--help", &output), 0);
   EXPECT_NE(output.find("extrinsics"), std::string::npos) << output;
+  EXPECT_NE(output.find("latency"), std::string::npos) << output;
+  // latency without its dataset argument is a usage error, not a crash.
+  EXPECT_NE(Run("latency", &output), 0);
+  EXPECT_NE(output.find("dataset"), std::string::npos) << output;
 }
 
 }  // namespace

@@ -48,3 +48,18 @@ freedog_add_test(calibration_freedog_calibrate_extrinsics_test
 target_compile_definitions(calibration_freedog_calibrate_extrinsics_test PRIVATE
   FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
 add_dependencies(calibration_freedog_calibrate_extrinsics_test freedog-calibrate)
+
+# Latency (§5.2.3): the phase offset on synthetic curves, and short simulated sways (usb
+# −60 ms, firewire +30 ms) through the thesis procedure and the joint refinement.
+freedog_add_test(calibration_latency_test
+  SOURCES latency_calibration_test.cc
+  DEPS freedog::calibration freedog::sim)
+
+# freedog-calibrate latency as a process: a short simulated sway (YAML, report, PNG), a still
+# one and a missing dataset (message, no output files).
+freedog_add_test(calibration_freedog_calibrate_latency_test
+  SOURCES freedog_calibrate_latency_test.cc
+  DEPS freedog::datasets freedog::sim yaml-cpp)
+target_compile_definitions(calibration_freedog_calibrate_latency_test PRIVATE
+  FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
+add_dependencies(calibration_freedog_calibrate_latency_test freedog-calibrate)
