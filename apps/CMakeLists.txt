@@ -13,6 +13,7 @@ freedog_add_app(freedog-sim freedog_sim.cc
   DEPS freedog::sim freedog::datasets freedog::kinematics)
 
 freedog_add_app(freedog-calibrate freedog_calibrate.cc calibrate_cli.cc calibrate_extrinsics.cc calibrate_latency.cc
+  calibrate_all.cc
   DEPS freedog::vision freedog::calibration freedog::evaluation freedog::datasets freedog::kinematics)
 
 freedog_add_app(freedog-bench freedog_bench.cc

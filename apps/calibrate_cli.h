@@ -7,6 +7,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -88,6 +89,21 @@ struct LatencyArgs {
 
 void AddLatencyCommand(CLI::App* app, LatencyArgs* args, CLI::App** command);
 int RunLatency(const LatencyArgs& args);
+
+// ---- all (calibrate_all.cc) ----
+struct AllArgs {
+  std::vector<std::string> datasets;  // three: stills, a wiggle, a sway (any order)
+  std::string out;                    // output folder
+  std::string intrinsics_board = "9x6";
+  double intrinsics_square = 0.025;  // the stills' board (freedog-sim chessboard_intrinsics)
+  std::string board;                 // the wiggle's and sway's; empty: 9x6
+  double square = 0.0;               // 0: from the dataset's notes, else 0.03
+  double max_td_sigma_s = 0.005;     // as latency's --max-sigma
+  bool quiet = false;
+};
+
+void AddAllCommand(CLI::App* app, AllArgs* args, CLI::App** command);
+int RunAll(const AllArgs& args);
 
 }  // namespace freedog::calibrate_cli
 

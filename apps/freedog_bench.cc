@@ -242,6 +242,10 @@ int main(int argc, char** argv) {
       ->expected(0, 1)
       ->default_str("");
   app.add_option("--out", out, "output folder")->capture_default_str();
+  std::string calibration_file;
+  app.add_option("--calibration", calibration_file,
+                 "calibration.yaml to use instead of each dataset's (e.g. what freedog-calibrate all wrote)")
+      ->check(CLI::ExistingFile);
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   app.add_flag("--force", force, "write into a non-empty output folder");
   CLI11_PARSE(app, argc, argv);
@@ -281,10 +285,18 @@ int main(int argc, char** argv) {
 
     const RobotModel robot = RobotModel::LittleDog();
     std::string scenario_description;
-    const std::vector<NamedDataset> datasets =
+    std::vector<NamedDataset> datasets =
         scenario.empty()
             ? ReadDatasets(dataset_dirs, robot)
             : SimulateDatasets(scenario, run_settings.scenario, seeds_text, robot, &scenario_description);
+    if (!calibration_file.empty()) {
+      // The estimators read their noise figures and the camera from calibration.yaml
+      // (Options::FromCalibration): replace every dataset's, before any estimator runs.
+      const Calibration calibration = ReadCalibrationYaml(calibration_file, calibration_file);
+      for (NamedDataset& d : datasets) d.dataset.calibration = calibration;
+      std::fprintf(stderr, "calibration: %s replaces the datasets' calibration.yaml\n",
+                   calibration_file.c_str());
+    }
 
     // Runs every estimator on every dataset before writing anything.
     std::vector<BenchmarkRecord> records;
@@ -299,6 +311,7 @@ int main(int argc, char** argv) {
 
     nlohmann::ordered_json config;
     if (!scenario_description.empty()) config["scenario"] = scenario_description;
+    if (!calibration_file.empty()) config["calibration"] = calibration_file;
     config["settings"] = run_settings.record;
     const std::string table = WriteOutputs(out, datasets, runs_by_dataset, records, config, !no_plots);
     std::printf("%s\n", table.c_str());

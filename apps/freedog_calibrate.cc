@@ -334,10 +334,6 @@ int RunHandEye(const HandEyeArgs& args) {
   return 0;
 }
 
-int NotImplemented(const std::string& name) {
-  std::cerr << "freedog-calibrate " << name << ": not implemented yet\n";
-  return 2;
-}
 
 }  // namespace
 
@@ -404,8 +400,9 @@ int main(int argc, char** argv) {
   LatencyArgs latency;
   CLI::App* cmd_latency = nullptr;
   AddLatencyCommand(&app, &latency, &cmd_latency);
-  CLI::App* cmd_all = app.add_subcommand("all", "intrinsics, extrinsics and latency (not implemented yet)");
-  cmd_all->allow_extras();
+  AllArgs all;
+  CLI::App* cmd_all = nullptr;
+  AddAllCommand(&app, &all, &cmd_all);
 
   try {
     app.parse(argc, argv);
@@ -417,7 +414,7 @@ int main(int argc, char** argv) {
     if (*cmd_hand_eye) return RunHandEye(hand_eye);
     if (*cmd_extrinsics) return RunExtrinsics(extrinsics);
     if (*cmd_latency) return RunLatency(latency);
-    if (*cmd_all) return NotImplemented("all");
+    if (*cmd_all) return RunAll(all);
   } catch (const UserError& e) {
     std::cerr << "freedog-calibrate: " << e.message << "\n";
     return 1;

@@ -123,7 +123,7 @@ Calibration ReadCalibrationYaml(const std::string& path, const std::string& disp
                                 double quaternion_norm_tolerance) {
   const YamlFile file(path, display_name);
   const YAML::Node& root = file.root();
-  file.CheckMap(root, "", {"camera", "imu", "noise"});
+  file.CheckMap(root, "", {"camera", "imu", "noise", "sigma"});
   Calibration calibration;
 
   if (const YAML::Node camera = root["camera"]) {
@@ -140,11 +140,16 @@ Calibration ReadCalibrationYaml(const std::string& path, const std::string& disp
     calibration.T_b_i =
         ReadTransform(file, file.Required(imu, "T_b_i", "imu.T_b_i"), "imu.T_b_i", quaternion_norm_tolerance);
   }
-  if (const YAML::Node noise = root["noise"]) {
-    if (!noise.IsMap()) file.Fail(noise, "noise", "expected a map name -> value");
-    for (const auto& item : noise) {
+  for (const char* key : {"noise", "sigma"}) {
+    const YAML::Node map = root[key];
+    if (!map) continue;
+    if (!map.IsMap()) file.Fail(map, key, "expected a map name -> value");
+    std::map<std::string, double>& out = std::string(key) == "noise" ? calibration.noise : calibration.sigma;
+    for (const auto& item : map) {
       const std::string name = item.first.Scalar();
-      calibration.noise[name] = file.FiniteDouble(item.second, "noise." + name);
+      out[name] = file.FiniteDouble(item.second, std::string(key) + "." + name);
+      if (std::string(key) == "sigma" && !(out[name] >= 0.0))
+        file.Fail(item.second, "sigma." + name, "expected >= 0");
     }
   }
   return calibration;
@@ -188,9 +193,12 @@ void WriteCalibrationYaml(const Calibration& calibration, const std::string& pat
     EmitTransform(out, *calibration.T_b_i);
     out << YAML::EndMap;
   }
-  if (!calibration.noise.empty()) {
-    out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
-    for (const auto& [name, value] : calibration.noise) {
+  for (const auto& [key, map] :
+       {std::pair<const char*, const std::map<std::string, double>*>{"noise", &calibration.noise},
+        {"sigma", &calibration.sigma}}) {
+    if (map->empty()) continue;
+    out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    for (const auto& [name, value] : *map) {
       out << YAML::Key << name << YAML::Value;
       EmitDouble(out, value);
     }

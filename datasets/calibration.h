@@ -39,6 +39,11 @@ struct StoredTransform {
 //     T_b_i: {translation: [x, y, z], rotation: [qw, qx, qy, qz]}
 //   noise:                       # optional, name -> value (SI units, name says which)
 //     gyro_noise_density: 1.7e-4
+//   sigma:                       # optional: 1σ of calibrated values (freedog-calibrate all)
+//     fx: 0.4                    # [px]; fy cx cy likewise, k1 k2 p1 p2 k3 unitless
+//     T_b_c_x: 1.8e-4            # [m]; T_b_c_y, T_b_c_z
+//     T_b_c_rx: 4.1e-4           # [rad], rotation about B's axes (T = Exp(δ) T̂); _ry, _rz
+//     td_s: 3.0e-4               # [s]
 //
 // The matrix layout is that of OpenCV / ROS camera_calibration YAML files so those tools
 // read the intrinsics unchanged.
@@ -52,6 +57,7 @@ struct Calibration {
   std::optional<double> td_s;
   std::optional<StoredTransform> T_b_i;  // IMU frame I -> body frame B
   std::map<std::string, double> noise;   // noise figures, e.g. "accel_noise_density"
+  std::map<std::string, double> sigma;   // 1σ of calibrated values, names as above
 };
 
 // Sets *value to the noise figure `key` of calibration.yaml when the file states it (else

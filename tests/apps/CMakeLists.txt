@@ -32,3 +32,11 @@ add_test(NAME app_bench_records_options_from_config
 add_test(NAME app_bench_lists_options COMMAND freedog-bench --list-options fused_leg_imu)
 set_tests_properties(app_bench_lists_options PROPERTIES
   PASS_REGULAR_EXPRESSION "estimator.fused_leg_imu.window.window_nodes=10")
+
+# --calibration: a calibration.yaml (what freedog-calibrate all writes, sigma map included)
+# replaces the dataset's and is recorded in results.json; a malformed one is named with its
+# field, and nothing is written.
+add_test(NAME app_bench_reads_a_calibration_file
+  COMMAND sh -c "rm -rf '${_apps_tmp}/cal_ds' '${_apps_tmp}/bench_cal' && '$<TARGET_FILE:freedog-inspect>' example --out '${_apps_tmp}/cal_ds' --seconds 1 >/dev/null && cp '${_apps_tmp}/cal_ds/calibration.yaml' '${_apps_tmp}/cal.yaml' && printf 'sigma:\\n  td_s: 0.0003\\n' >> '${_apps_tmp}/cal.yaml' && '$<TARGET_FILE:freedog-bench>' '${_apps_tmp}/cal_ds' --estimators naive --no-plots --calibration '${_apps_tmp}/cal.yaml' --out '${_apps_tmp}/bench_cal' > /dev/null 2>&1 && grep -q '\"calibration\": .*cal.yaml' '${_apps_tmp}/bench_cal/results.json'")
+add_test(NAME app_bench_rejects_a_malformed_calibration_file
+  COMMAND sh -c "rm -rf '${_apps_tmp}/cal_ds2' '${_apps_tmp}/bench_cal2' && '$<TARGET_FILE:freedog-inspect>' example --out '${_apps_tmp}/cal_ds2' --seconds 1 >/dev/null && printf 'sigma:\\n  td_s: -1\\n' > '${_apps_tmp}/bad_cal.yaml' && ! '$<TARGET_FILE:freedog-bench>' '${_apps_tmp}/cal_ds2' --estimators naive --no-plots --calibration '${_apps_tmp}/bad_cal.yaml' --out '${_apps_tmp}/bench_cal2' 2>'${_apps_tmp}/bench_cal2.err' && grep -q 'sigma.td_s' '${_apps_tmp}/bench_cal2.err' && test ! -e '${_apps_tmp}/bench_cal2/results.json'")

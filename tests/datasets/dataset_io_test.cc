@@ -424,6 +424,25 @@ TEST_F(DatasetIoTest, OptionsAreValidByDefault) {
   EXPECT_FALSE(bad.IsValid(&error));
 }
 
+// The optional sigma map (freedog-calibrate all) round-trips and refuses a negative 1σ by name.
+TEST_F(DatasetIoTest, CalibrationSigmaRoundTripsAndANegativeOneIsRefused) {
+  Calibration c = Example().calibration;
+  c.sigma = {{"fx", 0.41}, {"T_b_c_rx", 4.1e-4}, {"td_s", 3.0e-4}};
+  const std::string path = (root_ / "calibration.yaml").string();
+  WriteCalibrationYaml(c, path);
+  const Calibration back = ReadCalibrationYaml(path, "calibration.yaml");
+  EXPECT_EQ(back.sigma, c.sigma);
+  EXPECT_EQ(back.noise, c.noise);
+  c.sigma["fy"] = -1.0;
+  WriteCalibrationYaml(c, path);
+  try {
+    ReadCalibrationYaml(path, "calibration.yaml");
+    FAIL() << "expected a refusal";
+  } catch (const DatasetError& e) {
+    EXPECT_NE(std::string(e.what()).find("sigma.fy"), std::string::npos) << e.what();
+  }
+}
+
 TEST(CalibrationTest, CameraTimeOffsetSign) {
   // A camera whose stamps are 60 ms later than the exposure has td = -60 ms: the image
   // stamped at 1 s was taken at 0.94 s (t_true = t_stamp + td).

@@ -161,16 +161,16 @@ TEST_F(FreedogCalibrateTest, BadInputIsNamed) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST_F(FreedogCalibrateTest, AllIsNotImplementedYetAndHelpListsTheRest) {
+TEST_F(FreedogCalibrateTest, HelpListsEverySubcommandAndMissingArgumentsAreUsageErrors) {
   std::string output;
-  EXPECT_NE(Run("all", &output), 0);
-  EXPECT_NE(output.find("not implemented yet"), std::string::npos) << output;
   EXPECT_EQ(Run("--help", &output), 0);
-  EXPECT_NE(output.find("extrinsics"), std::string::npos) << output;
-  EXPECT_NE(output.find("latency"), std::string::npos) << output;
-  // latency without its dataset argument is a usage error, not a crash.
+  for (const char* cmd : {"intrinsics", "hand-eye", "extrinsics", "latency", "all"})
+    EXPECT_NE(output.find(cmd), std::string::npos) << cmd << "\n" << output;
+  // Without their required arguments: a usage error naming what is missing, not a crash.
   EXPECT_NE(Run("latency", &output), 0);
   EXPECT_NE(output.find("dataset"), std::string::npos) << output;
+  EXPECT_NE(Run("all", &output), 0);
+  EXPECT_NE(output.find("--dataset"), std::string::npos) << output;
 }
 
 }  // namespace

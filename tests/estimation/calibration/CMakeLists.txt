@@ -63,3 +63,12 @@ freedog_add_test(calibration_freedog_calibrate_latency_test
 target_compile_definitions(calibration_freedog_calibrate_latency_test PRIVATE
   FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
 add_dependencies(calibration_freedog_calibrate_latency_test freedog-calibrate)
+
+# freedog-calibrate all as a process: stills, a short wiggle and a short sway into one
+# calibration.yaml with 1σ (and a refusal that writes nothing).
+freedog_add_test(calibration_freedog_calibrate_all_test
+  SOURCES freedog_calibrate_all_test.cc
+  DEPS freedog::datasets freedog::sim)
+target_compile_definitions(calibration_freedog_calibrate_all_test PRIVATE
+  FREEDOG_CALIBRATE_BIN="$<TARGET_FILE:freedog-calibrate>")
+add_dependencies(calibration_freedog_calibrate_all_test freedog-calibrate)
