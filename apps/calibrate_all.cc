@@ -51,8 +51,9 @@ constexpr char kAllHelp[] =
 Writes into --out: calibration.yaml (the dataset schema: camera intrinsics, T_b_c, td_s from
 the latency step, the IMU and noise figures of the extrinsics dataset's calibration.yaml, and
 a sigma map with every calibrated value's 1 sigma), report.md, reprojection.png (per-frame
-RMS of the extrinsic refinement) and latency.png (the thesis' Fig. 5.5). Nothing is written
-when a step fails.
+RMS of the extrinsic refinement), T_b_c_frames.png (the thesis' per-frame T_b_c about the
+joint answer, RANSAC inliers apart) and latency.png (the thesis' Fig. 5.5). Nothing is
+written when a step fails.
 )";
 
 enum class Role { kIntrinsics, kExtrinsics, kLatency };
@@ -326,6 +327,30 @@ int RunAll(const AllArgs& args) {
   if (!rejected.x.empty()) rms.series.push_back(rejected);
   LinePlotOptions rms_plot;
   rms_plot.title = "extrinsics: reprojection RMS per frame";
+  // The thesis' per-frame T_b_c (§5.2.2) against the joint answer, RANSAC's inliers apart.
+  std::vector<Rigid3d> per_frame;
+  for (const ExtrinsicFrame& f : frames) per_frame.push_back(f.T_b_c());
+  std::vector<bool> inlier(frames.size(), false);
+  try {
+    for (int i : RansacAverageTransforms(per_frame).inliers) inlier[i] = true;
+  } catch (const ExtrinsicCalibrationError&) {
+    // no consensus: every frame drawn as an outlier
+  }
+  std::vector<PlotPanel> scatter(3);
+  for (int axis = 0; axis < 3; ++axis) {
+    scatter[axis].y_label = std::string("T_b_c ") + axes[axis] + " - joint (mm)";
+    PlotSeries in{"RANSAC inliers", {}, {}}, out_series{"outliers", {}, {}};
+    in.markers = out_series.markers = true;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      PlotSeries& series = inlier[i] ? in : out_series;
+      series.x.push_back(1e-9 * static_cast<double>(frames[i].t_stamp_ns));
+      series.y.push_back((per_frame[i].t[axis] - extrinsic.T_b_c.t[axis]) * 1e3);
+    }
+    scatter[axis].series = {in};
+    if (!out_series.x.empty()) scatter[axis].series.push_back(out_series);
+  }
+  LinePlotOptions scatter_plot;
+  scatter_plot.title = "extrinsics: per-frame T_b_c (PnP, thesis) about the joint answer";
   PlotPanel before, after;
   before.y_label = "before (stamps)";
   after.y_label = "after (t_stamp + td)";
@@ -343,19 +368,20 @@ int RunAll(const AllArgs& args) {
   fs::create_directories(args.out, mkdir_error);
   if (mkdir_error) throw UserError{"cannot create '" + args.out + "': " + mkdir_error.message()};
   const fs::path dir(args.out);
-  const std::vector<fs::path> outputs = {dir / "reprojection.png", dir / "latency.png", dir / "report.md",
-                                         dir / "calibration.yaml"};
+  const std::vector<fs::path> outputs = {dir / "reprojection.png", dir / "T_b_c_frames.png",
+                                         dir / "latency.png", dir / "report.md", dir / "calibration.yaml"};
   try {
     WriteLinePlotPng({rms}, rms_plot, outputs[0].string());
-    WriteLinePlotPng({before, after}, latency_plot, outputs[1].string());
-    WriteTextFileAtomically(report.str(), outputs[2].string());
-    WriteCalibrationYaml(out, outputs[3].string());
+    WriteLinePlotPng(scatter, scatter_plot, outputs[1].string());
+    WriteLinePlotPng({before, after}, latency_plot, outputs[2].string());
+    WriteTextFileAtomically(report.str(), outputs[3].string());
+    WriteCalibrationYaml(out, outputs[4].string());
   } catch (const std::exception& e) {
     for (const fs::path& p : outputs) fs::remove(p, ec);
     throw UserError{e.what()};
   }
-  std::cout << report.str() << "wrote " << outputs[3].string()
-            << ", report.md, reprojection.png and latency.png\n";
+  std::cout << report.str() << "wrote " << outputs[4].string()
+            << ", report.md, reprojection.png, T_b_c_frames.png and latency.png\n";
   return 0;
 }
 

@@ -185,14 +185,18 @@ cv::Mat RenderLinePlot(const std::vector<PlotPanel>& panels, const LinePlotOptio
       };
       for (size_t i = 0; i < count; ++i) {
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-          if (points.size() > 1) cv::polylines(roi, points, false, colour, 2, cv::LINE_AA);
+          if (points.size() > 1 && !s.markers) cv::polylines(roi, points, false, colour, 2, cv::LINE_AA);
           points.clear();
           continue;
         }
         if (s.steps && i > 0 && std::isfinite(s.y[i - 1])) points.push_back(point(s.x[i], s.y[i - 1]));
         points.push_back(point(s.x[i], s.y[i]));
       }
-      if (points.size() > 1) cv::polylines(roi, points, false, colour, 2, cv::LINE_AA);
+      if (s.markers) {
+        for (const cv::Point& p : points) cv::circle(roi, p, 3, colour, cv::FILLED, cv::LINE_AA);
+      } else if (points.size() > 1) {
+        cv::polylines(roi, points, false, colour, 2, cv::LINE_AA);
+      }
       if (points.size() == 1) cv::circle(roi, points[0], 2, colour, cv::FILLED);
 
       if (!s.label.empty()) {

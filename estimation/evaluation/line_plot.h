@@ -19,6 +19,8 @@ struct PlotSeries {
   // Drawn as a step function (value held until the next sample): for discrete signals
   // such as which foot is in flight.
   bool steps = false;
+  // Drawn as dots, unconnected: for scattered per-frame estimates (inliers, outliers).
+  bool markers = false;
 };
 
 struct PlotPanel {

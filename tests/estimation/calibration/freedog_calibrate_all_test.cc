@@ -74,7 +74,7 @@ TEST_F(FreedogCalibrateAllTest, OneCalibrationFileWithEveryOneSigma) {
   }
   if (output.find("Against") != std::string::npos) std::printf("%s", output.substr(output.find("Against")).c_str());
   EXPECT_FALSE(c.noise.empty());  // the IMU and noise figures of the wiggle's calibration.yaml
-  for (const char* file : {"report.md", "reprojection.png", "latency.png"})
+  for (const char* file : {"report.md", "reprojection.png", "T_b_c_frames.png", "latency.png"})
     EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / file)) << file;
 
   // Two stills: refused, nothing written.

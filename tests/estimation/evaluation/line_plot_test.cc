@@ -47,6 +47,31 @@ TEST(LinePlotTest, RendersPanelsAtTheRequestedSize) {
   EXPECT_GT(coloured, 900);
 }
 
+// Markers: two far-apart points drawn as dots leave the plot between them empty, as a line
+// would not.
+TEST(LinePlotTest, MarkersAreDotsNotALine) {
+  auto coloured_pixels = [](bool markers) {
+    PlotPanel panel;
+    panel.y_label = "y";
+    PlotSeries two{"", {0.0, 1.0}, {0.0, 1.0}};
+    two.markers = markers;
+    panel.series.push_back(two);
+    const cv::Mat image = RenderLinePlot({panel}, LinePlotOptions());
+    int coloured = 0;
+    for (int r = 0; r < image.rows; ++r) {
+      for (int c = 0; c < 1000; ++c) {
+        const cv::Vec3b px = image.at<cv::Vec3b>(r, c);
+        if (std::abs(px[0] - 178) < 10 && std::abs(px[1] - 114) < 10 && px[2] < 10) ++coloured;
+      }
+    }
+    return coloured;
+  };
+  // A 2 px diagonal over ~900 x 270 px covers > 1000 pixels; two 3 px dots ~60.
+  EXPECT_GT(coloured_pixels(false), 1000);
+  EXPECT_LT(coloured_pixels(true), 100);
+  EXPECT_GT(coloured_pixels(true), 10);
+}
+
 TEST(LinePlotTest, WritesAPngAndRefusesBadOptions) {
   const std::filesystem::path path =
       std::filesystem::temp_directory_path() / ("freedog_plot_test_" + std::to_string(::getpid()) + ".png");
