@@ -62,31 +62,14 @@ const char* RoleName(Role role) {
   return role == Role::kIntrinsics ? "intrinsics" : role == Role::kExtrinsics ? "extrinsics" : "latency";
 }
 
-Dataset Read(const std::string& path) {
-  ReadOptions read;
-  read.read_truth = false;  // calibration must not see the simulator's answer
-  try {
-    return ReadDataset(path, read);
-  } catch (const DatasetError& e) {
-    throw UserError{"cannot read dataset '" + path + "': " + e.what()};
-  }
-}
-
-// RMS of the feet's centroid about its mean in the body frame [m].
+// RMS of the feet's centroid about its mean in the body frame [m]; 0 without the robot's
+// joints.
 double SwayRms(const Dataset& dataset, const RobotModel& robot) {
-  if (dataset.joints.empty() || dataset.joint_names != robot.joint_names()) return 0.0;
-  std::vector<Eigen::Vector3d> centroids;
-  for (const JointSample& s : dataset.joints) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& f : FootPositions<double>(robot, s.q)) c += f;
-    centroids.push_back(c / robot.num_legs());
+  try {
+    return RmsAboutMean(FootCentroids(dataset, robot));
+  } catch (const LatencyCalibrationError&) {
+    return 0.0;
   }
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& c : centroids) mean += c;
-  mean /= static_cast<double>(centroids.size());
-  double sum2 = 0.0;
-  for (const Eigen::Vector3d& c : centroids) sum2 += (c - mean).squaredNorm();
-  return std::sqrt(sum2 / centroids.size());
 }
 
 // RMS angle of the body's mocap orientation about its mean [rad] (0 without body mocap).
@@ -95,15 +78,7 @@ double BodyTurnRms(const Dataset& dataset) {
   for (const MocapSample& m : dataset.mocap) {
     if (m.object == kMocapBodyObject) poses.push_back(Rigid3d(m.q.normalized(), m.p));
   }
-  if (poses.empty()) return 0.0;
-  const Rigid3d mean = AverageRigid(poses);
-  double sum2 = 0.0;
-  for (const Rigid3d& T : poses) {
-    double dt = 0.0, dr = 0.0;
-    TransformError(T, mean, &dt, &dr);
-    sum2 += dr * dr;
-  }
-  return std::sqrt(sum2 / poses.size());
+  return RotationSpread(poses).norm();
 }
 
 // A wiggle turns the body (wiggle_extrinsic: ~0.05 rad RMS) in front of a tracked board; a
@@ -128,7 +103,7 @@ int RunAll(const AllArgs& args) {
   std::map<Role, std::string> paths;
   std::map<Role, Dataset> datasets;
   for (const std::string& path : args.datasets) {
-    Dataset dataset = Read(path);
+    Dataset dataset = ReadDatasetForCalibration(path);
     const Role role = Classify(dataset, robot);
     if (paths.count(role)) {
       throw UserError{"datasets '" + paths[role] + "' and '" + path + "' are both " + RoleName(role) +
@@ -190,22 +165,14 @@ int RunAll(const AllArgs& args) {
   wiggle.calibration.camera = camera;
   ExtrinsicFrameOptions frame_options;
   if (!args.board.empty()) ParseBoard(args.board, &frame_options.board.cols, &frame_options.board.rows);
-  const double noted = SquareFromNotes(wiggle.info.notes);
-  frame_options.board.square_size = args.square > 0.0 ? args.square : noted > 0.0 ? noted : 0.03;
+  frame_options.board.square_size = BoardSquare(args.square, wiggle);
   ExtrinsicRefinementResult extrinsic;
   std::vector<ExtrinsicFrame> frames;
+  std::vector<int> ransac_inliers;
   try {
     frames = CollectExtrinsicFrames(wiggle, frame_options);
-    ExtrinsicRefinementInput input;
-    for (const MocapSample& m : wiggle.mocap) {
-      if (m.object == frame_options.body_object) input.body.push_back(m);
-      if (m.object == frame_options.board_object) input.rig.push_back(m);
-    }
-    for (const cv::Point3f& p : frame_options.board.ObjectPoints())
-      input.board_points.emplace_back(p.x, p.y, p.z);
-    input.camera = intrinsics.camera;
-    input.td_s = *wiggle.calibration.td_s;
-    InitializeJointRefinement(frames, ExtrinsicRansacOptions(), &input);
+    ExtrinsicRefinementInput input = RefinementInputFromDataset(wiggle, frame_options);
+    ransac_inliers = InitializeJointRefinement(frames, ExtrinsicRansacOptions(), &input);
     extrinsic =
         RefineExtrinsicJointly(frames, input, ExtrinsicRefinementOptions(), [&](const std::string& line) {
           if (!args.quiet) std::cerr << "  extrinsics " << line << "\n";
@@ -223,8 +190,7 @@ int RunAll(const AllArgs& args) {
   sway.calibration.T_b_c = StoredTransform{extrinsic.T_b_c.t, extrinsic.T_b_c.q};
   LatencyCurveOptions curve_options;
   curve_options.board = frame_options.board;
-  const double sway_noted = SquareFromNotes(sway.info.notes);
-  if (args.square <= 0.0 && sway_noted > 0.0) curve_options.board.square_size = sway_noted;
+  curve_options.board.square_size = BoardSquare(args.square, sway, frame_options.board.square_size);
   LatencyCurves curves;
   PhaseOffsetResult phase;
   ExtrinsicRefinementResult latency;
@@ -293,24 +259,15 @@ int RunAll(const AllArgs& args) {
          << Fixed(latency.td_sigma_s * 1e3, 3) << " ms |\n";
   report << "\nWall time " << Fixed(seconds, 1) << " s.\n";
   // The truth, when the datasets are simulated (read for the report only).
-  const fs::path truth_path = fs::path(paths[Role::kExtrinsics]) / "truth" / "calibration.yaml";
-  std::error_code ec;
-  if (fs::is_regular_file(truth_path, ec)) {
-    try {
-      const Calibration truth = ReadCalibrationYaml(truth_path.string(), "truth/calibration.yaml");
-      if (truth.camera && truth.T_b_c && truth.td_s) {
-        double dt = 0.0, dr = 0.0;
-        TransformError(extrinsic.T_b_c, Rigid3d(truth.T_b_c->rotation.normalized(), truth.T_b_c->translation),
-                       &dt, &dr);
-        report << "\nAgainst the extrinsics dataset's truth: fx " << Fixed(camera.fx - truth.camera->fx, 3)
-               << " px (z " << Fixed((camera.fx - truth.camera->fx) / s.fx, 2) << "), T_b_c "
-               << Fixed(dt * 1e3, 3) << " mm / " << Fixed(dr * 180.0 / M_PI, 4) << "°, td "
-               << Fixed((latency.td_s - *truth.td_s) * 1e3, 3) << " ms (z "
-               << Fixed((latency.td_s - *truth.td_s) / latency.td_sigma_s, 2) << ").\n";
-      }
-    } catch (const DatasetError& e) {
-      std::cerr << "freedog-calibrate: warning: ignoring " << truth_path.string() << ": " << e.what() << "\n";
-    }
+  const std::optional<Calibration> truth = ReadTruthCalibration(paths[Role::kExtrinsics]);
+  if (truth && truth->camera && truth->T_b_c && truth->td_s) {
+    double dt = 0.0, dr = 0.0;
+    TransformError(extrinsic.T_b_c, ToRigid(*truth->T_b_c), &dt, &dr);
+    report << "\nAgainst the extrinsics dataset's truth: fx " << Fixed(camera.fx - truth->camera->fx, 3)
+           << " px (z " << Fixed((camera.fx - truth->camera->fx) / s.fx, 2) << "), T_b_c "
+           << Fixed(dt * 1e3, 3) << " mm / " << Fixed(dr * 180.0 / M_PI, 4) << "°, td "
+           << Fixed((latency.td_s - *truth->td_s) * 1e3, 3) << " ms (z "
+           << Fixed((latency.td_s - *truth->td_s) / latency.td_sigma_s, 2) << ").\n";
   }
 
   // Figures: per-frame RMS of the extrinsic refinement, and Fig. 5.5.
@@ -331,11 +288,7 @@ int RunAll(const AllArgs& args) {
   std::vector<Rigid3d> per_frame;
   for (const ExtrinsicFrame& f : frames) per_frame.push_back(f.T_b_c());
   std::vector<bool> inlier(frames.size(), false);
-  try {
-    for (int i : RansacAverageTransforms(per_frame).inliers) inlier[i] = true;
-  } catch (const ExtrinsicCalibrationError&) {
-    // no consensus: every frame drawn as an outlier
-  }
+  for (int i : ransac_inliers) inlier[i] = true;  // none without a consensus: all drawn as outliers
   std::vector<PlotPanel> scatter(3);
   for (int axis = 0; axis < 3; ++axis) {
     scatter[axis].y_label = std::string("T_b_c ") + axes[axis] + " - joint (mm)";
@@ -351,15 +304,6 @@ int RunAll(const AllArgs& args) {
   }
   LinePlotOptions scatter_plot;
   scatter_plot.title = "extrinsics: per-frame T_b_c (PnP, thesis) about the joint answer";
-  PlotPanel before, after;
-  before.y_label = "before (stamps)";
-  after.y_label = "after (t_stamp + td)";
-  before.series = {{"image: corner centroid", curves.image.t_s, curves.image.value},
-                   {"legs: foot centroid", curves.legs.t_s, curves.legs.value}};
-  std::vector<double> shifted = curves.image.t_s;
-  for (double& t : shifted) t += latency.td_s;
-  after.series = {{"image at t_stamp + td", shifted, curves.image.value},
-                  {"legs", curves.legs.t_s, curves.legs.value}};
   LinePlotOptions latency_plot;
   latency_plot.title = "latency: td = " + Fixed(latency.td_s * 1e3, 2) + " ms";
 
@@ -373,11 +317,12 @@ int RunAll(const AllArgs& args) {
   try {
     WriteLinePlotPng({rms}, rms_plot, outputs[0].string());
     WriteLinePlotPng(scatter, scatter_plot, outputs[1].string());
-    WriteLinePlotPng({before, after}, latency_plot, outputs[2].string());
+    WriteLinePlotPng(LatencyPlotPanels(curves, latency.td_s), latency_plot, outputs[2].string());
     WriteTextFileAtomically(report.str(), outputs[3].string());
     WriteCalibrationYaml(out, outputs[4].string());
   } catch (const std::exception& e) {
-    for (const fs::path& p : outputs) fs::remove(p, ec);
+    std::error_code ignored;
+    for (const fs::path& p : outputs) fs::remove(p, ignored);
     throw UserError{e.what()};
   }
   std::cout << report.str() << "wrote " << outputs[4].string()

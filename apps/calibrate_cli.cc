@@ -2,12 +2,16 @@
 
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "datasets/dataset_error.h"
 #include "datasets/number_format.h"
 
 namespace freedog::calibrate_cli {
@@ -121,6 +125,8 @@ freedog::CameraIntrinsics ReadIntrinsicsYaml(const std::string& path) {
 }
 
 // The board square freedog-sim states in dataset.yaml's notes ("scene.board_square=0.03").
+namespace {
+
 double SquareFromNotes(const std::string& notes) {
   const std::string key = "scene.board_square=";
   const size_t at = notes.find(key);
@@ -133,8 +139,51 @@ double SquareFromNotes(const std::string& notes) {
   }
 }
 
+}  // namespace
+
+double BoardSquare(double requested, const freedog::Dataset& dataset, double fallback) {
+  if (requested > 0.0) return requested;
+  const double noted = SquareFromNotes(dataset.info.notes);
+  return noted > 0.0 ? noted : fallback;
+}
+
 freedog::Rigid3d ToRigid(const freedog::StoredTransform& T) {
   return freedog::Rigid3d(T.rotation.normalized(), T.translation);
+}
+
+freedog::Dataset ReadDatasetForCalibration(const std::string& dir) {
+  freedog::ReadOptions read;
+  read.read_truth = false;  // calibration must not see the simulator's answer
+  try {
+    return freedog::ReadDataset(dir, read);
+  } catch (const freedog::DatasetError& e) {
+    throw UserError{"cannot read dataset '" + dir + "': " + e.what()};
+  }
+}
+
+std::optional<freedog::Calibration> ReadTruthCalibration(const std::string& dir) {
+  const std::filesystem::path path = std::filesystem::path(dir) / "truth" / "calibration.yaml";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  try {
+    return freedog::ReadCalibrationYaml(path.string(), "truth/calibration.yaml");
+  } catch (const freedog::DatasetError& e) {
+    std::cerr << "freedog-calibrate: warning: ignoring " << path.string() << ": " << e.what() << "\n";
+    return std::nullopt;
+  }
+}
+
+std::vector<freedog::PlotPanel> LatencyPlotPanels(const freedog::LatencyCurves& curves, double td_s) {
+  freedog::PlotPanel before, after;
+  before.y_label = "before (stamps)";
+  after.y_label = "after (t_stamp + td)";
+  before.series = {{"image: corner centroid", curves.image.t_s, curves.image.value},
+                   {"legs: foot centroid", curves.legs.t_s, curves.legs.value}};
+  std::vector<double> shifted = curves.image.t_s;
+  for (double& t : shifted) t += td_s;
+  after.series = {{"image at t_stamp + td", shifted, curves.image.value},
+                  {"legs", curves.legs.t_s, curves.legs.value}};
+  return {before, after};
 }
 
 }  // namespace freedog::calibrate_cli

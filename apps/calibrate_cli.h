@@ -6,14 +6,18 @@
 
 #include <cmath>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "datasets/calibration.h"
+#include "datasets/dataset.h"
 #include "estimation/calibration/extrinsic_refinement.h"
 #include "estimation/calibration/hand_eye.h"
+#include "estimation/calibration/latency_calibration.h"
+#include "estimation/evaluation/line_plot.h"
 #include "kinematics/rigid_transform.h"
 #include "vision/camera_intrinsics.h"
 
@@ -40,10 +44,18 @@ std::string Fixed(double value, int digits);
 // The camera of an OpenCV FileStorage YAML as `freedog-calibrate intrinsics` writes it;
 // throws UserError naming the file and field.
 freedog::CameraIntrinsics ReadIntrinsicsYaml(const std::string& path);
-// The board square freedog-sim states in dataset.yaml's notes ("scene.board_square=0.03"),
-// 0 when absent.
-double SquareFromNotes(const std::string& notes);
+// The board square [m]: `requested` when > 0, else the one freedog-sim states in dataset.yaml's
+// notes ("scene.board_square=0.03"), else `fallback`.
+double BoardSquare(double requested, const freedog::Dataset& dataset, double fallback = 0.03);
 freedog::Rigid3d ToRigid(const freedog::StoredTransform& T);
+// A dataset for calibration: read without truth/ (calibration must not see the simulator's
+// answer); throws UserError naming the folder.
+freedog::Dataset ReadDatasetForCalibration(const std::string& dir);
+// truth/calibration.yaml of a dataset folder, for reports only: empty when there is none, and
+// with a warning on stderr when it cannot be read.
+std::optional<freedog::Calibration> ReadTruthCalibration(const std::string& dir);
+// The thesis' Fig. 5.5: both latency curves at the stamps, then the image's at t_stamp + td.
+std::vector<freedog::PlotPanel> LatencyPlotPanels(const freedog::LatencyCurves& curves, double td_s);
 
 // ---- extrinsics (calibrate_extrinsics.cc) ----
 struct ExtrinsicsArgs {

@@ -94,14 +94,7 @@ std::string ExtrinsicsTable(const std::vector<freedog::ExtrinsicMethodResult>& r
 }  // namespace
 
 int RunExtrinsics(const ExtrinsicsArgs& args) {
-  freedog::ReadOptions read;
-  read.read_truth = false;  // calibration must not see the simulator's answer
-  freedog::Dataset dataset;
-  try {
-    dataset = freedog::ReadDataset(args.dataset, read);
-  } catch (const freedog::DatasetError& e) {
-    throw UserError{"cannot read dataset '" + args.dataset + "': " + e.what()};
-  }
+  freedog::Dataset dataset = ReadDatasetForCalibration(args.dataset);
   if (!args.intrinsics.empty()) {
     const freedog::CameraIntrinsics camera = ReadIntrinsicsYaml(args.intrinsics);
     if (dataset.calibration.camera && (dataset.calibration.camera->image_width != camera.image_width ||
@@ -119,10 +112,7 @@ int RunExtrinsics(const ExtrinsicsArgs& args) {
   }
   freedog::ExtrinsicFrameOptions frame_options;
   if (!args.board.empty()) ParseBoard(args.board, &frame_options.board.cols, &frame_options.board.rows);
-  const double noted_square = SquareFromNotes(dataset.info.notes);
-  frame_options.board.square_size = args.square > 0.0    ? args.square
-                                    : noted_square > 0.0 ? noted_square
-                                                         : 0.03;
+  frame_options.board.square_size = BoardSquare(args.square, dataset);
   freedog::ExtrinsicRansacOptions ransac;
   ransac.inlier_translation_m = args.inlier_distance;
   std::string error;
@@ -238,15 +228,8 @@ int RunExtrinsics(const ExtrinsicsArgs& args) {
   // Ours, joint: every corner of every frame, T_b_c, td and the rig offset free, started from
   // AX = XB on the RANSAC inliers (frames whose corners are wrong do not bias the start).
   freedog::ExtrinsicRefinementInput joint_input;
-  for (const freedog::MocapSample& s : dataset.mocap) {
-    if (s.object == frame_options.body_object) joint_input.body.push_back(s);
-    if (s.object == frame_options.board_object) joint_input.rig.push_back(s);
-  }
-  for (const cv::Point3f& p : frame_options.board.ObjectPoints())
-    joint_input.board_points.emplace_back(p.x, p.y, p.z);
-  joint_input.camera = freedog::FromIntrinsics(*dataset.calibration.camera);
-  joint_input.td_s = *dataset.calibration.td_s;
   try {
+    joint_input = freedog::RefinementInputFromDataset(dataset, frame_options);
     freedog::InitializeJointRefinement(frames, ransac, &joint_input);
   } catch (const freedog::ExtrinsicCalibrationError& e) {
     throw UserError{std::string("calibration failed: ") + e.what()};
@@ -300,17 +283,9 @@ int RunExtrinsics(const ExtrinsicsArgs& args) {
   // The truth, for the report only.
   std::optional<freedog::Rigid3d> truth;
   std::optional<double> truth_td;
-  const fs::path truth_path = fs::path(args.dataset) / "truth" / "calibration.yaml";
-  std::error_code ec;
-  if (fs::is_regular_file(truth_path, ec)) {
-    try {
-      const freedog::Calibration c =
-          freedog::ReadCalibrationYaml(truth_path.string(), "truth/calibration.yaml");
-      if (c.T_b_c) truth = ToRigid(*c.T_b_c);
-      truth_td = c.td_s;
-    } catch (const freedog::DatasetError& e) {
-      std::cerr << "freedog-calibrate: warning: ignoring " << truth_path.string() << ": " << e.what() << "\n";
-    }
+  if (const std::optional<freedog::Calibration> c = ReadTruthCalibration(args.dataset)) {
+    if (c->T_b_c) truth = ToRigid(*c->T_b_c);
+    truth_td = c->td_s;
   }
 
   std::ostringstream report;

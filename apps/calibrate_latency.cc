@@ -42,23 +42,10 @@ written on failure. The report gives the error against truth/calibration.yaml wh
 dataset has one (read only for the report).
 )";
 
-std::vector<double> Shifted(const std::vector<double>& t, double offset) {
-  std::vector<double> out = t;
-  for (double& v : out) v += offset;
-  return out;
-}
-
 }  // namespace
 
 int RunLatency(const LatencyArgs& args) {
-  ReadOptions read;
-  read.read_truth = false;  // calibration must not see the simulator's answer
-  Dataset dataset;
-  try {
-    dataset = ReadDataset(args.dataset, read);
-  } catch (const DatasetError& e) {
-    throw UserError{"cannot read dataset '" + args.dataset + "': " + e.what()};
-  }
+  const Dataset dataset = ReadDatasetForCalibration(args.dataset);
   if (dataset.info.robot != "littledog") {
     throw UserError{"dataset '" + args.dataset + "' is of robot '" + dataset.info.robot +
                     "': only the LittleDog's kinematics are built in"};
@@ -66,10 +53,7 @@ int RunLatency(const LatencyArgs& args) {
   const RobotModel robot = RobotModel::LittleDog();
   LatencyCurveOptions curve_options;
   if (!args.board.empty()) ParseBoard(args.board, &curve_options.board.cols, &curve_options.board.rows);
-  const double noted_square = SquareFromNotes(dataset.info.notes);
-  curve_options.board.square_size = args.square > 0.0    ? args.square
-                                    : noted_square > 0.0 ? noted_square
-                                                         : 0.03;
+  curve_options.board.square_size = BoardSquare(args.square, dataset);
   PhaseOffsetOptions phase;
   phase.max_offset_s = args.max_offset_s;
   std::string error;
@@ -134,15 +118,7 @@ int RunLatency(const LatencyArgs& args) {
   const double td = refined ? refined->td_s : offset.td_s;
 
   std::optional<double> truth_td;
-  const fs::path truth_path = fs::path(args.dataset) / "truth" / "calibration.yaml";
-  std::error_code ec;
-  if (fs::is_regular_file(truth_path, ec)) {
-    try {
-      truth_td = ReadCalibrationYaml(truth_path.string(), "truth/calibration.yaml").td_s;
-    } catch (const DatasetError& e) {
-      std::cerr << "freedog-calibrate: warning: ignoring " << truth_path.string() << ": " << e.what() << "\n";
-    }
-  }
+  if (const std::optional<Calibration> truth = ReadTruthCalibration(args.dataset)) truth_td = truth->td_s;
   auto error_text = [&](double value) {
     return truth_td ? " (error " + Fixed((value - *truth_td) * 1e3, 3) + " ms)" : std::string();
   };
@@ -189,19 +165,12 @@ int RunLatency(const LatencyArgs& args) {
       yaml << "  stamp_jitter_sigma_s: " << FormatDouble(args.stamp_jitter_s) << "\n";
     }
     // Fig. 5.5: the curves at the stamps, then with the image curve at t_stamp + td.
-    PlotPanel before, after;
-    before.y_label = "before (stamps)";
-    after.y_label = "after (t_stamp + td)";
-    before.series.push_back({"image: corner centroid", curves.image.t_s, curves.image.value});
-    before.series.push_back({"legs: foot centroid", curves.legs.t_s, curves.legs.value});
-    after.series.push_back({"image at t_stamp + td", Shifted(curves.image.t_s, td), curves.image.value});
-    after.series.push_back({"legs", curves.legs.t_s, curves.legs.value});
     LinePlotOptions plot;
     plot.title = "latency: td = " + Fixed(td * 1e3, 2) + " ms";
     const std::string report_path = fs::path(args.out).replace_extension(".md").string();
     const std::string plot_path = fs::path(args.out).replace_extension(".png").string();
     try {
-      WriteLinePlotPng({before, after}, plot, plot_path);
+      WriteLinePlotPng(LatencyPlotPanels(curves, td), plot, plot_path);
       if (report_path != args.out) WriteTextFileAtomically(report.str(), report_path);
       WriteTextFileAtomically(yaml.str(), args.out);
     } catch (const std::runtime_error& e) {

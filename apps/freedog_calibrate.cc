@@ -89,14 +89,7 @@ std::vector<std::string> ListImages(const std::string& spec) {
 }
 
 std::vector<std::string> ListDatasetImages(const std::string& dir) {
-  freedog::ReadOptions options;
-  options.read_truth = false;  // calibration must not see the simulator's answer
-  freedog::Dataset dataset;
-  try {
-    dataset = freedog::ReadDataset(dir, options);
-  } catch (const freedog::DatasetError& e) {
-    throw UserError{"cannot read dataset '" + dir + "': " + e.what()};
-  }
+  const freedog::Dataset dataset = ReadDatasetForCalibration(dir);
   std::vector<std::string> paths;
   for (const freedog::FrameImage& image : dataset.frame_images) paths.push_back(image.source_png);
   if (paths.empty()) throw UserError{"dataset '" + dir + "' has no cam0/ images"};
@@ -333,7 +326,6 @@ int RunHandEye(const HandEyeArgs& args) {
   std::cout << report.str() << "wrote " << args.out << "\n";
   return 0;
 }
-
 
 }  // namespace
 

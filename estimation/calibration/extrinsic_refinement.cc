@@ -115,17 +115,35 @@ bool ExtrinsicRefinementOptions::IsValid(std::string* error) const {
   return true;
 }
 
-void InitializeJointRefinement(const std::vector<ExtrinsicFrame>& frames,
-                               const ExtrinsicRansacOptions& ransac, ExtrinsicRefinementInput* input) {
+ExtrinsicRefinementInput RefinementInputFromDataset(const Dataset& dataset,
+                                                    const ExtrinsicFrameOptions& options) {
+  if (!dataset.calibration.camera)
+    throw ExtrinsicCalibrationError("calibration.yaml has no camera intrinsics");
+  if (!dataset.calibration.td_s) throw ExtrinsicCalibrationError("calibration.yaml has no camera td_s");
+  ExtrinsicRefinementInput input;
+  for (const MocapSample& m : dataset.mocap) {
+    if (m.object == options.body_object) input.body.push_back(m);
+    if (!options.board_object.empty() && m.object == options.board_object) input.rig.push_back(m);
+  }
+  for (const cv::Point3f& p : options.board.ObjectPoints()) input.board_points.emplace_back(p.x, p.y, p.z);
+  input.camera = FromIntrinsics(*dataset.calibration.camera);
+  input.td_s = *dataset.calibration.td_s;
+  return input;
+}
+
+std::vector<int> InitializeJointRefinement(const std::vector<ExtrinsicFrame>& frames,
+                                           const ExtrinsicRansacOptions& ransac,
+                                           ExtrinsicRefinementInput* input) {
   if (input->rig.empty()) throw ExtrinsicCalibrationError("no mocap samples of the board rig");
   std::vector<Rigid3d> per_frame;
   for (const ExtrinsicFrame& f : frames) per_frame.push_back(f.T_b_c());
-  std::vector<int> keep;
+  std::vector<int> inliers;
   try {
-    keep = RansacAverageTransforms(per_frame, ransac).inliers;
+    inliers = RansacAverageTransforms(per_frame, ransac).inliers;
   } catch (const ExtrinsicCalibrationError&) {
-    keep.clear();  // no consensus: all frames
+    inliers.clear();  // no consensus: all frames
   }
+  std::vector<int> keep = inliers;
   if (keep.size() < 3) {
     keep.resize(frames.size());
     for (size_t i = 0; i < frames.size(); ++i) keep[i] = static_cast<int>(i);
@@ -142,6 +160,7 @@ void InitializeJointRefinement(const std::vector<ExtrinsicFrame>& frames,
   std::vector<Rigid3d> rig_poses;
   for (const MocapSample& s : input->rig) rig_poses.push_back(PoseOfSample(s));
   input->T_rig_board = AverageRigid(rig_poses).Inverse() * start.Z;
+  return inliers;
 }
 
 ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFrame>& frames,
@@ -195,9 +214,22 @@ ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFram
   const double frame_dof = 2.0 * static_cast<double>(input.board_points.size());
   const auto loss = std::make_unique<ceres::CauchyLoss>(options.robust_scale * std::sqrt(frame_dof));
   std::unique_ptr<ceres::Problem> problem;
+  // Frame i's bracket at its current time offset, and its measurement (residuals in units of
+  // sigma_px) for that bracket.
+  auto bracket_of = [&](int i) {
+    return BracketStart(input.body, CameraTrueTimeNs(frames[i].t_stamp_ns, *td_of(i)), max_gap_ns);
+  };
+  auto measurement = [&](int i, int a, double sigma_px) {
+    TargetPointsMeasurement m;
+    m.t_stamp_minus_t_a_s = 1e-9 * static_cast<double>(frames[i].t_stamp_ns - input.body[a].t_ns);
+    m.t_b_minus_t_a_s = 1e-9 * static_cast<double>(input.body[a + 1].t_ns - input.body[a].t_ns);
+    m.p_t = input.board_points;
+    m.pixels = frames[i].corners;
+    m.sigma_px = sigma_px;
+    return m;
+  };
   std::vector<int> bracket(n, -1);
-  for (int i = 0; i < n; ++i)
-    bracket[i] = BracketStart(input.body, CameraTrueTimeNs(frames[i].t_stamp_ns, *td_of(i)), max_gap_ns);
+  for (int i = 0; i < n; ++i) bracket[i] = bracket_of(i);
   // The body's sample interval, for telling a settled td from one that moved far.
   std::vector<double> intervals;
   for (size_t k = 1; k < input.body.size(); ++k)
@@ -231,8 +263,6 @@ ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFram
     for (int i = 0; i < n; ++i) {
       if (bracket[i] < 0 || !used[i]) continue;
       ++frames_in;
-      const MocapSample& a = input.body[bracket[i]];
-      const MocapSample& b = input.body[bracket[i] + 1];
       double* blocks[7] = {states[bracket[i]].data(),
                            states[bracket[i] + 1].data(),
                            T_b_c.data(),
@@ -240,14 +270,9 @@ ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFram
                            rig_blocks[i].data(),
                            T_r_t.data(),
                            K.data()};
-      TargetPointsMeasurement m;
-      m.t_stamp_minus_t_a_s = 1e-9 * static_cast<double>(frames[i].t_stamp_ns - a.t_ns);
-      m.t_b_minus_t_a_s = 1e-9 * static_cast<double>(b.t_ns - a.t_ns);
-      m.p_t = input.board_points;
-      m.pixels = frames[i].corners;
-      m.sigma_px = options.corner_sigma_px;
-      problem->AddResidualBlock(MakeTargetPointsFactor(m), loss.get(), blocks, 7);
-      residuals += static_cast<int>(m.p_t.size());
+      problem->AddResidualBlock(MakeTargetPointsFactor(measurement(i, bracket[i], options.corner_sigma_px)),
+                                loss.get(), blocks, 7);
+      residuals += static_cast<int>(input.board_points.size());
       if (jitter)
         problem->AddResidualBlock(new StampJitterPrior(options.stamp_jitter_sigma_s), nullptr, td_of(i), &td);
     }
@@ -330,14 +355,9 @@ ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFram
       if (used[i]) a = states[bracket[i]], b = states[bracket[i] + 1];
       const double* blocks[7] = {a.data(),     b.data(), T_b_c.data(), td_of(i), rig_blocks[i].data(),
                                  T_r_t.data(), K.data()};
-      TargetPointsMeasurement m;
-      m.t_stamp_minus_t_a_s = 1e-9 * static_cast<double>(frames[i].t_stamp_ns - input.body[bracket[i]].t_ns);
-      m.t_b_minus_t_a_s =
-          1e-9 * static_cast<double>(input.body[bracket[i] + 1].t_ns - input.body[bracket[i]].t_ns);
-      m.p_t = input.board_points;
-      m.pixels = frames[i].corners;
-      m.sigma_px = 1.0;  // residuals in pixels
-      const std::unique_ptr<ceres::CostFunction> cost(MakeTargetPointsFactor(m));
+      // Residuals in pixels.
+      const std::unique_ptr<ceres::CostFunction> cost(
+          MakeTargetPointsFactor(measurement(i, bracket[i], 1.0)));
       Eigen::VectorXd r(cost->num_residuals());
       const double frame_sum2 =
           cost->Evaluate(blocks, r.data(), nullptr) ? r.squaredNorm() : 1e12;  // behind the camera
@@ -364,7 +384,7 @@ ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFram
         const double s = (static_cast<double>(t) - t_a) / (t_b - t_a);
         if (s >= -0.5 && s <= 1.5) continue;
       }
-      next_bracket[i] = BracketStart(input.body, t, max_gap_ns);
+      next_bracket[i] = bracket_of(i);
     }
     if (progress) {
       std::ostringstream line;
@@ -381,8 +401,7 @@ ExtrinsicRefinementResult RefineExtrinsicJointly(const std::vector<ExtrinsicFram
     if (moved_far) {
       states.clear();
       std::fill(frame_td.begin(), frame_td.end(), td);
-      for (int i = 0; i < n; ++i)
-        next_bracket[i] = BracketStart(input.body, CameraTrueTimeNs(frames[i].t_stamp_ns, td), max_gap_ns);
+      for (int i = 0; i < n; ++i) next_bracket[i] = bracket_of(i);  // every td_i is td again
     }
     used = next_used;
     bracket = next_bracket;

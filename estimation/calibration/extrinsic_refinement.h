@@ -33,6 +33,7 @@
 
 #include <Eigen/Core>
 
+#include "datasets/dataset.h"
 #include "datasets/measurements.h"
 #include "estimation/calibration/extrinsic_calibration.h"
 #include "estimation/calibration/hand_eye.h"
@@ -127,14 +128,24 @@ struct ExtrinsicRefinementResult {
   int iterations = 0;  // Levenberg–Marquardt iterations over all passes
 };
 
+// The input from a dataset: the body's and the board rig's mocap samples (the objects
+// `options` names; none for the rig when its name is empty, an untracked board), the board's
+// points, and calibration.yaml's intrinsics and td as the start. T_b_c and the rig offset are
+// left to InitializeJointRefinement or the caller. Throws ExtrinsicCalibrationError when
+// calibration.yaml has no camera or td_s.
+ExtrinsicRefinementInput RefinementInputFromDataset(const Dataset& dataset,
+                                                    const ExtrinsicFrameOptions& options);
+
 // The start: T_b_c and the rig offset from AX = XB (hand_eye.h) on the frames that the
 // thesis' RANSAC over the per-frame estimates keeps, so that frames with wrong corners do not
 // bias it (all frames when RANSAC finds no consensus, e.g. with a rig offset far from
 // frame_T_rig_board); the board's world pose it finds becomes the rig offset at the rig's
-// mean pose. Needs input->rig. Throws ExtrinsicCalibrationError when AX = XB fails (fewer than
-// 3 frames, rotation about one axis only).
-void InitializeJointRefinement(const std::vector<ExtrinsicFrame>& frames,
-                               const ExtrinsicRansacOptions& ransac, ExtrinsicRefinementInput* input);
+// mean pose. Needs input->rig. Returns RANSAC's inliers (empty without a consensus). Throws
+// ExtrinsicCalibrationError when AX = XB fails (fewer than 3 frames, rotation about one axis
+// only).
+std::vector<int> InitializeJointRefinement(const std::vector<ExtrinsicFrame>& frames,
+                                           const ExtrinsicRansacOptions& ransac,
+                                           ExtrinsicRefinementInput* input);
 
 // Called once per pass with a one-line summary, for progress output.
 using ExtrinsicRefinementProgress = std::function<void(const std::string&)>;

@@ -127,6 +127,37 @@ PhaseOffsetResult EstimatePhaseOffset(const TimeSeries& image, const TimeSeries&
   return result;
 }
 
+double RmsAboutMean(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  double sum2 = 0.0;
+  for (const Eigen::Vector3d& p : points) sum2 += (p - mean).squaredNorm();
+  return std::sqrt(sum2 / points.size());
+}
+
+std::vector<Eigen::Vector3d> FootCentroids(const Dataset& dataset, const RobotModel& robot) {
+  // Joint columns in the robot's order.
+  std::vector<int> column(robot.num_joints(), -1);
+  for (int j = 0; j < robot.num_joints(); ++j) {
+    const auto it = std::find(dataset.joint_names.begin(), dataset.joint_names.end(), robot.joint_names()[j]);
+    if (it == dataset.joint_names.end())
+      throw LatencyCalibrationError("joints.csv has no column q_" + robot.joint_names()[j] + " of the robot");
+    column[j] = static_cast<int>(it - dataset.joint_names.begin());
+  }
+  std::vector<Eigen::Vector3d> centroids;
+  centroids.reserve(dataset.joints.size());
+  for (const JointSample& s : dataset.joints) {
+    Eigen::VectorXd q(robot.num_joints());
+    for (int j = 0; j < robot.num_joints(); ++j) q[j] = s.q[column[j]];
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& f : FootPositions<double>(robot, q)) centroid += f;
+    centroids.push_back(centroid / robot.num_legs());
+  }
+  return centroids;
+}
+
 bool LatencyCurveOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& text) {
     if (error) *error = "LatencyCurveOptions." + text;
@@ -151,33 +182,11 @@ LatencyCurves ComputeLatencyCurves(const Dataset& dataset, const RobotModel& rob
     throw LatencyCalibrationError("the dataset's cam0 frames have no images");
   if (dataset.joints.empty()) throw LatencyCalibrationError("the dataset has no joints.csv samples");
 
-  // Joint columns in the robot's order.
-  std::vector<int> column(robot.num_joints(), -1);
-  for (int j = 0; j < robot.num_joints(); ++j) {
-    const auto it = std::find(dataset.joint_names.begin(), dataset.joint_names.end(), robot.joint_names()[j]);
-    if (it == dataset.joint_names.end())
-      throw LatencyCalibrationError("joints.csv has no column q_" + robot.joint_names()[j] + " of the robot");
-    column[j] = static_cast<int>(it - dataset.joint_names.begin());
-  }
   LatencyCurves curves;
-  std::vector<Eigen::Vector3d> foot_centroids;
-  for (const JointSample& s : dataset.joints) {
-    Eigen::VectorXd q(robot.num_joints());
-    for (int j = 0; j < robot.num_joints(); ++j) q[j] = s.q[column[j]];
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& f : FootPositions<double>(robot, q)) centroid += f;
-    foot_centroids.push_back(centroid / robot.num_legs());
-    curves.legs.t_s.push_back(1e-9 * static_cast<double>(s.t_ns));
-  }
+  const std::vector<Eigen::Vector3d> foot_centroids = FootCentroids(dataset, robot);
+  for (const JointSample& s : dataset.joints) curves.legs.t_s.push_back(1e-9 * static_cast<double>(s.t_ns));
   curves.legs.value = NormalisedSquaredDistance(foot_centroids);
-  {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& c : foot_centroids) mean += c;
-    mean /= static_cast<double>(foot_centroids.size());
-    double sum2 = 0.0;
-    for (const Eigen::Vector3d& c : foot_centroids) sum2 += (c - mean).squaredNorm();
-    curves.sway_rms_m = std::sqrt(sum2 / foot_centroids.size());
-  }
+  curves.sway_rms_m = RmsAboutMean(foot_centroids);
   if (curves.sway_rms_m < options.min_sway_rms_m) {
     throw LatencyCalibrationError(
         "no sway: the feet's centroid moves " + std::to_string(curves.sway_rms_m * 1e3) +
@@ -272,18 +281,11 @@ ExtrinsicRefinementResult RefineLatencyJointly(const Dataset& dataset, double td
     throw ExtrinsicCalibrationError("fewer than 3 frames with the board and the body's mocap (" +
                                     std::to_string(frames.size()) + ")");
   }
-  ExtrinsicRefinementInput input;
-  for (const MocapSample& m : dataset.mocap) {
-    if (m.object == frame_options.body_object) input.body.push_back(m);
-  }
+  ExtrinsicRefinementInput input = RefinementInputFromDataset(at_start, untracked);
   // The board stands still and is not tracked: one rig sample at the identity, so that the
   // rig offset is the board's world pose.
   input.rig.resize(1);
   input.rig[0].object = "board";
-  for (const cv::Point3f& p : frame_options.board.ObjectPoints())
-    input.board_points.emplace_back(p.x, p.y, p.z);
-  input.camera = FromIntrinsics(*dataset.calibration.camera);
-  input.td_s = td_start_s;
   input.T_b_c =
       Rigid3d(dataset.calibration.T_b_c->rotation.normalized(), dataset.calibration.T_b_c->translation);
   std::vector<Rigid3d> boards;

@@ -78,6 +78,14 @@ PhaseOffsetResult EstimatePhaseOffset(const TimeSeries& image, const TimeSeries&
 // unit variance (the thesis' "normalised squared distance"). Points are 2-D or 3-D.
 std::vector<double> NormalisedSquaredDistance(const std::vector<Eigen::Vector3d>& points);
 
+// RMS distance of the points from their mean, in their units.
+double RmsAboutMean(const std::vector<Eigen::Vector3d>& points);
+
+// The centroid of the robot's foot centres in the body frame (forward kinematics of the
+// encoders) at each joints.csv sample; joint columns matched to the robot's by name. Throws
+// LatencyCalibrationError when joints.csv lacks one of the robot's joints.
+std::vector<Eigen::Vector3d> FootCentroids(const Dataset& dataset, const RobotModel& robot);
+
 struct LatencyCurveOptions {
   ChessboardGeometry board{9, 6, 0.03};  // freedog-sim's chessboard scene
   ChessboardDetectorOptions detector;

@@ -40,14 +40,7 @@ WiggleSetup SetupFrom(const Dataset& dataset, double td_shift_s) {
   Dataset shifted = dataset;
   shifted.calibration.td_s = *dataset.calibration.td_s + td_shift_s;
   s.frames = CollectExtrinsicFrames(shifted, ExtrinsicFrameOptions());
-  for (const MocapSample& m : dataset.mocap) {
-    if (m.object == kMocapBodyObject) s.input.body.push_back(m);
-    if (m.object == "chessboard") s.input.rig.push_back(m);
-  }
-  for (const cv::Point3f& p : ExtrinsicFrameOptions().board.ObjectPoints())
-    s.input.board_points.emplace_back(p.x, p.y, p.z);
-  s.input.camera = FromIntrinsics(*dataset.calibration.camera);
-  s.input.td_s = *shifted.calibration.td_s;
+  s.input = RefinementInputFromDataset(shifted, ExtrinsicFrameOptions());
   return s;
 }
 
