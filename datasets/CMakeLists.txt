@@ -11,6 +11,7 @@ set(_datasets_sources
   dataset_reader.cc
   dataset_writer.cc
   example_dataset.cc
+  marker_map.cc
   fault_injection.cc
   measurements.cc
   options_io.cc

@@ -8,17 +8,6 @@
 namespace freedog {
 namespace {
 
-StoredTransform ReadTransform(const YamlFile& file, const YAML::Node& node, const std::string& field,
-                              double norm_tolerance) {
-  file.CheckMap(node, field, {"translation", "rotation"});
-  StoredTransform T;
-  T.translation =
-      file.Vector(file.Required(node, "translation", field + ".translation"), field + ".translation", 3);
-  T.rotation = file.Quaternion(file.Required(node, "rotation", field + ".rotation"), field + ".rotation",
-                               norm_tolerance);
-  return T;
-}
-
 // OpenCV / ROS matrix block {rows, cols, data}.
 Eigen::VectorXd ReadMatrixData(const YamlFile& file, const YAML::Node& node, const std::string& field,
                                int rows, int cols) {
@@ -74,15 +63,6 @@ CameraIntrinsics ReadIntrinsics(const YamlFile& file, const YAML::Node& camera) 
   return K;
 }
 
-void EmitTransform(YAML::Emitter& out, const StoredTransform& T) {
-  out << YAML::BeginMap;
-  out << YAML::Key << "translation" << YAML::Value;
-  EmitVector(out, T.translation);
-  out << YAML::Key << "rotation" << YAML::Value;
-  EmitQuaternion(out, T.rotation);
-  out << YAML::EndMap;
-}
-
 void EmitMatrixData(YAML::Emitter& out, int rows, int cols, const Eigen::VectorXd& data) {
   out << YAML::BeginMap;
   out << YAML::Key << "rows" << YAML::Value << rows;
@@ -131,14 +111,14 @@ Calibration ReadCalibrationYaml(const std::string& path, const std::string& disp
                   {"image_width", "image_height", "camera_matrix", "distortion_model",
                    "distortion_coefficients", "T_b_c", "td_s"});
     calibration.camera = ReadIntrinsics(file, camera);
-    calibration.T_b_c = ReadTransform(file, file.Required(camera, "T_b_c", "camera.T_b_c"), "camera.T_b_c",
-                                      quaternion_norm_tolerance);
+    calibration.T_b_c = file.Transform(file.Required(camera, "T_b_c", "camera.T_b_c"), "camera.T_b_c",
+                                       quaternion_norm_tolerance);
     calibration.td_s = file.FiniteDouble(file.Required(camera, "td_s", "camera.td_s"), "camera.td_s");
   }
   if (const YAML::Node imu = root["imu"]) {
     file.CheckMap(imu, "imu", {"T_b_i"});
     calibration.T_b_i =
-        ReadTransform(file, file.Required(imu, "T_b_i", "imu.T_b_i"), "imu.T_b_i", quaternion_norm_tolerance);
+        file.Transform(file.Required(imu, "T_b_i", "imu.T_b_i"), "imu.T_b_i", quaternion_norm_tolerance);
   }
   for (const char* key : {"noise", "sigma"}) {
     const YAML::Node map = root[key];

@@ -11,6 +11,7 @@
 
 #include "datasets/calibration.h"
 #include "datasets/dataset_error.h"
+#include "datasets/marker_map.h"
 #include "datasets/measurements.h"
 
 namespace freedog {
@@ -21,6 +22,7 @@ namespace freedog {
 //   dataset.yaml          REQUIRED  format, version, robot [, scenario, seed, rates, notes]
 //   joints.csv            REQUIRED  t_ns, q_<joint>... [, dq_<joint>...] [, tau_<joint>...]
 //   calibration.yaml      optional  see calibration.h
+//   markers.yaml          optional  the markers to detect and their surveyed poses (marker_map.h)
 //   imu.csv               optional  t_ns, wx, wy, wz, ax, ay, az [, qw, qx, qy, qz]
 //   feet.csv              optional  t_ns, f_<foot>...
 //   mocap.csv             optional  t_ns, object, px, py, pz, qw, qx, qy, qz
@@ -29,6 +31,7 @@ namespace freedog {
 //   truth/contacts.csv    optional  t_ns, c_<foot>..., slip_<foot>..., [roll_<foot>...]
 //   truth/stances.csv     optional  foot, t_start_ns, t_end_ns, slide_m, roll_m, centre_motion_m, slip
 //   truth/calibration.yaml optional same schema as calibration.yaml
+//   truth/markers.yaml    optional  same schema as markers.yaml: every marker's true pose
 //   truth/robot.urdf      optional  the robot as simulated (URDF text, kept byte for byte)
 //
 // Rules the reader enforces:
@@ -75,6 +78,8 @@ struct DatasetTruth {
   std::vector<ContactSample> contacts;
   std::vector<StanceSample> stances;
   std::optional<Calibration> calibration;
+  // The markers' true poses (sigmas 0), for scoring a marker map or the estimator's landmarks.
+  std::optional<MarkerMap> markers;
   // The simulated robot as URDF text (RobotModel::FromUrdfFile loads truth/robot.urdf): a
   // physically different one from the nominal description the estimators use
   // (datasets/sim/robot_variation.h). Empty: no file. Not parsed here (the dataset layer
@@ -82,13 +87,16 @@ struct DatasetTruth {
   std::string robot_urdf;
 
   bool empty() const {
-    return body.empty() && contacts.empty() && stances.empty() && !calibration && robot_urdf.empty();
+    return body.empty() && contacts.empty() && stances.empty() && !calibration && !markers &&
+           robot_urdf.empty();
   }
 };
 
 struct Dataset {
   DatasetInfo info;
   Calibration calibration;
+  // markers.yaml: what a camera front end looks for and, if surveyed, where (absent: no file).
+  std::optional<MarkerMap> markers;
   std::vector<std::string> joint_names;  // from joints.csv q_ columns, without "q_"
   std::vector<std::string> foot_names;   // from feet.csv f_ / truth contacts c_ columns
   std::vector<JointSample> joints;

@@ -117,6 +117,25 @@ void CompareCalibration(DifferenceList& d, const std::string& where, const Calib
   }
 }
 
+void CompareMarkerMaps(DifferenceList& d, const std::string& where, const MarkerMap& a, const MarkerMap& b) {
+  // The library is compared through its YAML text, which holds every field at 17 digits.
+  if (ColorBandMarkerLibraryToYaml(a.color_band_library) !=
+      ColorBandMarkerLibraryToYaml(b.color_band_library)) {
+    d.Add(where + ".color_band_library", std::to_string(a.color_band_library.markers.size()) + " markers",
+          std::to_string(b.color_band_library.markers.size()) + " markers (differ)");
+  }
+  d.Names(where + ".apriltag_families", a.apriltag_families, b.apriltag_families);
+  d.Value(where + ".apriltag_size_m", a.apriltag_size_m, b.apriltag_size_m);
+  d.Samples(where + ".landmarks", a.landmarks, b.landmarks,
+            [&](const std::string& w, const MapLandmark& x, const MapLandmark& y) {
+              d.Text(w + ".family", x.family, y.family);
+              d.Integer(w + ".id", x.id, y.id);
+              d.Transform(w + ".T_w_m", x.T_w_m, y.T_w_m);
+              d.Value(w + ".position_sigma_m", x.position_sigma_m, y.position_sigma_m);
+              d.Value(w + ".rotation_sigma_rad", x.rotation_sigma_rad, y.rotation_sigma_rad);
+            });
+}
+
 }  // namespace
 
 std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b, size_t max_differences) {
@@ -129,6 +148,8 @@ std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b, siz
   d.Text("info.notes", a.info.notes, b.info.notes);
   if (a.info.rates_hz != b.info.rates_hz) d.Add("info.rates", "differ", "");
   CompareCalibration(d, "calibration", a.calibration, b.calibration);
+  d.Optional("markers", a.markers, b.markers,
+             [&](const MarkerMap& x, const MarkerMap& y) { CompareMarkerMaps(d, "markers", x, y); });
   d.Names("joint_names", a.joint_names, b.joint_names);
   d.Names("foot_names", a.foot_names, b.foot_names);
 
@@ -193,6 +214,8 @@ std::vector<std::string> CompareDatasets(const Dataset& a, const Dataset& b, siz
   d.Optional(
       "truth.calibration", a.truth.calibration, b.truth.calibration,
       [&](const Calibration& x, const Calibration& y) { CompareCalibration(d, "truth.calibration", x, y); });
+  d.Optional("truth.markers", a.truth.markers, b.truth.markers,
+             [&](const MarkerMap& x, const MarkerMap& y) { CompareMarkerMaps(d, "truth.markers", x, y); });
   // The URDF texts are long: only whether they differ, and their sizes.
   if (a.truth.robot_urdf != b.truth.robot_urdf) {
     d.Add("truth.robot_urdf", std::to_string(a.truth.robot_urdf.size()) + " bytes",

@@ -14,7 +14,7 @@ namespace freedog {
 // human-readable line per difference, e.g. "imu[12].accel: 9.8100000000000005 vs 9.81",
 // at most `max_differences` of them; empty when the datasets are identical.
 //
-// Compared: dataset.yaml info, calibration, joint and foot names, every sample of every
+// Compared: dataset.yaml info, calibration, the marker maps, joint and foot names, every sample of every
 // stream, the frame list and the truth. Not compared: frame_images (where the pixels come
 // from: a read dataset points at files, a made one holds cv::Mats); compare image files
 // with CompareFiles when that matters.

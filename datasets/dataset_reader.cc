@@ -472,6 +472,9 @@ Dataset ReadDataset(const std::string& dir_name, const ReadOptions& options) {
     dataset.calibration =
         ReadCalibrationYaml((dir / "calibration.yaml").string(), "calibration.yaml", tolerance);
   }
+  if (fs::exists(dir / "markers.yaml")) {
+    dataset.markers = ReadMarkerMapYaml((dir / "markers.yaml").string(), "markers.yaml", tolerance);
+  }
   if (fs::exists(dir / "imu.csv")) ReadImu(dir / "imu.csv", tolerance, &dataset);
   std::vector<std::string> feet_names;
   if (fs::exists(dir / "feet.csv")) dataset.feet = ReadFeet(dir / "feet.csv", &feet_names);
@@ -492,6 +495,10 @@ Dataset ReadDataset(const std::string& dir_name, const ReadOptions& options) {
     if (fs::exists(truth_dir / "calibration.yaml")) {
       dataset.truth.calibration =
           ReadCalibrationYaml((truth_dir / "calibration.yaml").string(), "truth/calibration.yaml", tolerance);
+    }
+    if (fs::exists(truth_dir / "markers.yaml")) {
+      dataset.truth.markers =
+          ReadMarkerMapYaml((truth_dir / "markers.yaml").string(), "truth/markers.yaml", tolerance);
     }
     if (fs::exists(truth_dir / "robot.urdf"))
       dataset.truth.robot_urdf = ReadTruthText(truth_dir / "robot.urdf");

@@ -289,6 +289,7 @@ void WriteTruthText(const std::string& text, const fs::path& path, const std::st
 void WriteAll(const Dataset& d, const fs::path& dir, const WriteOptions& options) {
   WriteInfo(d.info, dir / "dataset.yaml");
   WriteCalibrationYaml(d.calibration, (dir / "calibration.yaml").string(), "calibration.yaml");
+  if (d.markers) WriteMarkerMapYaml(*d.markers, (dir / "markers.yaml").string(), "markers.yaml");
   WriteJoints(d, dir / "joints.csv");
   if (!d.imu.empty()) WriteImu(d.imu, dir / "imu.csv");
   if (!d.feet.empty()) WriteFeet(d, dir / "feet.csv");
@@ -302,6 +303,9 @@ void WriteAll(const Dataset& d, const fs::path& dir, const WriteOptions& options
     if (d.truth.calibration) {
       WriteCalibrationYaml(*d.truth.calibration, (dir / "truth" / "calibration.yaml").string(),
                            "truth/calibration.yaml");
+    }
+    if (d.truth.markers) {
+      WriteMarkerMapYaml(*d.truth.markers, (dir / "truth" / "markers.yaml").string(), "truth/markers.yaml");
     }
     if (!d.truth.robot_urdf.empty())
       WriteTruthText(d.truth.robot_urdf, dir / "truth" / "robot.urdf", "truth/robot.urdf");

@@ -97,6 +97,16 @@ Eigen::Quaterniond YamlFile::Quaternion(const YAML::Node& node, const std::strin
   return q;
 }
 
+StoredTransform YamlFile::Transform(const YAML::Node& node, const std::string& field,
+                                    double norm_tolerance) const {
+  CheckMap(node, field, {"translation", "rotation"});
+  StoredTransform T;
+  T.translation = Vector(Required(node, "translation", field + ".translation"), field + ".translation", 3);
+  T.rotation =
+      Quaternion(Required(node, "rotation", field + ".rotation"), field + ".rotation", norm_tolerance);
+  return T;
+}
+
 void EmitDouble(YAML::Emitter& out, double value) {
   std::string text = FormatDouble(value);
   // YAML 1.1 readers (PyYAML) take "1e-04" for a string: their float needs a '.'.
@@ -113,6 +123,15 @@ void EmitVector(YAML::Emitter& out, const Eigen::VectorXd& values) {
 
 void EmitQuaternion(YAML::Emitter& out, const Eigen::Quaterniond& q) {
   EmitVector(out, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+}
+
+void EmitTransform(YAML::Emitter& out, const StoredTransform& T) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "translation" << YAML::Value;
+  EmitVector(out, T.translation);
+  out << YAML::Key << "rotation" << YAML::Value;
+  EmitQuaternion(out, T.rotation);
+  out << YAML::EndMap;
 }
 
 void WriteYamlText(const YAML::Emitter& out, const std::string& path, const std::string& display_name) {

@@ -9,9 +9,11 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "datasets/calibration.h"
+
 namespace freedog {
 
-// Helpers shared by the YAML readers of dataset.yaml and calibration.yaml: every failure
+// Helpers shared by the YAML readers of dataset.yaml, calibration.yaml and markers.yaml: every failure
 // throws DatasetError naming the file, the 1-based line of the offending node and the key
 // path ("camera.camera_matrix"). Numbers are parsed from the scalar text with the same
 // strict parser as the CSV files (yaml-cpp's own conversion accepts trailing junk).
@@ -39,6 +41,8 @@ class YamlFile {
   // [qw, qx, qy, qz] with |q| within `norm_tolerance` of 1; not renormalised.
   Eigen::Quaterniond Quaternion(const YAML::Node& node, const std::string& field,
                                 double norm_tolerance) const;
+  // {translation: [x, y, z], rotation: [qw, qx, qy, qz]}, the quaternion as Quaternion().
+  StoredTransform Transform(const YAML::Node& node, const std::string& field, double norm_tolerance) const;
 
  private:
   std::string display_name_;
@@ -52,6 +56,7 @@ int YamlLine(const YAML::Node& node);
 void EmitDouble(YAML::Emitter& out, double value);
 void EmitVector(YAML::Emitter& out, const Eigen::VectorXd& values);
 void EmitQuaternion(YAML::Emitter& out, const Eigen::Quaterniond& q);
+void EmitTransform(YAML::Emitter& out, const StoredTransform& T);
 
 // Writes the emitter's text to `path`, throwing DatasetError on I/O failure.
 void WriteYamlText(const YAML::Emitter& out, const std::string& path, const std::string& display_name);

@@ -140,8 +140,8 @@ namespace {
 
 [[noreturn]] void Fail(const std::string& source, const YAML::Node& node, const std::string& key,
                        const std::string& what) {
-  const int line = node.IsDefined() ? node.Mark().line + 1 : 0;
-  throw std::runtime_error(source + ":" + std::to_string(line) + ": " + key + ": " + what);
+  const int line = node.IsDefined() && !node.Mark().is_null() ? node.Mark().line + 1 : 0;
+  throw ColorBandLibraryError(source, line, key, what);
 }
 
 double Number(const std::string& source, const YAML::Node& node, const std::string& key) {
@@ -178,16 +178,21 @@ ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text,
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw std::runtime_error(source_name + ":" + std::to_string(e.mark.line + 1) +
-                             ": YAML syntax error: " + e.msg);
+    throw ColorBandLibraryError(source_name, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
   }
-  CheckKeys(source_name, root, "", {"markers"});
-  const YAML::Node list = Required(source_name, root, "markers", "markers");
-  if (!list.IsSequence()) Fail(source_name, list, "markers", "expected a sequence");
+  return ParseColorBandMarkerLibraryNode(root, source_name);
+}
+
+ColorBandMarkerLibrary ParseColorBandMarkerLibraryNode(const YAML::Node& root, const std::string& source_name,
+                                                       const std::string& key_prefix) {
+  const std::string prefix = key_prefix.empty() ? "" : key_prefix + ".";
+  CheckKeys(source_name, root, key_prefix, {"markers"});
+  const YAML::Node list = Required(source_name, root, "markers", prefix + "markers");
+  if (!list.IsSequence()) Fail(source_name, list, prefix + "markers", "expected a sequence");
   ColorBandMarkerLibrary library;
   for (size_t i = 0; i < list.size(); ++i) {
     const YAML::Node m = list[i];
-    const std::string key = "markers[" + std::to_string(i) + "]";
+    const std::string key = prefix + "markers[" + std::to_string(i) + "]";
     CheckKeys(source_name, m, key, {"id", "colors", "band_sizes", "gap", "T_marker_object"});
     ColorBandMarker marker;
     const YAML::Node id = Required(source_name, m, "id", key);
@@ -249,7 +254,7 @@ ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text,
     library.markers.push_back(marker);
   }
   std::string error;
-  if (!library.IsValid(&error)) Fail(source_name, list, "markers", error);
+  if (!library.IsValid(&error)) Fail(source_name, list, prefix + "markers", error);
   return library;
 }
 
@@ -261,8 +266,7 @@ ColorBandMarkerLibrary LoadColorBandMarkerLibrary(const std::string& path) {
   return ParseColorBandMarkerLibrary(text.str(), path);
 }
 
-std::string ColorBandMarkerLibraryToYaml(const ColorBandMarkerLibrary& library) {
-  YAML::Emitter out;
+void EmitColorBandMarkerLibrary(YAML::Emitter& out, const ColorBandMarkerLibrary& library) {
   out.SetDoublePrecision(17);
   out << YAML::BeginMap << YAML::Key << "markers" << YAML::Value << YAML::BeginSeq;
   for (const ColorBandMarker& m : library.markers) {
@@ -282,6 +286,11 @@ std::string ColorBandMarkerLibraryToYaml(const ColorBandMarkerLibrary& library) 
     out << YAML::EndMap << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
+}
+
+std::string ColorBandMarkerLibraryToYaml(const ColorBandMarkerLibrary& library) {
+  YAML::Emitter out;
+  EmitColorBandMarkerLibrary(out, library);
   return std::string(out.c_str()) + "\n";
 }
 

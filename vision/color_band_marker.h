@@ -16,12 +16,18 @@
 #ifndef FREEDOG_VISION_COLOR_BAND_MARKER_H_
 #define FREEDOG_VISION_COLOR_BAND_MARKER_H_
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "kinematics/rigid_transform.h"
+
+namespace YAML {
+class Emitter;
+class Node;
+}  // namespace YAML
 
 namespace freedog {
 
@@ -83,10 +89,36 @@ std::vector<std::string> CanonicalColorOrders(int num_bands);
 //       band_sizes: [[0.03, 0.09], [0.03, 0.09], [0.03, 0.09]]   # [width, height] per band [m]
 //       gap: 0.03                                     # [m]
 //       T_marker_object: {translation: [x, y, z], rotation: [qw, qx, qy, qz]}   # optional
-// Parse/Load throw std::runtime_error "<source>:<line>: <key>: <reason>" for malformed input,
-// unknown keys and an invalid library.
+// Parse/Load throw ColorBandLibraryError (a std::runtime_error "<source>:<line>: <key>: <reason>")
+// for malformed input, unknown keys and an invalid library.
+class ColorBandLibraryError : public std::runtime_error {
+ public:
+  ColorBandLibraryError(const std::string& source, int line, const std::string& key,
+                        const std::string& reason)
+      : std::runtime_error(source + ":" + std::to_string(line) + ": " + key + ": " + reason),
+        line_(line),
+        key_(key),
+        reason_(reason) {}
+
+  int line() const { return line_; }  // 1-based, 0 when unknown
+  const std::string& key() const { return key_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  int line_;
+  std::string key_;
+  std::string reason_;
+};
+
 ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text,
                                                    const std::string& source_name);
+// The same from a node already loaded (the map holding `markers:`), for files that embed a
+// library (datasets/marker_map.h); `key_prefix` ("color_band_library") starts every key
+// path in the errors, and the lines are those of the embedding file.
+ColorBandMarkerLibrary ParseColorBandMarkerLibraryNode(const YAML::Node& node, const std::string& source_name,
+                                                       const std::string& key_prefix = "");
+// Emits the map {markers: [...]} (17 significant digits: a parse gives back the same doubles).
+void EmitColorBandMarkerLibrary(YAML::Emitter& out, const ColorBandMarkerLibrary& library);
 ColorBandMarkerLibrary LoadColorBandMarkerLibrary(const std::string& path);
 std::string ColorBandMarkerLibraryToYaml(const ColorBandMarkerLibrary& library);
 void SaveColorBandMarkerLibrary(const ColorBandMarkerLibrary& library, const std::string& path);

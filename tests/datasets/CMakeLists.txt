@@ -9,6 +9,7 @@ freedog_add_test(datasets_test
     png_file_test.cc
     options_io_test.cc
     robot_order_test.cc
+    marker_map_test.cc
   DEPS
     freedog::datasets
     freedog::kinematics
