@@ -11,7 +11,8 @@
 // chessboard rig, §5.2.2), stand (standing still), chessboard_intrinsics (chessboard stills,
 // §5.2.2), marker_boxes (boxes with coloured-band markers from varied poses and lighting,
 // §5.4.2), planar_obstacles (crawl into a field of coloured no-step patches, §5.3),
-// line_course (trot steered along a painted line, §3.3).
+// line_course (trot steered along a painted line, §3.3), marker_walk (trot round a closed
+// course past boxes with coloured-band markers, with the marker maps).
 //
 // --camera loads a camera preset over the scenario's (before any --set, so camera.* keys
 // edit it). Rendered images go to a temporary folder next to DIR while the run lasts.

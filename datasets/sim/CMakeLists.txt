@@ -45,6 +45,7 @@ freedog_add_library(sim
     simulation.cc
     chessboard_scenario.cc
     marker_scenario.cc
+    marker_course.cc
   DEPS
     freedog::kinematics
     freedog::datasets

@@ -219,17 +219,19 @@ RenderScene MarkerBoxesScenario::SceneForFrame(int index) const {
   return scene;
 }
 
-std::vector<MarkerTruth> MarkerBoxesScenario::MarkerTruths(const Rigid3d& T_w_c) const {
+std::vector<MarkerTruth> ComputeMarkerTruths(const std::vector<ColorBandMarker>& markers,
+                                             const std::vector<Rigid3d>& T_w_markers,
+                                             const std::vector<RenderBox>& boxes, const PinholeRadtand& cam,
+                                             int image_width, int image_height, double margin_px,
+                                             double max_view_angle, const Rigid3d& T_w_c) {
   const Rigid3d T_c_w = T_w_c.Inverse();
-  const PinholeRadtand& cam = options_.camera;
-  const double w = options_.renderer.image_width, h = options_.renderer.image_height,
-               m = options_.visibility_margin_px;
+  const double w = image_width, h = image_height, m = margin_px;
   std::vector<MarkerTruth> out;
-  for (size_t i = 0; i < library_.markers.size(); ++i) {
-    const ColorBandMarker& marker = library_.markers[i];
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const ColorBandMarker& marker = markers[i];
     MarkerTruth t;
     t.id = marker.id;
-    t.T_c_marker = T_c_w * T_w_markers_[i];
+    t.T_c_marker = T_c_w * T_w_markers[i];
     const std::vector<Eigen::Vector3d> corners = marker.Corners();
     t.in_front = true;
     bool inside = true, unoccluded = true;
@@ -244,8 +246,8 @@ std::vector<MarkerTruth> MarkerBoxesScenario::MarkerTruths(const Rigid3d& T_w_c)
       t.corners.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
       if (px.x() >= 0 && px.y() >= 0 && px.x() <= w - 1 && px.y() <= h - 1) t.any_corner_in_image = true;
       if (px.x() < m || px.y() < m || px.x() > w - 1 - m || px.y() > h - 1 - m) inside = false;
-      const Eigen::Vector3d p_w = T_w_markers_[i] * p_m;
-      for (const RenderBox& box : scene_.boxes) {
+      const Eigen::Vector3d p_w = T_w_markers[i] * p_m;
+      for (const RenderBox& box : boxes) {
         if (SegmentHitsBox(box, T_w_c.t, p_w)) unoccluded = false;
       }
     }
@@ -259,10 +261,16 @@ std::vector<MarkerTruth> MarkerBoxesScenario::MarkerTruths(const Rigid3d& T_w_c)
         t.height_px = std::min<double>(t.height_px, std::min(cv::norm(c[0] - c[3]), cv::norm(c[1] - c[2])));
       }
     }
-    t.fully_visible = t.in_front && inside && unoccluded && t.view_angle <= options_.max_counted_view_angle;
+    t.fully_visible = t.in_front && inside && unoccluded && t.view_angle <= max_view_angle;
     out.push_back(t);
   }
   return out;
+}
+
+std::vector<MarkerTruth> MarkerBoxesScenario::MarkerTruths(const Rigid3d& T_w_c) const {
+  return ComputeMarkerTruths(library_.markers, T_w_markers_, scene_.boxes, options_.camera,
+                             options_.renderer.image_width, options_.renderer.image_height,
+                             options_.visibility_margin_px, options_.max_counted_view_angle, T_w_c);
 }
 
 MarkerBoxesFrame MarkerBoxesScenario::RenderAt(const Rigid3d& T_w_c, int index, bool render) const {

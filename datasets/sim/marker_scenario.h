@@ -96,6 +96,16 @@ struct MarkerTruth {
   double view_angle = 0.0;  // between the marker normal and the ray to it [rad]
 };
 
+// Truth of each marker (markers[i] printed at T_w_markers[i]) seen by `camera` (an image of
+// image_width x image_height) at T_w_c: fully visible when its corners are margin_px inside
+// the image, no segment from the camera to a corner passes through one of `boxes`, and it
+// faces the camera within max_view_angle [rad].
+std::vector<MarkerTruth> ComputeMarkerTruths(const std::vector<ColorBandMarker>& markers,
+                                             const std::vector<Rigid3d>& T_w_markers,
+                                             const std::vector<RenderBox>& boxes,
+                                             const PinholeRadtand& camera, int image_width, int image_height,
+                                             double margin_px, double max_view_angle, const Rigid3d& T_w_c);
+
 struct MarkerBoxesFrame {
   int index = 0;
   int64_t t_ns = 0;

@@ -30,6 +30,13 @@ struct PurePursuitOptions {
 double PurePursuitTurnRate(const std::vector<Eigen::Vector2d>& line_w, const Eigen::Vector3d& p_w_b,
                            const Eigen::Quaterniond& q_w_b, double speed_m_s,
                            const PurePursuitOptions& options);
+// The same along a polyline that retraces itself (a loop walked more than once), where the
+// nearest point alone is ambiguous: it is searched only among arc lengths within
+// [*arc_length_m - 0.1, *arc_length_m + 0.5] m of the one found by the call before (start
+// at 0), and *arc_length_m is updated.
+double PurePursuitTurnRate(const std::vector<Eigen::Vector2d>& line_w, const Eigen::Vector3d& p_w_b,
+                           const Eigen::Quaterniond& q_w_b, double speed_m_s,
+                           const PurePursuitOptions& options, double* arc_length_m);
 
 }  // namespace freedog
 

@@ -221,7 +221,7 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
           "true T_b_c: rotation about camera z [rad]");
   v.Field("camera.nominal_td_error", camera_options.nominal_td_error_s, "td error bound [s]");
   // Scene.
-  v.Field("scene", scene.kind, "what the camera sees: ground, chessboard, obstacles, line");
+  v.Field("scene", scene.kind, "what the camera sees: ground, chessboard, obstacles, line, markers");
   v.Field("scene.board_distance", scene.board_distance_m, "chessboard distance along the optical axis [m]");
   v.Field("scene.board_square", scene.board_square_m, "chessboard square [m]");
   v.Field("scene.patches", scene.num_patches, "number of no-step patches");
@@ -231,6 +231,20 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("scene.line_turn_radius", scene.line_turn_radius_m, "line: turn radius [m]");
   v.Field("scene.line_turn_angle", scene.line_turn_angle_rad, "line: turn angle, + left [rad]");
   v.Field("scene.line_exit", scene.line_exit_m, "line: straight part after the turn [m]");
+  v.Field("scene.course_straight", scene.course_straight_m,
+          "scene=markers: length of each of the course's two straights [m] (default 1.0)");
+  v.Field("scene.course_radius", scene.course_radius_m,
+          "scene=markers: radius of the course's two half-circle bends [m] (default 0.4)");
+  v.Field("scene.marker_boxes", scene.marker_boxes,
+          "scene=markers: boxes with markers, 1..3 (default 3: 5 markers)");
+  v.Field("scene.marker_clearance", scene.marker_clearance_m,
+          "scene=markers: box footprint to course centre line, >= 0.25 [m] (default 0.3)");
+  v.Field("scene.marker_band_width", scene.marker_band_width_m,
+          "scene=markers: band width, also the gap [m] (default 0.03)");
+  v.Field("scene.marker_band_height", scene.marker_band_height_m,
+          "scene=markers: band height [m] (default 0.09)");
+  v.Field("markers.duplicate", scene.marker_duplicate,
+          "scene=markers: a second print of marker 0 on its own box, in no map (default false)");
   v.Field("mocap_chessboard", mocap_chessboard, "track the chessboard with mocap (object chessboard)");
   // Chessboard stills (motion stills).
   v.Field("stills.num_views", stills.num_views, "chessboard stills to render");
@@ -258,8 +272,8 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
   if (steering != "none" && steering != "line" && steering != "heading")
     return fail("steering must be 'heading', 'none' or 'line', not '" + steering + "'");
   if (!heading.IsValid(error)) return false;
-  if (steering == "line" && (motion != "trot" || scene.kind != "line"))
-    return fail("steering=line needs motion=trot and scene=line");
+  if (steering == "line" && (motion != "trot" || (scene.kind != "line" && scene.kind != "markers")))
+    return fail("steering=line needs motion=trot and scene=line or markers");
   if (mocap_chessboard && scene.kind != "chessboard") return fail("mocap_chessboard needs scene=chessboard");
   if (!terrain.IsValid(error)) return false;
   if (terrain.kind == "rough" && motion != "crawl") return fail("terrain=rough needs motion=crawl");
@@ -305,7 +319,7 @@ bool SetCameraPreset(SimScenarioOptions* options, const std::string& name, std::
 std::vector<std::string> ScenarioNames() {
   return {"walk_straight", "walk_slippery",    "walk_rough",       "trot_straight", "sway",
           "sway_latency",  "wiggle",           "wiggle_extrinsic", "stand",         "chessboard_intrinsics",
-          "marker_boxes",  "planar_obstacles", "line_course"};
+          "marker_boxes",  "planar_obstacles", "line_course",      "marker_walk"};
 }
 
 SimScenarioOptions ScenarioPreset(const std::string& name) {
@@ -412,6 +426,20 @@ SimScenarioOptions ScenarioPreset(const std::string& name) {
     options.steering = "line";
     SetCameraPreset(&options, "usb", nullptr);
     options.scene.kind = "line";
+    return options;
+  }
+  if (name == "marker_walk") {
+    // Legs, IMU and markers: the trot steered round the marker course (marker_course.h: a
+    // 4.51 m stadium of 1 m straights and 0.4 m bends) past five coloured-band markers on three
+    // boxes outside it, seen by the USB camera on its boom; markers.yaml holds the surveyed
+    // map, truth/markers.yaml the true one. 54 s, 5.5 m (1.2 laps, back past box 0 at the
+    // end); seeds 0 and 1: a mapped marker fully in view for 34 s, the detector finding one in
+    // 510 and 508 of 811 frames (63 %), none for 17 s on the far side; about 20 s to simulate.
+    options.motion = "trot";
+    options.trot.cycles = 106;
+    options.steering = "line";
+    SetCameraPreset(&options, "usb", nullptr);
+    options.scene.kind = "markers";
     return options;
   }
   if (name == "stand") {

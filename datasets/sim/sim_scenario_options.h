@@ -52,7 +52,8 @@ struct SimScenarioOptions {
   // Steering of the crawl and the trot: "heading" (hold the straight line along W's x axis,
   // heading_controller.h, on the mocap pose the host receives), "none" (open loop: the
   // trot's turn_rate as planned) or "line" (the trot only, §3.3: pure pursuit of the scene's
-  // painted line on the true body pose). At the command rate. Motions without steps ignore it.
+  // painted line, or of the marker course, on the true body pose). At the command rate.
+  // Motions without steps ignore it.
   std::string steering = "heading";
   PurePursuitOptions pursuit;
   HeadingControllerOptions heading;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "datasets/random_stream.h"
+#include "datasets/sim/marker_course.h"
 
 namespace freedog {
 
@@ -12,8 +13,8 @@ bool SimSceneOptions::IsValid(std::string* error) const {
     if (error) *error = "SimSceneOptions: " + what;
     return false;
   };
-  if (kind != "ground" && kind != "chessboard" && kind != "obstacles" && kind != "line")
-    return fail("scene must be ground, chessboard, obstacles or line, not '" + kind + "'");
+  if (kind != "ground" && kind != "chessboard" && kind != "obstacles" && kind != "line" && kind != "markers")
+    return fail("scene must be ground, chessboard, obstacles, line or markers, not '" + kind + "'");
   if (board_cols < 2 || board_rows < 2 || !(board_square_m > 0.0) || !(board_distance_m > 0.05))
     return fail("chessboard needs >= 2x2 corners, a positive square and distance > 5 cm");
   if (num_patches < 0 || num_patches > 100 || !(patch_field_length_m >= 0.0) ||
@@ -23,6 +24,18 @@ bool SimSceneOptions::IsValid(std::string* error) const {
       !std::isfinite(line_turn_angle_rad) || std::abs(line_turn_angle_rad) > 2.0 * M_PI ||
       !(line_exit_m >= 0.0) || !(line_width_m > 0.0))
     return fail("line: lengths >= 0, radius and width > 0, |turn| <= 2 pi");
+  if (!(course_straight_m >= 0.0 && course_straight_m <= 20.0) ||
+      !(course_radius_m >= 0.2 && course_radius_m <= 10.0))
+    return fail("marker course: straight in [0, 20] m, radius in [0.2, 10] m");
+  if (marker_boxes < 1 || marker_boxes > 3) return fail("marker_boxes must be in [1, 3]");
+  if (!(marker_clearance_m >= 0.25) || !(marker_box_size_m > 0.0) || !(marker_box_height_m > 0.0))
+    return fail("marker boxes: clearance >= 0.25 m, positive sizes");
+  if (!(marker_band_width_m > 0.0) || !(marker_band_height_m > 0.0))
+    return fail("marker bands: positive sizes");
+  // The plate (5 band widths and the band height, 1 cm of paper around) fits on a face.
+  if (5.0 * marker_band_width_m + 0.02 > marker_box_size_m ||
+      marker_band_height_m + 0.02 > marker_box_height_m)
+    return fail("marker plates (5 band widths + 2 cm by band height + 2 cm) must fit on a box face");
   return true;
 }
 
@@ -67,6 +80,12 @@ std::vector<Eigen::Vector2d> LineCoursePoints(const SimSceneOptions& o) {
   return points;
 }
 
+std::vector<Eigen::Vector2d> SteeringCoursePoints(const SimSceneOptions& o, double laps) {
+  if (o.kind == "line") return LineCoursePoints(o);
+  if (o.kind == "markers") return MarkerCoursePoints(o, laps);
+  return {};
+}
+
 RenderScene MakeSimScene(const SimSceneOptions& o, const Rigid3d& T_w_c0, uint64_t seed) {
   RenderScene scene;
   RandomStream rng(seed, "scene");
@@ -102,6 +121,10 @@ RenderScene MakeSimScene(const SimSceneOptions& o, const Rigid3d& T_w_c0, uint64
     line.points_xy = LineCoursePoints(o);
     line.width = o.line_width_m;
     scene.lines.push_back(line);
+  } else if (o.kind == "markers") {
+    const MarkerCourse course = MakeMarkerCourse(o);
+    scene.boxes = course.boxes;
+    scene.plates = course.plates;
   }
   return scene;
 }

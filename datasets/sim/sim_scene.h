@@ -18,7 +18,9 @@ namespace freedog {
 //                 the camera's optical axis at the start (§5.2.3 latency sway, §5.2.2
 //                 extrinsic wiggle in front of a mocap-tracked rig);
 //   "obstacles"   coloured no-step patches painted on the ground ahead (§5.3);
-//   "line"        a painted line to follow: straight, a left arc, straight (§3.3).
+//   "line"        a painted line to follow: straight, a left arc, straight (§3.3);
+//   "markers"     boxes carrying coloured-band markers beside a closed course (a stadium
+//                 walked counter-clockwise from the origin along +x; marker_course.h).
 // The layout is a deterministic function of these options, the camera pose at the start
 // and the seed (patch placement draws from the seed's "scene" stream).
 struct SimSceneOptions {
@@ -53,6 +55,22 @@ struct SimSceneOptions {
   double line_exit_m = 0.6;
   double line_width_m = 0.025;
 
+  // Marker course: straights of course_straight_m joined by half circles of course_radius_m
+  // (4.51 m a lap); marker_boxes boxes (1..3) of marker_box_size_m square and
+  // marker_box_height_m tall, their footprints marker_clearance_m (>= 0.25) outside the
+  // centre line; bands marker_band_width_m x marker_band_height_m with gaps of one band
+  // width (the 3 x 9 cm of the marker_boxes library). marker_duplicate adds a second print of
+  // marker 0 on a box of its own, in no map (a wrong-association distractor).
+  double course_straight_m = 1.0;
+  double course_radius_m = 0.4;
+  int marker_boxes = 3;
+  double marker_box_size_m = 0.24;
+  double marker_box_height_m = 0.16;
+  double marker_clearance_m = 0.3;
+  double marker_band_width_m = 0.03;
+  double marker_band_height_m = 0.09;
+  bool marker_duplicate = false;
+
   bool IsValid(std::string* error) const;
 };
 
@@ -66,6 +84,10 @@ Rigid3d ChessboardStandPose(const SimSceneOptions& options, const Rigid3d& T_w_c
 // The painted line's centre polyline in W (x-y): one segment per straight part, chords of at
 // most 4 cm along the arc.
 std::vector<Eigen::Vector2d> LineCoursePoints(const SimSceneOptions& options);
+
+// The polyline steering "line" follows: the painted line (kind "line") or `laps` laps of the
+// marker course (kind "markers"); empty for other kinds.
+std::vector<Eigen::Vector2d> SteeringCoursePoints(const SimSceneOptions& options, double laps = 2.0);
 
 }  // namespace freedog
 

@@ -19,6 +19,7 @@
 #include "datasets/sim/imu_increments.h"
 #include "datasets/sim/imu_model.h"
 #include "datasets/sim/joint_encoder_model.h"
+#include "datasets/sim/marker_course.h"
 #include "datasets/sim/marker_scenario.h"
 #include "datasets/sim/mocap_model.h"
 #include "datasets/sim/mujoco_robot.h"
@@ -295,8 +296,15 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
     rig_mocap = std::make_unique<MocapModel>(options.mocap, seed, "chessboard");
     T_w_board = scene.chessboards.at(0).T_w_board;
   }
+  // The marker map: the true poses for scoring, the surveyed ones for the estimators.
+  if (options.scene.kind == "markers") {
+    const MarkerCourse course = MakeMarkerCourse(options.scene);
+    ds.truth.markers = TrueMarkerMap(course);
+    ds.markers = SurveyedMarkerMap(course, seed);
+  }
   const std::vector<Eigen::Vector2d> line_w =
-      options.steering == "line" ? LineCoursePoints(options.scene) : std::vector<Eigen::Vector2d>();
+      options.steering == "line" ? SteeringCoursePoints(options.scene) : std::vector<Eigen::Vector2d>();
+  double line_progress_m = 0.0;  // where on the (possibly self-retracing) course the robot is
   const double full_speed = options.trot.step_length_m / options.trot.cycle_duration_s;
   const bool hold_heading = options.steering == "heading" && (crawl || trot);
   HeadingController heading(options.heading);
@@ -382,7 +390,8 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       ds.joints.push_back(joints);
       // Line following (§3.3): the steering scalar from the line ahead of the true pose.
       if (!line_w.empty()) {
-        motion->SetTurnRate(t, PurePursuitTurnRate(line_w, p_w_b, q_w_b, full_speed, options.pursuit));
+        motion->SetTurnRate(
+            t, PurePursuitTurnRate(line_w, p_w_b, q_w_b, full_speed, options.pursuit, &line_progress_m));
       }
       if (hold_heading) motion->SetTurnRate(t, heading.TurnRate(t_ns));
       if (crawl && options.gait.measured_feet && !ds.mocap.empty()) {

@@ -110,3 +110,9 @@ freedog_add_test(sim_terrain_test
 freedog_add_test(sim_robot_variation_test
   SOURCES robot_variation_test.cc
   DEPS freedog::sim)
+
+# marker_walk (the trot round the marker course): the scene, the maps it writes, the detector
+# on a rendered frame; DISABLED_MeasureDataset gives the figures of a whole run.
+freedog_add_test(sim_marker_walk_test
+  SOURCES marker_walk_test.cc
+  DEPS freedog::sim freedog::sim_render freedog::vision freedog::datasets)
