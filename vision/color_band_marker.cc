@@ -1,6 +1,7 @@
 #include "vision/color_band_marker.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -266,23 +267,39 @@ ColorBandMarkerLibrary LoadColorBandMarkerLibrary(const std::string& path) {
   return ParseColorBandMarkerLibrary(text.str(), path);
 }
 
+namespace {
+
+// The shortest text that reads back to the same double (std::to_chars), so that 0.03 stays
+// "0.03" rather than yaml-cpp's 17-digit "0.029999999999999999"; "1e-04" gets a ".0" because
+// YAML 1.1 readers (PyYAML) take a float without a '.' for a string.
+std::string ExactText(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  std::string text(buffer, result.ptr);
+  const size_t e = text.find('e');
+  if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
+  return text;
+}
+
+}  // namespace
+
 void EmitColorBandMarkerLibrary(YAML::Emitter& out, const ColorBandMarkerLibrary& library) {
-  out.SetDoublePrecision(17);
   out << YAML::BeginMap << YAML::Key << "markers" << YAML::Value << YAML::BeginSeq;
   for (const ColorBandMarker& m : library.markers) {
     out << YAML::BeginMap << YAML::Key << "id" << YAML::Value << m.id;
     out << YAML::Key << "colors" << YAML::Value << m.ColorOrder();
     out << YAML::Key << "band_sizes" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (const ColorBand& b : m.bands)
-      out << YAML::Flow << YAML::BeginSeq << b.width << b.height << YAML::EndSeq;
+      out << YAML::Flow << YAML::BeginSeq << ExactText(b.width) << ExactText(b.height) << YAML::EndSeq;
     out << YAML::EndSeq;
-    out << YAML::Key << "gap" << YAML::Value << m.gap;
+    out << YAML::Key << "gap" << YAML::Value << ExactText(m.gap);
     out << YAML::Key << "T_marker_object" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "translation" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << m.T_marker_object.t.x() << m.T_marker_object.t.y() << m.T_marker_object.t.z() << YAML::EndSeq;
+    const Eigen::Vector3d& t = m.T_marker_object.t;
+    out << YAML::Key << "translation" << YAML::Value << YAML::Flow << YAML::BeginSeq << ExactText(t.x())
+        << ExactText(t.y()) << ExactText(t.z()) << YAML::EndSeq;
     const Eigen::Quaterniond& q = m.T_marker_object.q;
-    out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq << q.w() << q.x() << q.y()
-        << q.z() << YAML::EndSeq;
+    out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq << ExactText(q.w())
+        << ExactText(q.x()) << ExactText(q.y()) << ExactText(q.z()) << YAML::EndSeq;
     out << YAML::EndMap << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;

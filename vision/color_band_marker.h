@@ -117,7 +117,8 @@ ColorBandMarkerLibrary ParseColorBandMarkerLibrary(const std::string& yaml_text,
 // path in the errors, and the lines are those of the embedding file.
 ColorBandMarkerLibrary ParseColorBandMarkerLibraryNode(const YAML::Node& node, const std::string& source_name,
                                                        const std::string& key_prefix = "");
-// Emits the map {markers: [...]} (17 significant digits: a parse gives back the same doubles).
+// Emits the map {markers: [...]}, every number in the shortest text that parses back to the
+// same double.
 void EmitColorBandMarkerLibrary(YAML::Emitter& out, const ColorBandMarkerLibrary& library);
 ColorBandMarkerLibrary LoadColorBandMarkerLibrary(const std::string& path);
 std::string ColorBandMarkerLibraryToYaml(const ColorBandMarkerLibrary& library);

@@ -228,6 +228,30 @@ std::vector<MarkerTruth> MarkerCourseTruths(const MarkerCourse& course, const Pi
                              max_view_angle, T_w_c);
 }
 
+std::vector<RenderGroundPatch> MarkerCourseDistractors(const SimSceneOptions& o, uint64_t seed) {
+  RandomStream random(seed, "marker_distractors");
+  const double L = o.course_straight_m, arc = M_PI * o.course_radius_m;
+  std::vector<RenderGroundPatch> patches;
+  for (int k = 0; k < o.marker_distractors; ++k) {
+    // From the end of the first bend to the middle of the last one, up to 0.5 m either side.
+    double heading = 0.0;
+    const Eigen::Vector2d on_course =
+        MarkerCoursePoint(o, random.Uniform(L + 0.9 * arc, 2.0 * L + 1.5 * arc), &heading);
+    const Eigen::Vector2d centre = on_course + random.Uniform(-0.5, 0.5) * RightNormal(heading);
+    RenderGroundPatch patch;
+    const int vertices = 3 + static_cast<int>(random.Uniform(0.0, 2.0));
+    const double size = random.Uniform(0.03, 0.12);
+    for (int v = 0; v < vertices; ++v) {
+      const double a = 2.0 * M_PI * v / vertices + random.Uniform(-0.3, 0.3);
+      patch.polygon_xy.push_back(centre +
+                                 size * random.Uniform(0.5, 1.0) * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+    patch.color_bgr = BandColorBgr(static_cast<BandColor>(k % 3));
+    patches.push_back(patch);
+  }
+  return patches;
+}
+
 double BoxClearance(const RenderBox& box, const SimSceneOptions& o) {
   // The footprint's corners and edges against a dense sampling of the centre line (1 cm).
   const Eigen::Matrix3d R = box.T_w_box.Rotation();

@@ -14,6 +14,8 @@
 //   duplicate (optional) a box beside the second straight with a second print
 //          of marker 0 facing the robot as it comes along: a physical copy with the same id,
 //          in no map, seen once, that a front end's gating must reject.
+//   distractors  saturated ground patches in the band colours along the stretch without
+//          markers (MarkerCourseDistractors).
 //
 // The marker frame M is that of vision/color_band_marker.h (x along the row, y up, z out of
 // the face), which is also the plate frame of MakeColorBandPlate.
@@ -77,6 +79,11 @@ MarkerMap SurveyedMarkerMap(const MarkerCourse& course, uint64_t seed, double po
 std::vector<MarkerTruth> MarkerCourseTruths(const MarkerCourse& course, const PinholeRadtand& camera,
                                             int image_width, int image_height, const Rigid3d& T_w_c,
                                             double margin_px = 3.0, double max_view_angle = 1.05);
+
+// Saturated red, green and blue ground patches (3-12 cm polygons, the band colours) along the
+// stretch without markers, beside and on the course: colour-detector distractors, placed
+// from the seed's "marker_distractors" stream.
+std::vector<RenderGroundPatch> MarkerCourseDistractors(const SimSceneOptions& options, uint64_t seed);
 
 // The smallest distance [m] from a box's footprint to the course's centre line.
 double BoxClearance(const RenderBox& box, const SimSceneOptions& options);

@@ -243,6 +243,8 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
           "scene=markers: band width, also the gap [m] (default 0.03)");
   v.Field("scene.marker_band_height", scene.marker_band_height_m,
           "scene=markers: band height [m] (default 0.09)");
+  v.Field("scene.marker_distractors", scene.marker_distractors,
+          "scene=markers: saturated ground patches where no marker is in view (default 4)");
   v.Field("markers.duplicate", scene.marker_duplicate,
           "scene=markers: a second print of marker 0 on its own box, in no map (default false)");
   v.Field("mocap_chessboard", mocap_chessboard, "track the chessboard with mocap (object chessboard)");

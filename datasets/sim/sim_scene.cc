@@ -28,6 +28,8 @@ bool SimSceneOptions::IsValid(std::string* error) const {
       !(course_radius_m >= 0.2 && course_radius_m <= 10.0))
     return fail("marker course: straight in [0, 20] m, radius in [0.2, 10] m");
   if (marker_boxes < 1 || marker_boxes > 3) return fail("marker_boxes must be in [1, 3]");
+  if (marker_distractors < 0 || marker_distractors > 100)
+    return fail("marker_distractors must be in [0, 100]");
   if (!(marker_clearance_m >= 0.25) || !(marker_box_size_m > 0.0) || !(marker_box_height_m > 0.0))
     return fail("marker boxes: clearance >= 0.25 m, positive sizes");
   if (!(marker_band_width_m > 0.0) || !(marker_band_height_m > 0.0))
@@ -125,6 +127,7 @@ RenderScene MakeSimScene(const SimSceneOptions& o, const Rigid3d& T_w_c0, uint64
     const MarkerCourse course = MakeMarkerCourse(o);
     scene.boxes = course.boxes;
     scene.plates = course.plates;
+    scene.patches = MarkerCourseDistractors(o, seed);
   }
   return scene;
 }

@@ -61,6 +61,7 @@ struct SimSceneOptions {
   // centre line; bands marker_band_width_m x marker_band_height_m with gaps of one band
   // width (the 3 x 9 cm of the marker_boxes library). marker_duplicate adds a second print of
   // marker 0 on a box of its own, in no map (a wrong-association distractor).
+  // marker_distractors: saturated ground patches (colour-detector distractors).
   double course_straight_m = 1.0;
   double course_radius_m = 0.4;
   int marker_boxes = 3;
@@ -70,6 +71,8 @@ struct SimSceneOptions {
   double marker_band_width_m = 0.03;
   double marker_band_height_m = 0.09;
   bool marker_duplicate = false;
+  // Saturated ground patches in the band colours along the stretch without markers.
+  int marker_distractors = 4;
 
   bool IsValid(std::string* error) const;
 };

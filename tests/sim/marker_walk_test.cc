@@ -91,6 +91,7 @@ TEST(MarkerCourse, BoxesStandClearOfTheCourseWithPlatesOnTheirFaces) {
   const RenderScene scene = MakeSimScene(o, Rigid3d(), 0);
   EXPECT_EQ(scene.boxes.size(), course.boxes.size());
   EXPECT_EQ(scene.plates.size(), course.plates.size());
+  EXPECT_EQ(scene.patches.size(), static_cast<size_t>(o.marker_distractors));
   const MarkerMap truth = TrueMarkerMap(course);
   ASSERT_EQ(truth.landmarks.size(), 5u);
   std::set<int> ids;
