@@ -222,7 +222,9 @@ int main(int argc, char** argv) {
   bool no_plots = false;
   bool force = false;
 
-  std::string estimator_help = "comma-separated estimators (default: all):";
+  std::string estimator_help =
+      "comma-separated estimators (default: all that the dataset supports; the marker ones need cam0/ and "
+      "markers.yaml):";
   for (const EstimatorInfo& e : BuiltinEstimators()) {
     estimator_help += "\n  " + e.name + ": " + e.description;
   }
@@ -303,6 +305,14 @@ int main(int argc, char** argv) {
     std::map<std::string, std::vector<BenchmarkRun>> runs_by_dataset;
     for (const NamedDataset& d : datasets) {
       for (const std::string& name : estimators) {
+        std::string why;
+        if (!CanRun(FindEstimator(name), d.dataset, &why)) {
+          // Asked for by name it is an error; in the default list it is left out.
+          if (!estimators_text.empty())
+            throw std::invalid_argument(name + " cannot run on " + d.name + ": " + why);
+          std::fprintf(stderr, "  %-28s %-18s left out: %s\n", d.name.c_str(), name.c_str(), why.c_str());
+          continue;
+        }
         BenchmarkRun run = RunOne(d, name, run_settings.estimators[name], robot);
         records.push_back(run.record);
         runs_by_dataset[d.name].push_back(std::move(run));

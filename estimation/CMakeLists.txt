@@ -13,6 +13,7 @@ freedog_add_library(estimation
     estimator_registry.cc
     first_estimate_jacobians.cc
     fused_leg_imu_estimator.cc
+    camera_front_end.cc
     imu_factor.cc
     imu_front_end.cc
     imu_preintegration.cc

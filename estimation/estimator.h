@@ -4,16 +4,23 @@
 #ifndef FREEDOG_ESTIMATION_ESTIMATOR_H_
 #define FREEDOG_ESTIMATION_ESTIMATOR_H_
 
+#include <cmath>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "datasets/calibration.h"
+#include "datasets/marker_map.h"
 #include "datasets/measurements.h"
 #include "datasets/tum_trajectory.h"
 #include "kinematics/robot_model.h"
+#include "vision/marker_detection.h"
 
 namespace freedog {
 
@@ -30,6 +37,16 @@ struct EstimatorSetup {
   // The known start (§4.4: every odometry model starts from a known pose): T_w_b at
   // initial_pose.t_ns, taken from the reference trajectory.
   StampedPose initial_pose;
+  // The camera's images, for estimators that use them: the pixels of a frame (CV_8UC3 BGR),
+  // or an empty matrix when it cannot be read (the estimator counts and skips it). Unset: the
+  // estimator has no camera. freedog-bench reads the dataset's cam0/ PNGs; an online process
+  // hands over its receive buffer.
+  std::function<cv::Mat(const CameraFrame&)> load_image;
+  // Or the markers found in a frame by a detector elsewhere (a detector process, a cache of
+  // detections): used instead of load_image and the estimator's own detectors when set.
+  std::function<std::vector<MarkerDetection>(const CameraFrame&)> frame_detections;
+  // The markers to look for and, when surveyed, where they are (the dataset's markers.yaml).
+  std::optional<MarkerMap> markers;
 };
 
 // Counts of what an estimator met along the way, for the report.
@@ -76,6 +93,30 @@ struct StampedPoseCovariance {
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
+// The camera's extrinsic and time offset as an estimator holds them at t_ns, with their 1σ
+// covariance [dp (B); dphi; dtd] (T_b_c's PoseManifold tangent, then td), NaN when not computed.
+struct CameraCalibrationEstimate {
+  int64_t t_ns = 0;
+  Eigen::Vector3d p_b_c = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();
+  double td_s = 0.0;
+  Eigen::Matrix<double, 7, 7> covariance = Eigen::Matrix<double, 7, 7>::Constant(std::nan(""));
+  bool extrinsic_held = false;  // held at its value in the latest solve (not excited)
+  bool td_held = false;
+};
+
+// A marker landmark as an estimator holds it (T_w_m, [dp (W); dphi (M)] covariance, NaN when
+// not computed).
+struct MarkerEstimate {
+  std::string family;
+  int id = -1;
+  Eigen::Vector3d p_w_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_w_m = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Constant(std::nan(""));
+  bool surveyed = false;  // its pose came from the map (fixed, or held by the survey's prior)
+  size_t observations = 0;
+};
+
 class Estimator {
  public:
   virtual ~Estimator() = default;
@@ -99,6 +140,14 @@ class Estimator {
   virtual const std::vector<SlipDecision>* slip_decisions() const { return nullptr; }
   // Pose covariances at some instants, for estimators that report them; nullptr otherwise.
   virtual const std::vector<StampedPoseCovariance>* pose_covariances() const { return nullptr; }
+  // For estimators that calibrate a camera online: the estimate over time (the last entry is
+  // the final one); nullptr otherwise.
+  virtual const std::vector<CameraCalibrationEstimate>* camera_calibrations() const { return nullptr; }
+  // For estimators with marker landmarks: each marker at the end of the run; nullptr otherwise.
+  virtual const std::vector<MarkerEstimate>* marker_estimates() const { return nullptr; }
+  // For estimators with a camera: the true times (t_stamp + td) of the images whose markers
+  // entered the estimate, for scoring the pose while a marker is in view; nullptr otherwise.
+  virtual const std::vector<int64_t>* marker_observation_times() const { return nullptr; }
 };
 
 }  // namespace freedog

@@ -78,6 +78,16 @@ FusedLegImuOptions BatchDefaults() {
   return options;
 }
 
+FusedLegImuOptions WithMarkers(FusedLegImuOptions options) {
+  options.camera.enabled = true;
+  return options;
+}
+
+EstimatorInfo NeedsMarkers(EstimatorInfo info) {
+  info.needs_markers = true;
+  return info;
+}
+
 }  // namespace
 
 const std::vector<EstimatorInfo>& BuiltinEstimators() {
@@ -105,8 +115,27 @@ const std::vector<EstimatorInfo>& BuiltinEstimators() {
             FusedLegImuOptions(), MakeFused),
       Entry("batch_leg_imu", "the same factors smoothed over the whole run (the window's accuracy reference)",
             BatchDefaults(), MakeFused),
+      NeedsMarkers(Entry("fused_leg_imu_markers",
+                         "fused_leg_imu with the camera's marker observations, T_b_c and td estimated online "
+                         "(needs markers.yaml)",
+                         WithMarkers(FusedLegImuOptions()), MakeFused)),
+      NeedsMarkers(Entry("batch_leg_imu_markers", "fused_leg_imu_markers smoothed over the whole run",
+                         WithMarkers(BatchDefaults()), MakeFused)),
   };
   return estimators;
+}
+
+bool CanRun(const EstimatorInfo& info, const Dataset& dataset, std::string* why) {
+  if (!info.needs_markers) return true;
+  std::string missing;
+  if (dataset.frames.empty())
+    missing = "no camera frames";
+  else if (!dataset.calibration.camera)
+    missing = "no camera in calibration.yaml";
+  else if (!dataset.markers)
+    missing = "no markers.yaml";
+  if (why) *why = missing;
+  return missing.empty();
 }
 
 std::vector<std::string> EstimatorNames() {

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "datasets/dataset.h"
 #include "datasets/options_io.h"
 #include "estimation/estimator.h"
 
@@ -32,10 +33,17 @@ struct EstimatorInfo {
   std::function<ConfiguredEstimator(const OptionSettings& settings)> make;
   // Every option key with its default and help.
   std::function<std::vector<OptionKey>()> keys;
+  // Needs a camera with markers (cam0/ frames, calibration.yaml's camera, markers.yaml):
+  // left out of the default list on datasets without them.
+  bool needs_markers = false;
 };
 
 // Every built-in estimator, in the order reports list them.
 const std::vector<EstimatorInfo>& BuiltinEstimators();
+
+// Whether the dataset has what the estimator needs (the camera and markers.yaml for
+// needs_markers); *why (may be null) says what is missing.
+bool CanRun(const EstimatorInfo& info, const Dataset& dataset, std::string* why);
 
 // The names of BuiltinEstimators(), in order.
 std::vector<std::string> EstimatorNames();

@@ -68,13 +68,13 @@ bool FusedLegImuOptions::IsValid(std::string* error) const {
     return fail("max_imu_gap_s, max_joint_step_rad, slip_release_sigma must be > 0, max_force_age_s >= 0");
   if (covariance_every_nodes < 0) return fail("covariance_every_nodes must be >= 0");
   if (batch && !record_history) return fail("batch needs record_history (it re-solves every output tick)");
-  if (!leg_velocity.IsValid(error)) return false;
+  if (!leg_velocity.IsValid(error) || !camera.IsValid(error)) return false;
   if (!(leg_velocity_max_step_rad > 0.0)) return fail("leg_velocity_max_step_rad must be > 0");
   return true;
 }
 
 FusedLegImuEstimator::FusedLegImuEstimator(const FusedLegImuOptions& options)
-    : options_(options), imu_(ImuOptions(options)), legs_(LegOptions(options)) {
+    : options_(options), imu_(ImuOptions(options)), legs_(LegOptions(options)), camera_(options.camera) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("FusedLegImuOptions: " + error);
 }
@@ -86,6 +86,14 @@ void FusedLegImuEstimator::Initialize(const EstimatorSetup& setup) {
   health_ = EstimatorHealth();
   fused_health_ = FusedLegImuHealth();
   legs_.Initialize(setup, &health_);
+  camera_.Initialize(setup, &health_);
+  camera_.set_record_history(options_.record_history);
+  if (options_.use_imu) {
+    camera_.SetMotionModel([this](int64_t t_a_ns, const std::vector<int64_t>& times) {
+      const std::optional<NodeState> a = smoother_->NodeAt(t_a_ns);
+      return a ? imu_.MotionSince(*a, times) : std::nullopt;
+    });
+  }
   const Eigen::Quaterniond q_b_i =
       setup.calibration.T_b_i ? setup.calibration.T_b_i->rotation.normalized() : setup.robot->T_b_i().q;
   imu_.Reset(q_b_i, AttitudeNoiseOptions::FromCalibration(setup.calibration, options_.attitude), &health_);
@@ -128,6 +136,8 @@ void FusedLegImuEstimator::Add(const Measurement& measurement) {
     legs_.AddForce(**feet, process);
   } else if (const auto* joints = std::get_if<const JointSample*>(&measurement)) {
     legs_.AddJoints(**joints, process);
+  } else if (const auto* frame = std::get_if<const CameraFrame*>(&measurement)) {
+    if (initialized()) camera_.AddFrame(**frame);
   }
   SyncHealth();
 }
@@ -152,6 +162,7 @@ void FusedLegImuEstimator::StartGraph(int64_t t_ns, const Eigen::VectorXd& q) {
 
   // §4.4: the trials start standing on all four feet.
   legs_.Start(t_ns, q, start.T_w_b, smoother_.get());
+  camera_.Start(smoother_.get());
   imu_.AnchorOrientation(t_ns);
   imu_.StartInterval(smoother_->newest(), smoother_->options().imu);
   last_node_t_ns_ = t_ns;
@@ -209,6 +220,7 @@ void FusedLegImuEstimator::MakeNode(const LegFrontEnd::Tick& tick) {
   smoother_->AddNode(guess, imu);
   imu_.AddRelativeAttitude(t_ns, last_node_t_ns_, smoother_.get());
   legs_.ObserveNode(tick, guess.T_w_b, imu_.RecentGyro(), smoother_.get());
+  camera_.ObserveWindow(smoother_.get());
 
   const WindowSolveSummary summary = smoother_->Solve();
   ++fused_health_.solves;
@@ -222,6 +234,7 @@ void FusedLegImuEstimator::MakeNode(const LegFrontEnd::Tick& tick) {
     Note("window solve at " + Seconds(t_ns) + " unusable: " + summary.message);
   }
   legs_.ReleaseSlips(t_ns, smoother_.get());
+  camera_.AfterSolve(t_ns, smoother_.get());
 
   if (options_.covariance_every_nodes > 0 && !options_.batch &&
       ++nodes_since_covariance_ >= options_.covariance_every_nodes) {
@@ -267,6 +280,7 @@ void FusedLegImuEstimator::Finish() {
       pose.q = T.q;
     }
   }
+  camera_.Finish(last_node_t_ns_, smoother_.get());
   const FusedLegImuHealth& h = fused_health_;
   std::ostringstream summary;
   summary << "fused: " << h.solves << " solves, " << h.solver_time_limit_hits << " at the time budget, "
@@ -276,6 +290,21 @@ void FusedLegImuEstimator::Finish() {
           << " footholds released as slipped";
   // The totals always make the report, even when the first kMaxNotes notes filled it.
   health_.notes.push_back(summary.str());
+  if (camera_.enabled()) {
+    const CameraFrontEnd::Health& c = camera_.health();
+    std::ostringstream camera;
+    camera << "camera: " << c.frames << " frames (" << c.stale << " stale, " << c.unreadable
+           << " unreadable, " << c.too_late << " too late), " << c.frames_with_markers << " with markers, "
+           << c.detections << " detections, " << c.observations << " observations, " << c.gated
+           << " gated out, " << c.rejected_pnp << " failed PnP, " << c.markers_initialised
+           << " markers initialised; " << c.excitation_tests << " excitation tests (T_b_c held in "
+           << c.extrinsic_held_tests << ", td in " << c.td_held_tests << "); detection "
+           << (camera_.detection_times_s().empty()
+                   ? 0.0
+                   : 1e3 * c.detection_time_s / static_cast<double>(camera_.detection_times_s().size()))
+           << " ms per frame";
+    health_.notes.push_back(camera.str());
+  }
 }
 
 }  // namespace freedog

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "estimation/attitude_factor.h"
+#include "estimation/camera_front_end.h"
 #include "estimation/estimator.h"
 #include "estimation/imu_front_end.h"
 #include "estimation/imu_preintegration.h"
@@ -120,6 +121,9 @@ struct FusedLegImuOptions {
   bool learn_backlash = true;
   // Pose covariance (ceres::Covariance) is computed every this many nodes (0: never).
   int covariance_every_nodes = 10;
+  // The camera's marker observations with online T_b_c and td (camera_front_end.h); off in
+  // fused_leg_imu, on in fused_leg_imu_markers.
+  CameraFrontEndOptions camera;
 
   // The fields for datasets/options_io.h (YAML, --set, the options record).
   template <typename Visitor>
@@ -158,6 +162,7 @@ struct FusedLegImuOptions {
     v.Field("learn_backlash", learn_backlash, "learn each joint's backlash width from its flank switches");
     v.Field("covariance_every_nodes", covariance_every_nodes,
             "pose covariance every this many nodes (0: never)");
+    v.Group("camera", camera);
   }
 
   bool IsValid(std::string* error) const;
@@ -191,6 +196,17 @@ class FusedLegImuEstimator : public Estimator {
   const std::vector<SlipDecision>* slip_decisions() const override { return &legs_.slips(); }
   // The newest node's pose covariance every covariance_every_nodes nodes (window mode).
   const std::vector<StampedPoseCovariance>* pose_covariances() const override { return &covariances_; }
+  // With the camera: T_b_c and td over the run, and the markers at the end.
+  const std::vector<CameraCalibrationEstimate>* camera_calibrations() const override {
+    return camera_.enabled() ? &camera_.calibrations() : nullptr;
+  }
+  const std::vector<MarkerEstimate>* marker_estimates() const override {
+    return camera_.enabled() ? &camera_.markers() : nullptr;
+  }
+  const std::vector<int64_t>* marker_observation_times() const override {
+    return camera_.enabled() ? &camera_.observation_times() : nullptr;
+  }
+  const CameraFrontEnd& camera() const { return camera_; }
 
   // --- Embeddable API -------------------------------------------------------------------
   bool initialized() const { return smoother_ && smoother_->initialized(); }
@@ -228,6 +244,7 @@ class FusedLegImuEstimator : public Estimator {
   // outlive) the smoother.
   ImuFrontEnd imu_;
   LegFrontEnd legs_;
+  CameraFrontEnd camera_;
   std::unique_ptr<SlidingWindowSmoother> smoother_;  // made in Initialize (IMU noise from calibration)
   StampedPose initial_pose_;
   int64_t last_node_t_ns_ = 0;

@@ -1,5 +1,8 @@
 #include "estimation/imu_front_end.h"
 
+#include "kinematics/gravity.h"
+#include "kinematics/rotation.h"
+
 #include <algorithm>
 #include <string>
 
@@ -19,6 +22,7 @@ void ImuFrontEnd::Reset(const Eigen::Quaterniond& q_b_i, const AttitudeNoiseOpti
   estimator_health_ = health;
   health_ = Health();
   last_imu_.reset();
+  recent_.clear();
   preint_.reset();
   preint_end_ns_ = 0;
   gap_in_interval_ = false;
@@ -84,6 +88,58 @@ void ImuFrontEnd::Add(const ImuSample& raw) {
   }
   last_imu_ = s;
   imu_silent_ = false;
+  recent_.push_back(s);
+  while (1e-9 * static_cast<double>(s.t_ns - recent_.front().t_ns) > kMotionHistoryS) recent_.pop_front();
+}
+
+std::optional<std::vector<Rigid3d>> ImuFrontEnd::MotionSince(const NodeState& a,
+                                                             const std::vector<int64_t>& times) const {
+  if (times.empty() || recent_.empty() || times.front() < a.t_ns) return std::nullopt;
+  // Sample k holds over (t_{k-1}, t_k] (interval means) or [t_k, t_{k+1}) (point samples, held
+  // forward): find the first sample whose span reaches past a.t_ns.
+  size_t k = 0;
+  if (options_.imu_interval_mean) {
+    while (k < recent_.size() && recent_[k].t_ns <= a.t_ns) ++k;
+    if (k == 0 || k == recent_.size()) return std::nullopt;  // a.t_ns not covered
+  } else {
+    while (k + 1 < recent_.size() && recent_[k + 1].t_ns <= a.t_ns) ++k;
+    if (recent_[k].t_ns > a.t_ns) return std::nullopt;
+  }
+  const Eigen::Vector3d g = GravityW<double>();
+  const Eigen::Matrix3d R_a = a.T_w_b.Rotation();
+  Eigen::Matrix3d R = R_a;
+  Eigen::Vector3d v = a.v_w_b, p = Eigen::Vector3d::Zero();
+  int64_t t = a.t_ns;
+  std::vector<Rigid3d> out;
+  out.reserve(times.size());
+  for (const int64_t target : times) {
+    while (t < target) {
+      // The span of sample k: where it ends, and the value it holds.
+      const ImuSample& s = recent_[k];
+      const int64_t span_end =
+          options_.imu_interval_mean ? s.t_ns : (k + 1 < recent_.size() ? recent_[k + 1].t_ns : s.t_ns);
+      if (options_.imu_interval_mean) {
+        const int64_t span_start = k > 0 ? recent_[k - 1].t_ns : s.t_ns;
+        if (1e-9 * static_cast<double>(s.t_ns - span_start) > options_.max_imu_gap_s) return std::nullopt;
+      } else if (1e-9 * static_cast<double>(span_end - s.t_ns) > options_.max_imu_gap_s) {
+        return std::nullopt;
+      }
+      const int64_t step_end = std::min(target, span_end);
+      if (step_end <= t) return std::nullopt;  // beyond the newest sample
+      const double dt = 1e-9 * static_cast<double>(step_end - t);
+      // The specific force rotated at the step's midpoint (second order in w dt).
+      const Eigen::Vector3d w_dt = (s.gyro - a.gyro_bias) * dt;
+      const Eigen::Vector3d acc =
+          R * ExpSO3<double>(Eigen::Vector3d(0.5 * w_dt)) * (s.accel - a.accel_bias) + g;
+      p += v * dt + 0.5 * acc * dt * dt;
+      v += acc * dt;
+      R = R * ExpSO3<double>(w_dt);
+      t = step_end;
+      if (t == span_end && k + 1 < recent_.size()) ++k;
+    }
+    out.emplace_back(Eigen::Quaterniond(R_a.transpose() * R).normalized(), R_a.transpose() * p);
+  }
+  return out;
 }
 
 void ImuFrontEnd::StartInterval(const NodeState& node, const ImuNoiseOptions& noise) {

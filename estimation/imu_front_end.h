@@ -19,9 +19,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -31,6 +33,7 @@
 #include "estimation/estimator.h"
 #include "estimation/imu_preintegration.h"
 #include "estimation/sliding_window_smoother.h"
+#include "kinematics/rigid_transform.h"
 
 namespace freedog {
 
@@ -79,6 +82,14 @@ class ImuFrontEnd {
   NodeState Propagate(const NodeState& node) const;
   // The same, stamped at the newest sample integrated (at `node`'s stamp in a gap).
   NodeState PropagateToNewestSample(const NodeState& node) const;
+  // The body's motion from node `a` (a window node, with its velocity and biases) to each of
+  // `times` (ascending, none before a.t_ns), integrated from the samples of the last
+  // kMotionHistoryS held as preintegrated (gravity from kinematics/gravity.h): T_a_t, the pose
+  // at t in a's body frame. For what happens between nodes (a camera image's pose); nullopt
+  // when the samples do not cover a time or a gap interrupts them.
+  static constexpr double kMotionHistoryS = 2.0;
+  std::optional<std::vector<Rigid3d>> MotionSince(const NodeState& a,
+                                                  const std::vector<int64_t>& times) const;
   // The newest gyro sample (in B) while the IMU is live in this interval; nullopt in a gap.
   std::optional<Eigen::Vector3d> RecentGyro() const;
 
@@ -104,6 +115,7 @@ class ImuFrontEnd {
   Health health_;
 
   std::optional<ImuSample> last_imu_;          // last accepted sample (gyro, accel in B)
+  std::deque<ImuSample> recent_;               // accepted samples (in B) of the last kMotionHistoryS
   std::shared_ptr<ImuPreintegration> preint_;  // since the newest node
   int64_t preint_end_ns_ = 0;                  // integrated up to here
   bool gap_in_interval_ = false;

@@ -5,6 +5,9 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include <Eigen/Cholesky>
+#include <Eigen/SparseCore>
+
 #include "estimation/first_estimate_jacobians.h"
 #include "estimation/imu_factor.h"
 
@@ -174,6 +177,48 @@ void SlidingWindowSmoother::AddStaticBlock(double* block, int ambient_size, cons
   static_blocks_.push_back({block, ambient_size, manifold});
 }
 
+const SlidingWindowSmoother::StaticBlock* SlidingWindowSmoother::FindStatic(const double* block) const {
+  for (const StaticBlock& b : static_blocks_) {
+    if (b.block == block) return &b;
+  }
+  return nullptr;
+}
+
+void SlidingWindowSmoother::SetStaticBlockConstant(const double* block, bool constant) {
+  for (StaticBlock& b : static_blocks_) {
+    if (b.block == block) {
+      b.constant = constant;
+      return;
+    }
+  }
+  throw std::invalid_argument("SlidingWindowSmoother::SetStaticBlockConstant: not a static block");
+}
+
+bool SlidingWindowSmoother::IsStaticBlockConstant(const double* block) const {
+  const StaticBlock* b = FindStatic(block);
+  return b && b->constant;
+}
+
+void SlidingWindowSmoother::SetConstantStaticBlocks(ceres::Problem* problem) const {
+  for (const StaticBlock& b : static_blocks_) {
+    if (b.constant && problem->HasParameterBlock(b.block)) problem->SetParameterBlockConstant(b.block);
+  }
+}
+
+std::optional<SlidingWindowSmoother::PoseBracket> SlidingWindowSmoother::Bracket(int64_t t_ns) const {
+  if (nodes_.size() < 2 || t_ns < nodes_.front()->t_ns || t_ns > nodes_.back()->t_ns) return std::nullopt;
+  size_t k = 1;
+  while (k + 1 < nodes_.size() && nodes_[k]->t_ns <= t_ns) ++k;
+  return PoseBracket{nodes_[k - 1]->t_ns, nodes_[k]->t_ns, nodes_[k - 1]->pose, nodes_[k]->pose};
+}
+
+std::optional<NodeState> SlidingWindowSmoother::NodeAt(int64_t t_ns) const {
+  for (const auto& n : nodes_) {
+    if (n->t_ns == t_ns) return StateOf(*n);
+  }
+  return std::nullopt;
+}
+
 int64_t SlidingWindowSmoother::AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss,
                                          const std::vector<double*>& blocks,
                                          const std::vector<int64_t>& landmark_ids) {
@@ -309,6 +354,7 @@ WindowSolveSummary SlidingWindowSmoother::Solve() {
   ceres::Problem problem(ProblemOptions());
   AddFactors(&problem, factors_, false, &wrappers);
   SetManifolds(&problem);
+  SetConstantStaticBlocks(&problem);
   ceres::Solver::Options options;
   options.linear_solver_type = options_.linear_solver;
   options.max_num_iterations = options_.max_iterations;
@@ -330,6 +376,7 @@ WindowSolveSummary SlidingWindowSmoother::SolveBatch() {
   AddFactors(&problem, archived_factors_, true);
   AddFactors(&problem, factors_, true);
   SetManifolds(&problem);
+  SetConstantStaticBlocks(&problem);
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   options.max_num_iterations = options_.batch_max_iterations;
@@ -468,6 +515,7 @@ std::optional<Matrix6d> SlidingWindowSmoother::NewestPoseCovariance() {
   ceres::Problem problem(ProblemOptions());
   AddFactors(&problem, factors_, false, &wrappers);
   SetManifolds(&problem);
+  SetConstantStaticBlocks(&problem);
   double* pose = nodes_.back()->pose;
   if (!problem.HasParameterBlock(pose)) return std::nullopt;
   ceres::Covariance::Options options;
@@ -480,6 +528,120 @@ std::optional<Matrix6d> SlidingWindowSmoother::NewestPoseCovariance() {
   if (!covariance.GetCovarianceBlockInTangentSpace(pose, pose, C.data())) return std::nullopt;
   if (!C.allFinite()) return std::nullopt;
   return Matrix6d(C);
+}
+
+std::optional<Eigen::MatrixXd> SlidingWindowSmoother::StaticBlockCovariance(
+    const std::vector<const double*>& blocks) {
+  if (nodes_.empty() || blocks.empty()) return std::nullopt;
+  std::vector<std::unique_ptr<ceres::CostFunction>> wrappers;  // outlive the problem
+  ceres::Problem problem(ProblemOptions());
+  AddFactors(&problem, factors_, false, &wrappers);
+  SetManifolds(&problem);
+  SetConstantStaticBlocks(&problem);
+  std::vector<int> sizes;
+  for (const double* b : blocks) {
+    const StaticBlock* s = FindStatic(b);
+    if (!s || s->constant || !problem.HasParameterBlock(const_cast<double*>(b))) return std::nullopt;
+    sizes.push_back(s->manifold ? s->manifold->TangentSize() : s->size);
+  }
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::SPARSE_QR;
+  options.num_threads = 1;
+  ceres::Covariance covariance(options);
+  if (!covariance.Compute(blocks, &problem)) return std::nullopt;
+  int n = 0;
+  for (int k : sizes) n += k;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C(n, n);
+  if (!covariance.GetCovarianceMatrixInTangentSpace(blocks, C.data()) || !C.allFinite()) return std::nullopt;
+  return Eigen::MatrixXd(C);
+}
+
+std::optional<Eigen::MatrixXd> SlidingWindowSmoother::RecentStaticInformation(
+    const std::vector<const double*>& blocks) {
+  if (nodes_.empty() || blocks.empty()) return std::nullopt;
+  // The window's own factors: the prior (the past) and the static blocks' own priors left out.
+  std::vector<Factor> recent;
+  for (const Factor& f : factors_) {
+    if (f.marginal_prior) continue;
+    if (std::all_of(f.blocks.begin(), f.blocks.end(), [&](const double* b) { return IsStatic(b); })) continue;
+    recent.push_back(f);
+  }
+  ceres::Problem problem(ProblemOptions());
+  AddFactors(&problem, recent, true);
+  SetManifolds(&problem);
+  // Columns: every free block of the window first, the asked-for blocks last; held static
+  // blocks (intrinsics, surveyed markers) are left out, i.e. known.
+  std::vector<double*> all;
+  problem.GetParameterBlocks(&all);
+  std::vector<double*> order;
+  for (double* b : all) {
+    const bool asked = std::find(blocks.begin(), blocks.end(), b) != blocks.end();
+    const StaticBlock* s = FindStatic(b);
+    if (!asked && !(s && s->constant)) order.push_back(b);
+  }
+  int n_x = 0;
+  for (double* b : order) n_x += problem.ParameterBlockTangentSize(b);
+  std::vector<int> offsets;
+  int n_c = 0;
+  std::vector<double*> asked_present;
+  for (const double* b : blocks) {
+    const StaticBlock* s = FindStatic(b);
+    if (!s) return std::nullopt;
+    offsets.push_back(n_c);
+    n_c += s->manifold ? s->manifold->TangentSize() : s->size;
+    if (problem.HasParameterBlock(const_cast<double*>(b))) asked_present.push_back(const_cast<double*>(b));
+  }
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n_c, n_c);
+  if (asked_present.empty()) return info;
+  for (double* b : asked_present) order.push_back(b);
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = order;
+  evaluate.num_threads = 1;
+  ceres::CRSMatrix crs;
+  if (!problem.Evaluate(evaluate, nullptr, nullptr, nullptr, &crs)) return std::nullopt;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> J(crs.num_rows, crs.num_cols);
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(crs.values.size());
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) triplets.emplace_back(r, crs.cols[k], crs.values[k]);
+  }
+  J.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::MatrixXd H = Eigen::MatrixXd(J.transpose() * J);
+  if (!H.allFinite()) return std::nullopt;
+  // Jacobi scaling, then a tiny damping: the gauge directions of the window have no
+  // information, and the damping removes them from the Schur complement instead of failing.
+  const int n = static_cast<int>(H.rows());
+  Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd Hs = d.asDiagonal() * H * d.asDiagonal();
+  const int m = n - n_x;
+  Eigen::MatrixXd S = Hs.bottomRightCorner(m, m);
+  if (n_x > 0) {
+    Eigen::MatrixXd Hxx = Hs.topLeftCorner(n_x, n_x);
+    Hxx.diagonal().array() += 1e-10;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(Hxx);
+    S -= Hs.bottomLeftCorner(m, n_x) * ldlt.solve(Hs.topRightCorner(n_x, m));
+  }
+  const Eigen::VectorXd dc = d.tail(m).cwiseInverse();
+  S = dc.asDiagonal() * S * dc.asDiagonal();
+  S = 0.5 * (S + S.transpose());
+  // Scatter into the asked order (blocks absent from the problem keep zero rows).
+  int col = 0;
+  std::vector<std::pair<int, int>> spans;  // (offset in info, size)
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    if (!problem.HasParameterBlock(const_cast<double*>(blocks[k]))) continue;
+    const int size = problem.ParameterBlockTangentSize(const_cast<double*>(blocks[k]));
+    spans.emplace_back(offsets[k], size);
+  }
+  int row_src = 0;
+  for (const auto& [ri, rs] : spans) {
+    col = 0;
+    for (const auto& [ci, cs] : spans) {
+      info.block(ri, ci, rs, cs) = S.block(row_src, col, rs, cs);
+      col += cs;
+    }
+    row_src += rs;
+  }
+  return info;
 }
 
 }  // namespace freedog

@@ -160,6 +160,11 @@ class SlidingWindowSmoother {
   // camera time offset td) and map landmarks (marker poses). Owned by the caller, which
   // must keep them alive as long as the smoother; manifold nullptr = Euclidean.
   void AddStaticBlock(double* block, int ambient_size, const ceres::Manifold* manifold = nullptr);
+  // Holds a static block at its value in the solves (and lets it go again): a calibration
+  // frozen while the motion does not excite it, a surveyed marker, fixed intrinsics. Its
+  // factors still enter the marginal prior, so the information is kept for later.
+  void SetStaticBlockConstant(const double* block, bool constant);
+  bool IsStaticBlockConstant(const double* block) const;
 
   // A landmark: a Euclidean block of `size` values (copied from `initial`), owned here, open
   // until CloseLandmark. Observed by factors through AddFactor's landmark_ids; marginalised
@@ -185,6 +190,18 @@ class SlidingWindowSmoother {
   int64_t AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss,
                     const std::vector<double*>& blocks, const std::vector<int64_t>& landmark_ids = {});
   double* newest_pose_block() { return nodes_.back()->pose; }
+  // The two window nodes whose interval holds t (t_a <= t < t_b; t equal to the newest
+  // node's stamp takes the last interval), for a measurement taken between nodes (a camera
+  // image, whose pose is interpolated). nullopt when t is outside the window's span.
+  struct PoseBracket {
+    int64_t t_a_ns = 0, t_b_ns = 0;
+    double* pose_a = nullptr;
+    double* pose_b = nullptr;
+  };
+  std::optional<PoseBracket> Bracket(int64_t t_ns) const;
+  // The window node stamped t_ns, if any.
+  std::optional<NodeState> NodeAt(int64_t t_ns) const;
+  int64_t oldest_t_ns() const { return nodes_.empty() ? 0 : nodes_.front()->t_ns; }
   double* newest_speed_bias_block() { return nodes_.back()->speed_bias; }
   // Whitened residual norm of a factor at the current estimate (after a solve: at the
   // optimum), e.g. of the newest node's observation of a landmark; nullopt once the factor
@@ -205,6 +222,17 @@ class SlidingWindowSmoother {
   // Marginal covariance of the newest pose, [dp; dphi] in the manifold's tangent (W, B), by
   // ceres::Covariance on the window. nullopt if it could not be computed.
   std::optional<Matrix6d> NewestPoseCovariance();
+  // Joint marginal covariance of static blocks (in their tangent spaces, in the order given)
+  // on the window with its prior: what everything seen so far says about a calibration.
+  // Blocks held constant or touched by no factor are refused (nullopt).
+  std::optional<Eigen::MatrixXd> StaticBlockCovariance(const std::vector<const double*>& blocks);
+  // The information the window's own factors (not the marginal prior, nor factors on static
+  // blocks only, i.e. their priors) give static blocks, every other block of the window
+  // eliminated by Schur complement: H_cc - H_cx H_xx^-1 H_xc in the blocks' tangent spaces, in
+  // the order given (a block no factor touches contributes zero rows). What the recent motion
+  // alone makes observable; the window's gauge directions (position and yaw are not seen by
+  // legs and IMU) are left free, so information that needs them to be known is not counted.
+  std::optional<Eigen::MatrixXd> RecentStaticInformation(const std::vector<const double*>& blocks);
   // The marginal prior left by the last marginalisation (nullptr before the first); its
   // linearization_point() holds the first estimates with first_estimate_jacobians.
   std::shared_ptr<const MarginalizationPrior> marginal_prior() const { return prior_; }
@@ -262,7 +290,11 @@ class SlidingWindowSmoother {
     double* block = nullptr;
     int size = 0;
     const ceres::Manifold* manifold = nullptr;
+    bool constant = false;
   };
+  void SetConstantStaticBlocks(ceres::Problem* problem) const;
+  const StaticBlock* FindStatic(const double* block) const;
+  bool IsStatic(const double* block) const { return FindStatic(block) != nullptr; }
   std::vector<StaticBlock> static_blocks_;
   // First estimates of the node and landmark blocks the marginal prior holds.
   struct FirstEstimate {

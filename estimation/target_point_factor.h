@@ -26,10 +26,15 @@
 #ifndef FREEDOG_ESTIMATION_TARGET_POINT_FACTOR_H_
 #define FREEDOG_ESTIMATION_TARGET_POINT_FACTOR_H_
 
+#include <optional>
 #include <vector>
 
 #include <ceres/cost_function.h>
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "kinematics/rigid_transform.h"
+#include "vision/camera_model.h"
 
 namespace freedog {
 
@@ -51,6 +56,17 @@ struct TargetPointsMeasurement {
   std::vector<Eigen::Vector3d> p_t;     // the points in the point frame [m]
   std::vector<Eigen::Vector2d> pixels;  // observed [px], one per point
   double sigma_px = 1.0;                // 1σ per image axis [px], > 0
+  // The body's motion inside the bracket beyond the interpolation between the two states, as
+  // the IMU saw it (a trot sways the body at 2 Hz, which a chord between states 0.1 s apart
+  // misses by millimetres and milliradians, and a td fitted through the chord is biased):
+  //   T_w_b(s) = Interpolate(T_w_b(a), T_w_b(b), s) * C(s),
+  //   C(s) = (q0 * Exp(w_rate (s - s0)), p0 + p_rate (s - s0)),
+  // linearised about s0, the fraction the caller evaluated it at. Identity by default.
+  double correction_s0 = 0.0;
+  Eigen::Quaterniond correction_q0 = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d correction_p0 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d correction_w_rate = Eigen::Vector3d::Zero();  // [rad per unit s]
+  Eigen::Vector3d correction_p_rate = Eigen::Vector3d::Zero();  // [m per unit s]
 };
 
 // 2 N residuals (point k: rows 2k, 2k+1) over the seven blocks above (autodiff). Evaluation
@@ -58,6 +74,14 @@ struct TargetPointsMeasurement {
 // step. Throws std::invalid_argument for no points, mismatched sizes, or a non-positive
 // interval or σ.
 ceres::CostFunction* MakeTargetPointsFactor(const TargetPointsMeasurement& measurement);
+
+// The same residuals for the online estimator, where the intrinsics and the rig offset are
+// held (calibrated beforehand) and need no derivatives: over [pose_a, pose_b, T_b_c, td,
+// T_w_m] (29 parameters instead of 45, autodiff cost in proportion), or, for a marker whose
+// pose T_w_m is known exactly, over [pose_a, pose_b, T_b_c, td] with T_w_m fixed.
+ceres::CostFunction* MakeMarkerPointsFactor(const TargetPointsMeasurement& measurement,
+                                            const PinholeRadtand& camera,
+                                            const std::optional<Rigid3d>& T_w_m = std::nullopt);
 
 }  // namespace freedog
 

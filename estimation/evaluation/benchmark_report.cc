@@ -86,6 +86,27 @@ nlohmann::ordered_json RecordJson(const BenchmarkRecord& r) {
   out["nees_samples"] = r.nees_samples;
   out["nees_pose_mean"] = JsonNumber(r.nees_pose_mean);
   out["nees_position_mean"] = JsonNumber(r.nees_position_mean);
+  if (r.camera.reported) {
+    const CameraScore& c = r.camera;
+    nlohmann::ordered_json camera;
+    camera["T_b_c"] = {{"translation", {c.p_b_c.x(), c.p_b_c.y(), c.p_b_c.z()}},
+                       {"rotation", {c.q_b_c.w(), c.q_b_c.x(), c.q_b_c.y(), c.q_b_c.z()}}};
+    camera["td_s"] = JsonNumber(c.td_s);
+    camera["T_b_c_position_error_m"] = JsonNumber(c.T_b_c_position_error_m);
+    camera["T_b_c_rotation_error_rad"] = JsonNumber(c.T_b_c_rotation_error_rad);
+    camera["td_error_s"] = JsonNumber(c.td_error_s);
+    camera["nees"] = JsonNumber(c.nees);
+    camera["converged_after_s"] = JsonNumber(c.converged_after_s);
+    camera["error_with_markers_rms_m"] = JsonNumber(c.error_with_markers_rms_m);
+    camera["error_without_markers_rms_m"] = JsonNumber(c.error_without_markers_rms_m);
+    camera["seconds_with_markers"] = JsonNumber(c.seconds_with_markers);
+    camera["markers"] = c.markers;
+    camera["markers_scored"] = c.markers_scored;
+    camera["marker_position_error_max_m"] = JsonNumber(c.marker_position_error_max_m);
+    camera["marker_position_error_median_m"] = JsonNumber(c.marker_position_error_median_m);
+    camera["marker_rotation_error_max_rad"] = JsonNumber(c.marker_rotation_error_max_rad);
+    out["camera"] = camera;
+  }
   out["rejected"] = r.health.rejected;
   out["degraded"] = r.health.degraded;
   out["notes"] = r.health.notes;

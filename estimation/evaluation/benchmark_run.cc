@@ -5,6 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
+#include <opencv2/imgcodecs.hpp>
+
 #include "datasets/replay.h"
 #include "datasets/robot_order.h"
 #include "kinematics/rotation.h"
@@ -138,6 +141,17 @@ BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_na
   EstimatorSetup setup;
   setup.robot = &robot;
   setup.calibration = dataset.calibration;
+  if (!dataset.frames.empty()) {
+    // The frame's pixels: decoded in memory (a simulated dataset) or read from its PNG.
+    setup.load_image = [&dataset](const CameraFrame& frame) -> cv::Mat {
+      const std::ptrdiff_t k = &frame - dataset.frames.data();
+      if (k < 0 || k >= static_cast<std::ptrdiff_t>(dataset.frame_images.size())) return cv::Mat();
+      const FrameImage& image = dataset.frame_images[static_cast<size_t>(k)];
+      if (!image.pixels.empty()) return image.pixels;
+      return image.source_png.empty() ? cv::Mat() : cv::imread(image.source_png, cv::IMREAD_COLOR);
+    };
+  }
+  setup.markers = dataset.markers;
   setup.joint_names = dataset.joint_names;
   setup.foot_names = dataset.foot_names;
   setup.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
@@ -197,6 +211,7 @@ BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_na
   if (const std::vector<StampedPoseCovariance>* covariances = estimator.pose_covariances()) {
     PoseNees(*covariances, reference, &r.nees_samples, &r.nees_pose_mean, &r.nees_position_mean);
   }
+  ScoreCamera(estimator, dataset, pairs, &r.camera);
 
   const int64_t t0 = reference.front().t_ns;
   for (const PosePair& pair : pairs) {
@@ -240,6 +255,92 @@ void MeanChiSquareBounds(int dof, size_t n, double* lower, double* upper) {
   const double m = 1.0 - 2.0 / (9.0 * k), s = std::sqrt(2.0 / (9.0 * k));
   *lower = k * std::pow(m - z * s, 3) / static_cast<double>(std::max<size_t>(n, 1));
   *upper = k * std::pow(m + z * s, 3) / static_cast<double>(std::max<size_t>(n, 1));
+}
+
+void ScoreCamera(const Estimator& estimator, const Dataset& dataset, const std::vector<PosePair>& pairs,
+                 CameraScore* score) {
+  *score = CameraScore();
+  if (const std::vector<int64_t>* seen = estimator.marker_observation_times(); seen && !pairs.empty()) {
+    constexpr int64_t kNear = 200000000;  // 0.2 s
+    double sum_with = 0.0, sum_without = 0.0;
+    size_t n_with = 0, n_without = 0;
+    size_t j = 0;
+    for (const PosePair& p : pairs) {
+      while (j < seen->size() && (*seen)[j] < p.t_ns - kNear) ++j;
+      const bool near = j < seen->size() && (*seen)[j] <= p.t_ns + kNear;
+      const double e2 = (p.reference.t - p.estimate.t).squaredNorm();
+      (near ? sum_with : sum_without) += e2;
+      ++(near ? n_with : n_without);
+    }
+    if (n_with > 0) score->error_with_markers_rms_m = std::sqrt(sum_with / static_cast<double>(n_with));
+    if (n_without > 0)
+      score->error_without_markers_rms_m = std::sqrt(sum_without / static_cast<double>(n_without));
+    const double span = 1e-9 * static_cast<double>(pairs.back().t_ns - pairs.front().t_ns);
+    score->seconds_with_markers = span * static_cast<double>(n_with) / static_cast<double>(pairs.size());
+  }
+  const std::vector<CameraCalibrationEstimate>* history = estimator.camera_calibrations();
+  if (!history || history->empty()) return;
+  score->reported = true;
+  const CameraCalibrationEstimate& last = history->back();
+  score->p_b_c = last.p_b_c;
+  score->q_b_c = last.q_b_c;
+  score->td_s = last.td_s;
+  const std::optional<Calibration>& truth = dataset.truth.calibration;
+  if (truth && truth->T_b_c && truth->td_s) {
+    const Eigen::Vector3d p_true = truth->T_b_c->translation;
+    const Eigen::Quaterniond q_true = truth->T_b_c->rotation.normalized();
+    // Errors in the estimate's tangent [dp (B); dphi (C); dtd], as its covariance.
+    const auto errors = [&](const CameraCalibrationEstimate& e) {
+      Eigen::Matrix<double, 7, 1> d;
+      d.head<3>() = p_true - e.p_b_c;
+      const Eigen::AngleAxisd aa(e.q_b_c.conjugate() * q_true);
+      d.segment<3>(3) = aa.angle() * aa.axis();
+      d(6) = *truth->td_s - e.td_s;
+      return d;
+    };
+    const Eigen::Matrix<double, 7, 1> d = errors(last);
+    score->T_b_c_position_error_m = d.head<3>().norm();
+    score->T_b_c_rotation_error_rad = d.segment<3>(3).norm();
+    score->td_error_s = std::abs(d(6));
+    if (last.covariance.allFinite()) {
+      const Eigen::LDLT<Eigen::Matrix<double, 7, 7>> ldlt(last.covariance);
+      if (ldlt.info() == Eigen::Success) score->nees = d.dot(ldlt.solve(d));
+    }
+    // Convergence: the first estimate after which every later one stays within the bounds.
+    constexpr double kPosition = 3e-3, kRotation = 0.3 * M_PI / 180.0, kTd = 2e-3;
+    std::optional<int64_t> since;
+    for (const CameraCalibrationEstimate& e : *history) {
+      const Eigen::Matrix<double, 7, 1> de = errors(e);
+      const bool within =
+          de.head<3>().norm() <= kPosition && de.segment<3>(3).norm() <= kRotation && std::abs(de(6)) <= kTd;
+      if (!within) {
+        since.reset();
+      } else if (!since) {
+        since = e.t_ns;
+      }
+    }
+    if (since) score->converged_after_s = 1e-9 * static_cast<double>(*since - history->front().t_ns);
+  }
+  if (const std::vector<MarkerEstimate>* markers = estimator.marker_estimates()) {
+    score->markers = markers->size();
+    std::vector<double> position_errors;
+    double rotation_max = 0.0;
+    for (const MarkerEstimate& m : *markers) {
+      if (m.surveyed || m.observations == 0 || !dataset.truth.markers) continue;
+      const MapLandmark* t = dataset.truth.markers->Find(m.family, m.id);
+      if (!t) continue;
+      position_errors.push_back((t->T_w_m.translation - m.p_w_m).norm());
+      rotation_max = std::max(
+          rotation_max, Eigen::AngleAxisd(m.q_w_m.conjugate() * t->T_w_m.rotation.normalized()).angle());
+    }
+    score->markers_scored = position_errors.size();
+    if (!position_errors.empty()) {
+      std::sort(position_errors.begin(), position_errors.end());
+      score->marker_position_error_max_m = position_errors.back();
+      score->marker_position_error_median_m = position_errors[position_errors.size() / 2];
+      score->marker_rotation_error_max_rad = rotation_max;
+    }
+  }
 }
 
 }  // namespace freedog

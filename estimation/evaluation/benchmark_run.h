@@ -37,6 +37,32 @@ struct SlipScore {
   double recall = std::nan("");
 };
 
+// An online camera calibration and marker map against the dataset's truth (estimators that
+// report them): the final estimate, its errors (NaN without truth) and its NEES, and the
+// first time after which the errors stayed within the convergence bounds.
+struct CameraScore {
+  bool reported = false;
+  Eigen::Vector3d p_b_c = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();
+  double td_s = std::nan("");
+  double T_b_c_position_error_m = std::nan("");
+  double T_b_c_rotation_error_rad = std::nan("");
+  double td_error_s = std::nan("");
+  double nees = std::nan("");  // 7-dof, of the final estimate with its covariance
+  // Bounds: 3 mm, 0.3 deg, 2 ms (the online calibration's targets).
+  double converged_after_s = std::nan("");  // since the first estimate; NaN when never
+  // Unaligned position error RMS over the poses within 0.2 s of an image whose markers
+  // entered the estimate, and over the others (drift between markers).
+  double error_with_markers_rms_m = std::nan("");
+  double error_without_markers_rms_m = std::nan("");
+  double seconds_with_markers = 0.0;  // share of the run within 0.2 s of such an image [s]
+  size_t markers = 0;                 // marker landmarks reported
+  size_t markers_scored = 0;          // estimated (not surveyed) ones with truth
+  double marker_position_error_max_m = std::nan("");
+  double marker_position_error_median_m = std::nan("");
+  double marker_rotation_error_max_rad = std::nan("");
+};
+
 // One row of results.json.
 struct BenchmarkRecord {
   std::string dataset;   // dataset folder name
@@ -70,11 +96,18 @@ struct BenchmarkRecord {
   double nees_position_mean = std::nan("");
   double wall_s = 0.0;           // estimator time only (Initialize … Finish)
   double realtime_factor = 0.0;  // dataset duration / wall_s
+  CameraScore camera;
   EstimatorHealth health;
   // The estimator's effective options (estimator_registry.h), recorded with the result;
   // null when the caller made the estimator itself.
   nlohmann::ordered_json options;
 };
+
+// Scores an estimator's camera calibration and markers against dataset.truth (calibration,
+// markers) into *score.
+// `pairs` are the run's estimate-reference pairs.
+void ScoreCamera(const Estimator& estimator, const Dataset& dataset, const std::vector<PosePair>& pairs,
+                 CameraScore* score);
 
 // The result of one run, with the series needed for plots.
 struct BenchmarkRun {

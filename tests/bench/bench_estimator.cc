@@ -9,6 +9,15 @@
 // Variants: BM_FusedLegImuRun/<linear solver> (window of 10 nodes) and
 // BM_FusedLegImuRun/window_nodes:<n> (DENSE_SCHUR). The machine is shared: read the _median
 // rows, never single figures.
+//
+// BM_FusedLegImuMarkersRun: fused_leg_imu_markers on marker_walk seed 0 (54 s, 811 frames,
+// simulated once with its images in memory): the markers are detected once up front
+// (ColorBandDetector on the decoded frames; detect_ms_p50/_p99 per frame) and handed to the
+// estimator through EstimatorSetup::frame_detections, so realtime_factor and the solve
+// percentiles are the estimator's own; realtime_with_detection adds the detection time of
+// the frames (what one core running both would reach). /surveyed: the map's poses used,
+// T_b_c and td estimated from calibration.yaml; /no_camera: the same dataset without the
+// camera (fused_leg_imu).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,6 +32,8 @@
 #include "estimation/evaluation/benchmark_run.h"
 #include "estimation/evaluation/trajectory_metrics.h"
 #include "estimation/fused_leg_imu_estimator.h"
+#include "vision/camera_model.h"
+#include "vision/color_band_detector.h"
 
 namespace freedog {
 namespace {
@@ -102,6 +113,78 @@ void BM_FusedLegImuRun(benchmark::State& state, ceres::LinearSolverType solver, 
 
 constexpr int kDefaultWindow = 10;
 
+// marker_walk seed 0, its detections (per frame, in frame order) and the detection times.
+struct MarkerWalk {
+  Dataset dataset;
+  std::vector<std::vector<MarkerDetection>> detections;
+  std::vector<double> detect_s;
+};
+
+const MarkerWalk& Markers() {
+  static const MarkerWalk walk = [] {
+    MarkerWalk w;
+    w.dataset = RunSimulation(Robot(), ScenarioPreset("marker_walk"), 0).dataset;
+    const ColorBandDetector detector(w.dataset.markers->color_band_library, ColorBandDetectorOptions(),
+                                     FromIntrinsics(*w.dataset.calibration.camera));
+    for (const FrameImage& image : w.dataset.frame_images) {
+      const auto start = std::chrono::steady_clock::now();
+      w.detections.push_back(detector.Detect(image.pixels));
+      w.detect_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    return w;
+  }();
+  return walk;
+}
+
+void BM_FusedLegImuMarkersRun(benchmark::State& state, bool camera) {
+  const MarkerWalk& w = Markers();
+  const Dataset& d = w.dataset;
+  const double dataset_s = 1e-9 * static_cast<double>(d.joints.back().t_ns - d.joints.front().t_ns);
+  const std::vector<StampedPose> reference = ReferenceTrajectory(d, nullptr);
+  StampedPose first;
+  first.t_ns = d.joints.front().t_ns;
+  const std::vector<PosePair> start = AssociatePoses({first}, reference, AssociationOptions());
+  EstimatorSetup setup;
+  setup.robot = &Robot();
+  setup.calibration = d.calibration;
+  setup.joint_names = d.joint_names;
+  setup.foot_names = d.foot_names;
+  setup.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
+  setup.markers = d.markers;
+  setup.frame_detections = [&w, &d](const CameraFrame& frame) {
+    return w.detections[static_cast<size_t>(&frame - d.frames.data())];
+  };
+  FusedLegImuOptions options;
+  options.camera.enabled = camera;
+  std::vector<double> solve_times;
+  double wall_s = 0.0;
+  size_t hits = 0, observations = 0;
+  for (auto _ : state) {
+    FusedLegImuEstimator estimator(options);
+    const auto t0 = std::chrono::steady_clock::now();
+    estimator.Initialize(setup);
+    DatasetReplay replay(d);
+    Measurement m;
+    while (replay.Next(&m)) estimator.Add(m);
+    estimator.Finish();
+    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(estimator.trajectory().back().p);
+    solve_times = estimator.solve_times_s();
+    hits = estimator.fused_health().solver_time_limit_hits;
+    observations = estimator.camera().health().observations;
+  }
+  double detect_total = 0.0;
+  for (double t : w.detect_s) detect_total += t;
+  state.counters["solve_p50_ms"] = 1e3 * Percentile(solve_times, 0.50);
+  state.counters["solve_p99_ms"] = 1e3 * Percentile(solve_times, 0.99);
+  state.counters["realtime_factor"] = wall_s > 0.0 ? dataset_s / wall_s : 0.0;
+  state.counters["realtime_with_detection"] = camera ? dataset_s / (wall_s + detect_total) : 0.0;
+  state.counters["detect_ms_p50"] = 1e3 * Percentile(w.detect_s, 0.50);
+  state.counters["detect_ms_p99"] = 1e3 * Percentile(w.detect_s, 0.99);
+  state.counters["time_limit_hits"] = static_cast<double>(hits);
+  state.counters["observations"] = static_cast<double>(observations);
+}
+
 // One run per repetition (a run replays 56 s of data in 1-5 s), three repetitions, medians
 // reported: the whole program takes about 1.5 minutes.
 void Settings(benchmark::internal::Benchmark* b) {
@@ -118,6 +201,8 @@ BENCHMARK_CAPTURE(BM_FusedLegImuRun, SPARSE_SCHUR, ceres::SPARSE_SCHUR, kDefault
 BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes : 5, ceres::DENSE_SCHUR, 5)->Apply(Settings);
 BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes : 10, ceres::DENSE_SCHUR, 10)->Apply(Settings);
 BENCHMARK_CAPTURE(BM_FusedLegImuRun, window_nodes : 20, ceres::DENSE_SCHUR, 20)->Apply(Settings);
+BENCHMARK_CAPTURE(BM_FusedLegImuMarkersRun, surveyed, true)->Apply(Settings);
+BENCHMARK_CAPTURE(BM_FusedLegImuMarkersRun, no_camera, false)->Apply(Settings);
 
 }  // namespace
 }  // namespace freedog

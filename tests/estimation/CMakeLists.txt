@@ -42,5 +42,5 @@ freedog_add_test(estimation_fused_synthetic_test
   DEPS freedog::estimation freedog::evaluation freedog::sim)
 
 freedog_add_test(estimation_front_ends_test
-  SOURCES imu_front_end_test.cc leg_front_end_test.cc
+  SOURCES imu_front_end_test.cc leg_front_end_test.cc camera_front_end_test.cc
   DEPS freedog::estimation)

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "kinematics/rotation.h"
+
 namespace freedog {
 namespace {
 
@@ -126,6 +128,41 @@ TEST(ImuFrontEndTest, OnboardOrientationIsRotatedIntoTheBodyFrame) {
   EXPECT_LT(q_w_b->angularDistance(Eigen::Quaterniond::Identity()), 1e-12);
   // Older than max_imu_gap_s, it is no longer used.
   EXPECT_FALSE(imu.OrientationAt(100 * kMs).has_value());
+}
+
+TEST(ImuFrontEndTest, MotionSinceIntegratesTheHeldSamplesFromANode) {
+  // A constant turn w with a constant world velocity v (no acceleration): each sample is the
+  // mean over its 10 ms, the specific force R^T (0 0 9.81) at the interval's middle. From a
+  // node at 0.2 s, the pose at t must be (Exp(w dt), R_a^T v dt) to the first-order hold's
+  // error (|w| g dt^2 per step: ~1e-6 m over 0.1 s), and times not covered are refused.
+  ImuFrontEnd imu;
+  EstimatorHealth health;
+  imu.Reset(Eigen::Quaterniond::Identity(), AttitudeNoiseOptions(), &health);
+  imu.StartInterval(NodeAt(0), ImuNoiseOptions());
+  const Eigen::Vector3d w(0.3, -0.2, 0.5), v(0.1, 0.05, -0.02);
+  const auto R = [&](double t) { return Eigen::Matrix3d(ExpSO3<double>(Eigen::Vector3d(w * t))); };
+  for (int k = 0; k <= 40; ++k) {
+    ImuSample s;
+    s.t_ns = 10 * k * kMs;
+    s.gyro = w;
+    s.accel = R(0.01 * k - 0.005).transpose() * Eigen::Vector3d(0.0, 0.0, 9.81);
+    imu.Add(s);
+  }
+  NodeState a = NodeAt(200 * kMs);
+  a.T_w_b = Rigid3d(Eigen::Quaterniond(R(0.2)), Eigen::Vector3d(1.0, 2.0, 0.3));
+  a.v_w_b = v;
+  const std::optional<std::vector<Rigid3d>> T = imu.MotionSince(a, {203 * kMs, 250 * kMs, 300 * kMs});
+  ASSERT_TRUE(T.has_value());
+  for (size_t i = 0; i < 3; ++i) {
+    const double dt = 1e-3 * std::vector<double>{3, 50, 100}[i];
+    EXPECT_LT(Eigen::AngleAxisd(T->at(i).q.conjugate() *
+                                Eigen::Quaterniond(ExpSO3<double>(Eigen::Vector3d(w * dt))))
+                  .angle(),
+              1e-9);
+    EXPECT_LT((T->at(i).t - R(0.2).transpose() * v * dt).norm(), 2e-5) << dt;
+  }
+  EXPECT_FALSE(imu.MotionSince(a, {401 * kMs}).has_value());  // beyond the newest sample
+  EXPECT_FALSE(imu.MotionSince(a, {150 * kMs}).has_value());  // before the node
 }
 
 }  // namespace

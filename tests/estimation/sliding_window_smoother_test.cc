@@ -149,5 +149,100 @@ TEST(SlidingWindowSmootherTest, LandmarkStaysUntilItsLastObserverIsMarginalised)
   EXPECT_FALSE(smoother.ResidualNorm(last_observation).has_value());
 }
 
+// Nodes at 0.1 s along x, each observing the static offset c once (OffsetResidual, sigma
+// 1 cm); with pose priors of `pose_sigma` on every node when pose_sigma > 0.
+struct OffsetWindow {
+  explicit OffsetWindow(double pose_sigma, int nodes = 12) : smoother(Options()) {
+    NodeState start;
+    smoother.Initialize(start, Diagonal6(1e-3), Diagonal9(1.0));
+    smoother.AddStaticBlock(c, 3);
+    for (int k = 1; k <= nodes; ++k) {
+      NodeState guess;
+      guess.t_ns = k * 100000000LL;
+      guess.T_w_b = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.05 * k, 0.0, 0.0));
+      smoother.AddNode(guess, nullptr);
+      if (pose_sigma > 0.0) {
+        smoother.AddFactor(MakePosePriorFactor(guess.T_w_b, Diagonal6(pose_sigma)), nullptr,
+                           {smoother.newest_pose_block()});
+      }
+      const Eigen::Vector3d z = guess.T_w_b.t + Eigen::Vector3d(0.1, -0.2, 0.05);
+      smoother.AddFactor(
+          new ceres::AutoDiffCostFunction<OffsetResidual, 3, kPoseSize, 3>(new OffsetResidual{z, 0.01}),
+          nullptr, {smoother.newest_pose_block(), c});
+      smoother.Solve();
+    }
+  }
+  static SlidingWindowOptions Options() {
+    SlidingWindowOptions o;
+    o.window_nodes = 5;
+    o.max_iterations = 10;
+    o.max_solver_time_s = 1.0;
+    return o;
+  }
+  SlidingWindowSmoother smoother;
+  double c[3] = {0.0, 0.0, 0.0};
+};
+
+TEST(SlidingWindowSmootherTest, RecentStaticInformationIsTheSchurComplementOfTheWindow) {
+  // Every window node pinned by a 1 mm prior and observing c with 1 cm: eliminating the
+  // node gives each observation an information 1 / (0.01^2 + 0.001^2) per axis; the window
+  // holds 5 nodes. The prior's information (marginalised nodes) is left out.
+  OffsetWindow w(1e-3);
+  const std::optional<Eigen::MatrixXd> info = w.smoother.RecentStaticInformation({w.c});
+  ASSERT_TRUE(info.has_value());
+  ASSERT_EQ(info->rows(), 3);
+  const double expected = 5.0 / (1e-4 + 1e-6);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR((*info)(i, i), expected, 1e-6 * expected);
+  EXPECT_LT(info->cwiseAbs().maxCoeff() - info->diagonal().maxCoeff(), 1e-6 * expected);
+}
+
+TEST(SlidingWindowSmootherTest, RecentStaticInformationIsZeroWhenTheWindowCannotSeparateTheBlock) {
+  // No pose priors: a node's position and c enter only as their sum, so the window's own
+  // factors say nothing about c (only the prior, left out, pins it). The information must
+  // vanish to round-off against the 1e4 a single observation would carry.
+  OffsetWindow w(0.0);
+  const std::optional<Eigen::MatrixXd> info = w.smoother.RecentStaticInformation({w.c});
+  ASSERT_TRUE(info.has_value());
+  EXPECT_LT(info->cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(SlidingWindowSmootherTest, HeldStaticBlockKeepsItsValueAndItsCovarianceIsReported) {
+  OffsetWindow w(1e-3, 6);
+  const Eigen::Vector3d before = Eigen::Map<Eigen::Vector3d>(w.c);
+  EXPECT_NEAR(before.x(), 0.1, 1e-3);
+  // The covariance of c from all 6 observations (window and prior): sigma^2 / 6 per axis,
+  // to the node priors' share.
+  const std::optional<Eigen::MatrixXd> C = w.smoother.StaticBlockCovariance({w.c});
+  ASSERT_TRUE(C.has_value());
+  EXPECT_NEAR((*C)(0, 0), (1e-4 + 1e-6) / 6.0, 0.05 * 1e-4 / 6.0);
+  w.smoother.SetStaticBlockConstant(w.c, true);
+  EXPECT_TRUE(w.smoother.IsStaticBlockConstant(w.c));
+  EXPECT_FALSE(w.smoother.StaticBlockCovariance({w.c}).has_value());  // held: no covariance
+  w.c[0] = 0.3;  // moved by hand: the solves must leave it there
+  NodeState guess;
+  guess.t_ns = 700000000LL;
+  w.smoother.AddNode(guess, nullptr);
+  w.smoother.AddFactor(MakePosePriorFactor(guess.T_w_b, Diagonal6(1e-3)), nullptr,
+                       {w.smoother.newest_pose_block()});
+  ASSERT_TRUE(w.smoother.Solve().usable);
+  EXPECT_EQ(w.c[0], 0.3);
+  EXPECT_THROW(w.smoother.SetStaticBlockConstant(nullptr, true), std::invalid_argument);
+}
+
+TEST(SlidingWindowSmootherTest, BracketFindsTheNodesAroundATime) {
+  OffsetWindow w(1e-3);  // 12 nodes, window of 5: nodes at 0.8 ... 1.2 s
+  EXPECT_EQ(w.smoother.oldest_t_ns(), 800000000LL);
+  EXPECT_FALSE(w.smoother.Bracket(799999999LL).has_value());
+  EXPECT_FALSE(w.smoother.Bracket(1200000001LL).has_value());
+  const auto b = w.smoother.Bracket(950000000LL);
+  ASSERT_TRUE(b.has_value());
+  EXPECT_EQ(b->t_a_ns, 900000000LL);
+  EXPECT_EQ(b->t_b_ns, 1000000000LL);
+  EXPECT_NEAR(PoseFromBlock(b->pose_a).t.x(), 0.45, 1e-3);
+  // The newest node's own stamp takes the last interval; an interior node starts its own.
+  EXPECT_EQ(w.smoother.Bracket(1200000000LL)->t_a_ns, 1100000000LL);
+  EXPECT_EQ(w.smoother.Bracket(1000000000LL)->t_a_ns, 1000000000LL);
+}
+
 }  // namespace
 }  // namespace freedog

@@ -116,6 +116,14 @@ TEST(TargetPointFactorTest, JacobiansOfAllBlocksCheckNumerically) {
       m.pixels.emplace_back(300 + 100 * u(rng), 250 + 100 * u(rng));
     }
     m.sigma_px = 0.3;
+    if (trial % 2 == 1) {
+      // The IMU's correction inside the bracket (a few mm and mrad, as a trot's sway).
+      m.correction_s0 = 0.4;
+      m.correction_q0 = Eigen::Quaterniond(ExpSO3<double>(Eigen::Vector3d(0.002, -0.003, 0.001)));
+      m.correction_p0 = Eigen::Vector3d(0.001, 0.002, -0.001);
+      m.correction_w_rate = Eigen::Vector3d(0.01, 0.004, -0.02);
+      m.correction_p_rate = Eigen::Vector3d(-0.003, 0.001, 0.002);
+    }
     std::unique_ptr<ceres::CostFunction> cost(MakeTargetPointsFactor(m));
     Blocks blocks;
     Fill(scene, t_a, t_b, 0.01 * u(rng), &blocks);
@@ -126,6 +134,89 @@ TEST(TargetPointFactorTest, JacobiansOfAllBlocksCheckNumerically) {
     // rounding stay below 1e-6 relative; a wrong frame or sign gives O(1).
     EXPECT_LT(check.max_relative_error, 1e-5) << "trial " << trial;
   }
+}
+
+TEST(TargetPointFactorTest, TheCorrectionComposesOnTheInterpolatedPose) {
+  // With a correction C(s) the residual is that of the pose Interpolate(a, b, s) * C(s): the
+  // same pixels as an uncorrected factor whose states are both moved by C (s0 = s, rates 0,
+  // and a pure translation so the interpolation of the moved states is the moved pose).
+  const Scene scene;
+  TargetPointsMeasurement m;
+  m.t_stamp_minus_t_a_s = 0.004;
+  m.t_b_minus_t_a_s = 0.01;
+  m.p_t = {Eigen::Vector3d(0.1, 0.05, 0.0), Eigen::Vector3d(0.15, 0.02, 0.0)};
+  m.pixels = {Eigen::Vector2d(320, 240), Eigen::Vector2d(330, 250)};
+  Blocks blocks;
+  Fill(scene, 0.5, 0.51, 0.0, &blocks);
+  TargetPointsMeasurement corrected = m;
+  corrected.correction_s0 = 0.4;
+  corrected.correction_p0 = Eigen::Vector3d(0.004, -0.002, 0.003);
+  std::unique_ptr<ceres::CostFunction> with(MakeTargetPointsFactor(corrected));
+  Eigen::VectorXd r_with(4), r_moved(4);
+  ASSERT_TRUE(with->Evaluate(blocks.list, r_with.data(), nullptr));
+  const Eigen::Vector3d shift_a = PoseFromBlock(blocks.list[0]).q * corrected.correction_p0;
+  const Eigen::Vector3d shift_b = PoseFromBlock(blocks.list[1]).q * corrected.correction_p0;
+  Blocks moved;
+  Fill(scene, 0.5, 0.51, 0.0, &moved);
+  for (int i = 0; i < 3; ++i) {
+    moved.a[i] += shift_a[i];
+    moved.b[i] += shift_b[i];
+  }
+  std::unique_ptr<ceres::CostFunction> without(MakeTargetPointsFactor(m));
+  ASSERT_TRUE(without->Evaluate(moved.list, r_moved.data(), nullptr));
+  // The two states' rotations differ by 10 ms of motion: the interpolated shift differs from
+  // the rotated one by under a micrometre, far below a pixel.
+  EXPECT_LT((r_with - r_moved).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_GT((r_with -
+             [&] {
+               Eigen::VectorXd r(4);
+               without->Evaluate(blocks.list, r.data(), nullptr);
+               return r;
+             }())
+                .cwiseAbs()
+                .maxCoeff(),
+            1.0);  // and the correction does move the pixels
+}
+
+TEST(TargetPointFactorTest, MarkerVariantsMatchTheGeneralFactorAndCheckNumerically) {
+  // The online variants hold the intrinsics (and, fixed, the marker pose): their residuals
+  // must equal the general factor's with the same values (T_w_m = T_w_r T_r_t), and their
+  // Jacobians pass the same numerical check.
+  const Scene scene;
+  PoseManifold pose;
+  TargetPointsMeasurement m;
+  m.t_stamp_minus_t_a_s = 0.004;
+  m.t_b_minus_t_a_s = 0.01;
+  m.p_t = {Eigen::Vector3d(0.1, 0.05, 0.0), Eigen::Vector3d(0.15, 0.02, 0.0),
+           Eigen::Vector3d(0.12, 0.09, 0.0)};
+  m.pixels = {Eigen::Vector2d(320, 240), Eigen::Vector2d(330, 250), Eigen::Vector2d(310, 235)};
+  m.sigma_px = 0.5;
+  m.correction_s0 = 0.3;
+  m.correction_p0 = Eigen::Vector3d(0.001, -0.002, 0.0005);
+  m.correction_w_rate = Eigen::Vector3d(0.003, 0.0, -0.002);
+  Blocks blocks;
+  Fill(scene, 0.5, 0.51, 0.002, &blocks);
+  const Rigid3d T_w_m = scene.T_w_r * scene.T_r_t;
+  double m_block[kPoseSize];
+  SetPoseBlock(T_w_m, m_block);
+  std::unique_ptr<ceres::CostFunction> general(MakeTargetPointsFactor(m));
+  std::unique_ptr<ceres::CostFunction> free_marker(MakeMarkerPointsFactor(m, scene.camera));
+  std::unique_ptr<ceres::CostFunction> fixed_marker(MakeMarkerPointsFactor(m, scene.camera, T_w_m));
+  Eigen::VectorXd r_general(6), r_free(6), r_fixed(6);
+  ASSERT_TRUE(general->Evaluate(blocks.list, r_general.data(), nullptr));
+  const double* free_blocks[5] = {blocks.a, blocks.b, blocks.T_b_c, &blocks.td, m_block};
+  ASSERT_TRUE(free_marker->Evaluate(free_blocks, r_free.data(), nullptr));
+  ASSERT_TRUE(fixed_marker->Evaluate(free_blocks, r_fixed.data(), nullptr));
+  EXPECT_LT((r_general - r_free).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((r_general - r_fixed).cwiseAbs().maxCoeff(), 1e-9);
+  const JacobianCheck free_check =
+      CheckJacobians(*free_marker, {&pose, &pose, &pose, nullptr, &pose}, free_blocks);
+  ASSERT_TRUE(free_check.evaluated) << free_check.log;
+  EXPECT_LT(free_check.max_relative_error, 1e-5);
+  const JacobianCheck fixed_check =
+      CheckJacobians(*fixed_marker, {&pose, &pose, &pose, nullptr}, free_blocks);
+  ASSERT_TRUE(fixed_check.evaluated) << fixed_check.log;
+  EXPECT_LT(fixed_check.max_relative_error, 1e-5);
 }
 
 TEST(TargetPointFactorTest, APointBehindTheCameraFailsTheEvaluation) {

@@ -1,0 +1,479 @@
+#include "estimation/camera_front_end.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+#include "estimation/prior_factors.h"
+#include "vision/apriltag_detector.h"
+#include "vision/color_band_detector.h"
+#include "vision/marker_pose.h"
+
+namespace freedog {
+namespace {
+
+std::string Seconds(int64_t t_ns) { return EstimatorHealth::Seconds(t_ns); }
+
+// A Gaussian prior on a scalar block: r = (x - x0) / sigma.
+class ScalarPrior final : public ceres::SizedCostFunction<1, 1> {
+ public:
+  ScalarPrior(double x0, double sigma) : x0_(x0), sigma_(sigma) {}
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    r[0] = (x[0][0] - x0_) / sigma_;
+    if (J && J[0]) J[0][0] = 1.0 / sigma_;
+    return true;
+  }
+
+ private:
+  double x0_, sigma_;
+};
+
+// The pose (block) at fraction s between two pose blocks.
+Rigid3d InterpolatedPose(const SlidingWindowSmoother::PoseBracket& b, int64_t t_ns) {
+  const double s = static_cast<double>(t_ns - b.t_a_ns) / static_cast<double>(b.t_b_ns - b.t_a_ns);
+  return Interpolate(PoseFromBlock(b.pose_a), PoseFromBlock(b.pose_b), s);
+}
+
+double RotationAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return Eigen::AngleAxisd(a.conjugate() * b).angle();
+}
+
+// The smallest eigenvalue of `block` of the information after the other rows are eliminated,
+// with the rows scaled by `sigma` (>= 1: every direction resolved to sigma or better).
+double ScaledMinEigenvalue(const Eigen::MatrixXd& info, int start, int size, const Eigen::VectorXd& sigma) {
+  const int n = static_cast<int>(info.rows());
+  Eigen::MatrixXd S = info.block(start, start, size, size);
+  std::vector<int> others;
+  for (int i = 0; i < n; ++i) {
+    if (i < start || i >= start + size) others.push_back(i);
+  }
+  if (!others.empty()) {
+    const int m = static_cast<int>(others.size());
+    Eigen::MatrixXd Hoo(m, m), Hbo(size, m);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) Hoo(i, j) = info(others[i], others[j]);
+      for (int j = 0; j < size; ++j) Hbo(j, i) = info(start + j, others[i]);
+    }
+    const double scale = std::max(Hoo.diagonal().maxCoeff(), 1e-300);
+    Hoo.diagonal().array() += 1e-12 * scale;
+    S -= Hbo * Hoo.ldlt().solve(Hbo.transpose());
+  }
+  const Eigen::MatrixXd scaled = sigma.asDiagonal() * S * sigma.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (scaled + scaled.transpose()));
+  return eig.eigenvalues()(0);
+}
+
+}  // namespace
+
+bool CameraFrontEndOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!(corner_sigma_px > 0.0) || !(loss_scale > 0.0))
+    return fail("corner_sigma_px and loss_scale must be > 0");
+  if (!(gate_position_m > 0.0) || !(gate_rotation_rad > 0.0)) return fail("the gates must be > 0");
+  if (min_corners < 4) return fail("min_corners must be >= 4 (PnP)");
+  if (!(max_pnp_rms_px > 0.0)) return fail("max_pnp_rms_px must be > 0");
+  if (!(extrinsic_position_sigma_m > 0.0) || !(extrinsic_rotation_sigma_rad > 0.0) || !(td_sigma_s > 0.0))
+    return fail("the calibration prior sigmas must be > 0");
+  if (excitation_every_nodes < 0 || covariance_every_nodes < 0)
+    return fail("excitation_every_nodes and covariance_every_nodes must be >= 0");
+  if (!(excitation_horizon_s > 0.0)) return fail("excitation_horizon_s must be > 0");
+  if (!(excitation_position_sigma_m > 0.0) || !(excitation_rotation_sigma_rad > 0.0) ||
+      !(excitation_td_sigma_s > 0.0))
+    return fail("the excitation sigmas must be > 0");
+  return true;
+}
+
+CameraFrontEnd::CameraFrontEnd(const CameraFrontEndOptions& options) : options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("CameraFrontEndOptions: " + error);
+}
+
+void CameraFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* health) {
+  health_note_ = health;
+  health_ = Health();
+  calibrations_.clear();
+  marker_estimates_.clear();
+  detection_times_s_.clear();
+  observation_times_.clear();
+  landmarks_.clear();
+  pending_.clear();
+  detectors_.clear();
+  newest_stamp_ns_.reset();
+  nodes_since_test_ = nodes_since_covariance_ = 0;
+  recent_information_.clear();
+  extrinsic_held_ = td_held_ = false;
+  if (!options_.enabled) return;
+  const Calibration& cal = setup.calibration;
+  if (!cal.camera || !cal.T_b_c || !cal.td_s)
+    throw std::invalid_argument("camera front end: calibration.yaml has no camera (intrinsics, T_b_c, td_s)");
+  if (!setup.load_image && !setup.frame_detections)
+    throw std::invalid_argument("camera front end: no image source (load_image or frame_detections)");
+  if (!setup.markers)
+    throw std::invalid_argument("camera front end: no markers.yaml (the markers to look for)");
+  map_ = setup.markers;
+  load_image_ = setup.load_image;
+  frame_detections_ = setup.frame_detections;
+  camera_ = FromIntrinsics(*cal.camera);
+  if (!map_->color_band_library.markers.empty()) {
+    detectors_.push_back(
+        std::make_unique<ColorBandDetector>(map_->color_band_library, ColorBandDetectorOptions(), camera_));
+  }
+  for (const std::string& family : map_->apriltag_families) {
+    AprilTagDetectorOptions o;
+    o.tag_size = map_->apriltag_size_m;
+    if (family == AprilTagFamilyName(AprilTagFamily::kTag36h11)) {
+      o.family = AprilTagFamily::kTag36h11;
+    } else if (family == AprilTagFamilyName(AprilTagFamily::kTagStandard41h12)) {
+      o.family = AprilTagFamily::kTagStandard41h12;
+    } else {
+      throw std::invalid_argument("camera front end: markers.yaml names an unknown AprilTag family '" +
+                                  family + "'");
+    }
+    detectors_.push_back(std::make_unique<AprilTagDetector>(o));
+  }
+  if (detectors_.empty())
+    throw std::invalid_argument("camera front end: markers.yaml lists no marker to detect");
+
+  T_b_c_start_.q = cal.T_b_c->rotation.normalized();
+  T_b_c_start_.t = cal.T_b_c->translation;
+  td_start_s_ = *cal.td_s;
+  SetPoseBlock(T_b_c_start_, T_b_c_.data());
+  td_s_ = td_start_s_;
+  // The prior's sigma: calibration.yaml's sigma map where it states one (freedog-calibrate all
+  // writes it), else the options' rough guess.
+  const auto sigma = [&](const char* key, double fallback) {
+    const auto it = cal.sigma.find(key);
+    return it != cal.sigma.end() && it->second > 0.0 ? it->second : fallback;
+  };
+  extrinsic_sigma_ << sigma("T_b_c_x", options_.extrinsic_position_sigma_m),
+      sigma("T_b_c_y", options_.extrinsic_position_sigma_m),
+      sigma("T_b_c_z", options_.extrinsic_position_sigma_m),
+      sigma("T_b_c_rx", options_.extrinsic_rotation_sigma_rad),
+      sigma("T_b_c_ry", options_.extrinsic_rotation_sigma_rad),
+      sigma("T_b_c_rz", options_.extrinsic_rotation_sigma_rad);
+  td_sigma_s_ = sigma("td_s", options_.td_sigma_s);
+  if (options_.use_surveyed_poses) {
+    for (const MapLandmark& m : map_->landmarks) {
+      auto l = std::make_unique<Landmark>();
+      l->family = m.family;
+      l->id = m.id;
+      SetPoseBlock(Rigid3d(m.T_w_m.rotation.normalized(), m.T_w_m.translation), l->pose.data());
+      l->surveyed = true;
+      landmarks_.push_back(std::move(l));
+    }
+  }
+}
+
+void CameraFrontEnd::Start(SlidingWindowSmoother* smoother) {
+  if (!options_.enabled) return;
+  // The calibration blocks and their prior. The translation prior is in the manifold's
+  // [dp; dphi] tangent: dp in B, dphi about C's axes (the sigma map's convention is about
+  // B's: the difference is a rotation of the sigmas, negligible for a near-isotropic prior).
+  smoother->AddStaticBlock(T_b_c_.data(), kPoseSize, &pose_manifold_);
+  smoother->AddStaticBlock(&td_s_, 1);
+  Matrix6d L = Matrix6d::Zero();
+  L.diagonal() = extrinsic_sigma_.cwiseInverse();
+  smoother->AddFactor(MakePosePriorFactor(T_b_c_start_, L), nullptr, {T_b_c_.data()});
+  smoother->AddFactor(new ScalarPrior(td_start_s_, td_sigma_s_), nullptr, {&td_s_});
+  extrinsic_held_ = !options_.estimate_extrinsic;
+  td_held_ = !options_.estimate_td;
+  smoother->SetStaticBlockConstant(T_b_c_.data(), extrinsic_held_);
+  smoother->SetStaticBlockConstant(&td_s_, td_held_);
+  for (const auto& l : landmarks_) {
+    const MapLandmark* m = map_->Find(l->family, l->id);
+    smoother->AddStaticBlock(l->pose.data(), kPoseSize, &pose_manifold_);
+    if (m->position_sigma_m > 0.0 && m->rotation_sigma_rad > 0.0) {
+      Matrix6d Lm = Matrix6d::Zero();
+      Lm.diagonal() << Eigen::Vector3d::Constant(1.0 / m->position_sigma_m),
+          Eigen::Vector3d::Constant(1.0 / m->rotation_sigma_rad);
+      smoother->AddFactor(MakePosePriorFactor(PoseFromBlock(l->pose.data()), Lm), nullptr, {l->pose.data()});
+    } else {
+      smoother->SetStaticBlockConstant(l->pose.data(), true);  // exact
+    }
+  }
+}
+
+void CameraFrontEnd::AddFrame(const CameraFrame& frame) {
+  if (!options_.enabled) return;
+  if (IsStale(frame.t_ns, frame.file)) return;
+  if (frame_detections_) {
+    Queue(frame.t_ns, frame_detections_(frame));
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const cv::Mat image = load_image_(frame);
+  std::vector<MarkerDetection> detections;
+  if (image.empty()) {
+    if (health_.unreadable++ == 0) Note("camera frame " + frame.file + " could not be read: skipped");
+  } else {
+    for (const auto& detector : detectors_) {
+      std::vector<MarkerDetection> found = detector->Detect(image);
+      for (MarkerDetection& d : found) detections.push_back(std::move(d));
+    }
+  }
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  health_.detection_time_s += elapsed;
+  if (!record_history_) detection_times_s_.clear();
+  detection_times_s_.push_back(elapsed);
+  Queue(frame.t_ns, std::move(detections));
+}
+
+void CameraFrontEnd::AddDetections(int64_t t_stamp_ns, std::vector<MarkerDetection> detections,
+                                   const std::string& source) {
+  if (!options_.enabled || IsStale(t_stamp_ns, source)) return;
+  Queue(t_stamp_ns, std::move(detections));
+}
+
+bool CameraFrontEnd::IsStale(int64_t t_stamp_ns, const std::string& source) {
+  ++health_.frames;
+  if (newest_stamp_ns_ && t_stamp_ns <= *newest_stamp_ns_) {
+    if (health_.stale++ == 0)
+      Note("camera frame " + source + " stamped " + Seconds(t_stamp_ns) +
+           " is not newer than the newest frame: a re-delivered stale frame, dropped (later ones counted "
+           "only)");
+    return true;
+  }
+  newest_stamp_ns_ = t_stamp_ns;
+  return false;
+}
+
+void CameraFrontEnd::Queue(int64_t t_stamp_ns, std::vector<MarkerDetection> detections) {
+  if (detections.empty()) return;
+  ++health_.frames_with_markers;
+  pending_.push_back({t_stamp_ns, std::move(detections)});
+}
+
+CameraFrontEnd::Landmark* CameraFrontEnd::FindLandmark(const std::string& family, int id) {
+  for (const auto& l : landmarks_) {
+    if (l->family == family && l->id == id) return l.get();
+  }
+  return nullptr;
+}
+
+const ceres::LossFunction* CameraFrontEnd::LossFor(int num_residuals) {
+  std::unique_ptr<ceres::LossFunction>& loss = losses_[num_residuals];
+  if (!loss) loss = std::make_unique<ceres::CauchyLoss>(options_.loss_scale * std::sqrt(num_residuals));
+  return loss.get();
+}
+
+void CameraFrontEnd::ObserveWindow(SlidingWindowSmoother* smoother) {
+  if (!options_.enabled) return;
+  while (!pending_.empty()) {
+    const int64_t t_true = CameraTrueTimeNs(pending_.front().t_stamp_ns, td_s_);
+    if (t_true < smoother->oldest_t_ns()) {
+      if (health_.too_late++ == 0)
+        Note("camera frame stamped " + Seconds(pending_.front().t_stamp_ns) +
+             " arrived after its time left the window: dropped (later ones counted only)");
+      pending_.pop_front();
+      continue;
+    }
+    if (t_true > smoother->newest().t_ns) break;  // waits for a later node
+    Observe(pending_.front(), smoother);
+    pending_.pop_front();
+  }
+}
+
+void CameraFrontEnd::Observe(const PendingFrame& frame, SlidingWindowSmoother* smoother) {
+  const int64_t t_true = CameraTrueTimeNs(frame.t_stamp_ns, td_s_);
+  const std::optional<SlidingWindowSmoother::PoseBracket> bracket = smoother->Bracket(t_true);
+  if (!bracket) return;
+  const Rigid3d T_w_c = InterpolatedPose(*bracket, t_true) * PoseFromBlock(T_b_c_.data());
+  MarkerPoseOptions pnp;
+  pnp.corner_sigma_px = options_.corner_sigma_px;
+  for (const MarkerDetection& d : frame.detections) {
+    ++health_.detections;
+    Landmark* l = FindLandmark(d.family, d.id);
+    if (!l && options_.use_surveyed_poses && !map_->landmarks.empty() && !map_->Find(d.family, d.id)) {
+      // A surveyed map that does not list the marker: estimated like any unknown one.
+      ++health_.unknown_ids;
+    }
+    if (static_cast<int>(d.corners.size()) < options_.min_corners) {
+      ++health_.rejected_pnp;
+      continue;
+    }
+    const MarkerPose pose = EstimateMarkerPose(d, camera_, pnp);
+    if (!pose.ok || pose.rms_reprojection_px > options_.max_pnp_rms_px) {
+      ++health_.rejected_pnp;
+      continue;
+    }
+    if (l) {
+      // The gate: where the estimate says the marker is, in the camera.
+      const Rigid3d predicted = T_w_c.Inverse() * PoseFromBlock(l->pose.data());
+      const double dp = (predicted.t - pose.T_c_marker.t).norm();
+      const double dr = RotationAngle(predicted.q, pose.T_c_marker.q);
+      if (dp > options_.gate_position_m || dr > options_.gate_rotation_rad) {
+        if (health_.gated++ < 3)
+          Note("marker " + d.family + " " + std::to_string(d.id) + " at " + Seconds(frame.t_stamp_ns) +
+               " is " + std::to_string(dp) + " m / " + std::to_string(dr) +
+               " rad from where the estimate puts it: gated out");
+        continue;
+      }
+    } else {
+      // First sight of an unsurveyed marker: its PnP pose through the current estimate.
+      auto created = std::make_unique<Landmark>();
+      created->family = d.family;
+      created->id = d.id;
+      SetPoseBlock(T_w_c * pose.T_c_marker, created->pose.data());
+      l = created.get();
+      landmarks_.push_back(std::move(created));
+      smoother->AddStaticBlock(l->pose.data(), kPoseSize, &pose_manifold_);
+      ++health_.markers_initialised;
+    }
+    TargetPointsMeasurement m;
+    m.t_stamp_minus_t_a_s = 1e-9 * static_cast<double>(frame.t_stamp_ns - bracket->t_a_ns);
+    m.t_b_minus_t_a_s = 1e-9 * static_cast<double>(bracket->t_b_ns - bracket->t_a_ns);
+    m.p_t = d.corners_marker;
+    for (const cv::Point2f& c : d.corners) m.pixels.emplace_back(c.x, c.y);
+    m.sigma_px = options_.corner_sigma_px;
+    CorrectInsideBracket(*bracket, t_true, &m);
+    const int residuals = 2 * static_cast<int>(m.pixels.size());
+    if (smoother->IsStaticBlockConstant(l->pose.data())) {
+      // A marker known exactly: its pose is a constant of the factor (fewer derivatives).
+      smoother->AddFactor(MakeMarkerPointsFactor(m, camera_, PoseFromBlock(l->pose.data())),
+                          LossFor(residuals), {bracket->pose_a, bracket->pose_b, T_b_c_.data(), &td_s_});
+    } else {
+      smoother->AddFactor(MakeMarkerPointsFactor(m, camera_), LossFor(residuals),
+                          {bracket->pose_a, bracket->pose_b, T_b_c_.data(), &td_s_, l->pose.data()});
+    }
+    ++l->observations;
+    ++health_.observations;
+    if (observation_times_.empty() || observation_times_.back() != t_true) {
+      if (!record_history_) observation_times_.clear();
+      observation_times_.push_back(t_true);
+    }
+  }
+}
+
+void CameraFrontEnd::CorrectInsideBracket(const SlidingWindowSmoother::PoseBracket& bracket, int64_t t_true,
+                                          TargetPointsMeasurement* m) {
+  if (!motion_) return;
+  // C(s) = chord(s)^-1 T(s) of the IMU's own trajectory from node a: velocity and bias errors
+  // bend it only at second order, and its chord takes the linear part, so C is the curvature
+  // the nodes' chord cannot show. Linearised about s0 over +-5 ms (kept inside the bracket).
+  const int64_t span = bracket.t_b_ns - bracket.t_a_ns;
+  const int64_t h = std::min<int64_t>(5000000, span / 4);
+  const int64_t t0 = std::clamp(t_true, bracket.t_a_ns + h, bracket.t_b_ns - h);
+  const std::optional<std::vector<Rigid3d>> T = motion_(bracket.t_a_ns, {t0 - h, t0, t0 + h, bracket.t_b_ns});
+  if (!T) {
+    ++health_.uncorrected;
+    return;
+  }
+  const auto C = [&](int k, int64_t t) {
+    const double s = static_cast<double>(t - bracket.t_a_ns) / static_cast<double>(span);
+    return Interpolate(Rigid3d(), (*T)[3], s).Inverse() * (*T)[k];
+  };
+  const Rigid3d c_minus = C(0, t0 - h), c0 = C(1, t0), c_plus = C(2, t0 + h);
+  const double ds = 2.0 * static_cast<double>(h) / static_cast<double>(span);
+  m->correction_s0 = static_cast<double>(t0 - bracket.t_a_ns) / static_cast<double>(span);
+  m->correction_q0 = c0.q;
+  m->correction_p0 = c0.t;
+  const Eigen::AngleAxisd plus(c0.q.conjugate() * c_plus.q), minus(c0.q.conjugate() * c_minus.q);
+  m->correction_w_rate = (plus.angle() * plus.axis() - minus.angle() * minus.axis()) / ds;
+  m->correction_p_rate = (c_plus.t - c_minus.t) / ds;
+}
+
+void CameraFrontEnd::AfterSolve(int64_t t_ns, SlidingWindowSmoother* smoother) {
+  if (!options_.enabled) return;
+  if (options_.excitation_every_nodes > 0 && (options_.estimate_extrinsic || options_.estimate_td) &&
+      ++nodes_since_test_ >= options_.excitation_every_nodes) {
+    nodes_since_test_ = 0;
+    if (const std::optional<Eigen::MatrixXd> window =
+            smoother->RecentStaticInformation({T_b_c_.data(), &td_s_})) {
+      ++health_.excitation_tests;
+      // The disjoint windows of the horizon carry independent information: it adds.
+      recent_information_.emplace_back(t_ns, *window);
+      while (1e-9 * static_cast<double>(t_ns - recent_information_.front().first) >=
+             options_.excitation_horizon_s - 1e-6)
+        recent_information_.pop_front();
+      std::optional<Eigen::MatrixXd> info = Eigen::MatrixXd(Eigen::MatrixXd::Zero(7, 7));
+      for (const auto& [t, w] : recent_information_) *info += w;
+      Eigen::VectorXd sigma_extrinsic(6);
+      sigma_extrinsic << Eigen::Vector3d::Constant(options_.excitation_position_sigma_m),
+          Eigen::Vector3d::Constant(options_.excitation_rotation_sigma_rad);
+      const double le = ScaledMinEigenvalue(*info, 0, 6, sigma_extrinsic);
+      const double lt =
+          ScaledMinEigenvalue(*info, 6, 1, Eigen::VectorXd::Constant(1, options_.excitation_td_sigma_s));
+      const bool extrinsic_excited = le >= 1.0;
+      const bool td_excited = lt >= 1.0;
+      const bool hold_extrinsic = !options_.estimate_extrinsic || !extrinsic_excited;
+      const bool hold_td = !options_.estimate_td || !td_excited;
+      if (hold_extrinsic != extrinsic_held_ || hold_td != td_held_) {
+        Note(Seconds(t_ns) + ": camera calibration " + (hold_extrinsic ? "T_b_c held" : "T_b_c estimated") +
+             ", " + (hold_td ? "td held" : "td estimated") + " (excitation test)");
+      }
+      extrinsic_held_ = hold_extrinsic;
+      td_held_ = hold_td;
+      if (extrinsic_held_) ++health_.extrinsic_held_tests;
+      if (td_held_) ++health_.td_held_tests;
+      smoother->SetStaticBlockConstant(T_b_c_.data(), extrinsic_held_);
+      smoother->SetStaticBlockConstant(&td_s_, td_held_);
+    }
+  }
+  const bool covariance =
+      options_.covariance_every_nodes > 0 && ++nodes_since_covariance_ >= options_.covariance_every_nodes;
+  if (covariance) nodes_since_covariance_ = 0;
+  RecordCalibration(t_ns, smoother, covariance);
+}
+
+CameraCalibrationEstimate CameraFrontEnd::CurrentCalibration(int64_t t_ns) const {
+  CameraCalibrationEstimate e;
+  e.t_ns = t_ns;
+  const Rigid3d T = PoseFromBlock(T_b_c_.data());
+  e.p_b_c = T.t;
+  e.q_b_c = T.q;
+  e.td_s = td_s_;
+  e.extrinsic_held = extrinsic_held_;
+  e.td_held = td_held_;
+  return e;
+}
+
+void CameraFrontEnd::RecordCalibration(int64_t t_ns, SlidingWindowSmoother* smoother, bool with_covariance) {
+  CameraCalibrationEstimate e = CurrentCalibration(t_ns);
+  if (with_covariance) {
+    // The covariance of what is estimated: a held block is computed with the other free (it
+    // keeps its information in the prior, so it is computed freed for the moment).
+    const bool held_e = smoother->IsStaticBlockConstant(T_b_c_.data());
+    const bool held_t = smoother->IsStaticBlockConstant(&td_s_);
+    smoother->SetStaticBlockConstant(T_b_c_.data(), false);
+    smoother->SetStaticBlockConstant(&td_s_, false);
+    if (const std::optional<Eigen::MatrixXd> C = smoother->StaticBlockCovariance({T_b_c_.data(), &td_s_}))
+      e.covariance = *C;
+    smoother->SetStaticBlockConstant(T_b_c_.data(), held_e);
+    smoother->SetStaticBlockConstant(&td_s_, held_t);
+  }
+  if (!calibrations_.empty() && !with_covariance && !calibrations_.back().covariance.allFinite()) {
+    calibrations_.back() = e;  // keep the history to the covariance instants and the newest
+  } else {
+    calibrations_.push_back(e);
+  }
+}
+
+void CameraFrontEnd::Finish(int64_t t_ns, SlidingWindowSmoother* smoother) {
+  if (!options_.enabled) return;
+  RecordCalibration(t_ns, smoother, true);
+  marker_estimates_.clear();
+  std::vector<const double*> free_blocks;
+  for (const auto& l : landmarks_) {
+    MarkerEstimate m;
+    m.family = l->family;
+    m.id = l->id;
+    const Rigid3d T = PoseFromBlock(l->pose.data());
+    m.p_w_m = T.t;
+    m.q_w_m = T.q;
+    m.surveyed = l->surveyed;
+    m.observations = l->observations;
+    if (l->observations > 0 && !smoother->IsStaticBlockConstant(l->pose.data())) {
+      if (const std::optional<Eigen::MatrixXd> C = smoother->StaticBlockCovariance({l->pose.data()}))
+        m.covariance = *C;
+    }
+    marker_estimates_.push_back(m);
+  }
+}
+
+}  // namespace freedog
