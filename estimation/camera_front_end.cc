@@ -17,6 +17,8 @@ namespace {
 
 std::string Seconds(int64_t t_ns) { return EstimatorHealth::Seconds(t_ns); }
 
+constexpr int64_t kCalibrationHistoryNs = 1000000000;  // one calibration entry a second
+
 // A Gaussian prior on a scalar block: r = (x - x0) / sigma.
 class ScalarPrior final : public ceres::SizedCostFunction<1, 1> {
  public:
@@ -41,9 +43,10 @@ double RotationAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return Eigen::AngleAxisd(a.conjugate() * b).angle();
 }
 
-// The smallest eigenvalue of `block` of the information after the other rows are eliminated,
-// with the rows scaled by `sigma` (>= 1: every direction resolved to sigma or better).
-double ScaledMinEigenvalue(const Eigen::MatrixXd& info, int start, int size, const Eigen::VectorXd& sigma) {
+// The information of `block` after the other rows are eliminated, scaled by `sigma` (an
+// eigenvalue >= 1: that direction resolved to sigma or better).
+Eigen::MatrixXd ScaledBlockInformation(const Eigen::MatrixXd& info, int start, int size,
+                                       const Eigen::VectorXd& sigma) {
   const int n = static_cast<int>(info.rows());
   Eigen::MatrixXd S = info.block(start, start, size, size);
   std::vector<int> others;
@@ -62,8 +65,7 @@ double ScaledMinEigenvalue(const Eigen::MatrixXd& info, int start, int size, con
     S -= Hbo * Hoo.ldlt().solve(Hbo.transpose());
   }
   const Eigen::MatrixXd scaled = sigma.asDiagonal() * S * sigma.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (scaled + scaled.transpose()));
-  return eig.eigenvalues()(0);
+  return 0.5 * (scaled + scaled.transpose());
 }
 
 }  // namespace
@@ -83,6 +85,8 @@ bool CameraFrontEndOptions::IsValid(std::string* error) const {
   if (excitation_every_nodes < 0 || covariance_every_nodes < 0)
     return fail("excitation_every_nodes and covariance_every_nodes must be >= 0");
   if (!(excitation_horizon_s > 0.0)) return fail("excitation_horizon_s must be > 0");
+  if (!(excitation_min_rotation_rad >= 0.0) || !(excitation_min_translation_m >= 0.0))
+    return fail("the excitation motion thresholds must be >= 0");
   if (!(excitation_position_sigma_m > 0.0) || !(excitation_rotation_sigma_rad > 0.0) ||
       !(excitation_td_sigma_s > 0.0))
     return fail("the excitation sigmas must be > 0");
@@ -106,8 +110,12 @@ void CameraFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* he
   detectors_.clear();
   newest_stamp_ns_.reset();
   nodes_since_test_ = nodes_since_covariance_ = 0;
+  last_kept_calibration_ns_ = 0;
+  newest_slot_ = false;
   recent_information_.clear();
   extrinsic_held_ = td_held_ = false;
+  extrinsic_held_directions_ = 0;
+  hold_factor_ = -1;
   if (!options_.enabled) return;
   const Calibration& cal = setup.calibration;
   if (!cal.camera || !cal.T_b_c || !cal.td_s)
@@ -181,6 +189,9 @@ void CameraFrontEnd::Start(SlidingWindowSmoother* smoother) {
   L.diagonal() = extrinsic_sigma_.cwiseInverse();
   smoother->AddFactor(MakePosePriorFactor(T_b_c_start_, L), nullptr, {T_b_c_.data()});
   smoother->AddFactor(new ScalarPrior(td_start_s_, td_sigma_s_), nullptr, {&td_s_});
+  // Estimated until the first excitation test: held from the start, the first window's
+  // observations would enter the marginal prior linearised at the starting values (2 cm, 3 deg
+  // and 40 ms off), and td then crept back at 0.5 ms/s (CameraFrontEndTest's sway).
   extrinsic_held_ = !options_.estimate_extrinsic;
   td_held_ = !options_.estimate_td;
   smoother->SetStaticBlockConstant(T_b_c_.data(), extrinsic_held_);
@@ -391,25 +402,52 @@ void CameraFrontEnd::AfterSolve(int64_t t_ns, SlidingWindowSmoother* smoother) {
       while (1e-9 * static_cast<double>(t_ns - recent_information_.front().first) >=
              options_.excitation_horizon_s - 1e-6)
         recent_information_.pop_front();
-      std::optional<Eigen::MatrixXd> info = Eigen::MatrixXd(Eigen::MatrixXd::Zero(7, 7));
-      for (const auto& [t, w] : recent_information_) *info += w;
+      Eigen::MatrixXd info = Eigen::MatrixXd::Zero(7, 7);
+      for (const auto& [t, w] : recent_information_) info += w;
       Eigen::VectorXd sigma_extrinsic(6);
       sigma_extrinsic << Eigen::Vector3d::Constant(options_.excitation_position_sigma_m),
           Eigen::Vector3d::Constant(options_.excitation_rotation_sigma_rad);
-      const double le = ScaledMinEigenvalue(*info, 0, 6, sigma_extrinsic);
-      const double lt =
-          ScaledMinEigenvalue(*info, 6, 1, Eigen::VectorXd::Constant(1, options_.excitation_td_sigma_s));
-      const bool extrinsic_excited = le >= 1.0;
-      const bool td_excited = lt >= 1.0;
-      const bool hold_extrinsic = !options_.estimate_extrinsic || !extrinsic_excited;
-      const bool hold_td = !options_.estimate_td || !td_excited;
-      if (hold_extrinsic != extrinsic_held_ || hold_td != td_held_) {
-        Note(Seconds(t_ns) + ": camera calibration " + (hold_extrinsic ? "T_b_c held" : "T_b_c estimated") +
-             ", " + (hold_td ? "td held" : "td estimated") + " (excitation test)");
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> extrinsic(
+          ScaledBlockInformation(info, 0, 6, sigma_extrinsic));
+      const double lt = ScaledBlockInformation(
+          info, 6, 1, Eigen::VectorXd::Constant(1, options_.excitation_td_sigma_s))(0, 0);
+      // The window's own motion, oldest node to newest.
+      bool moved = false;
+      if (const std::optional<NodeState> oldest = smoother->NodeAt(smoother->oldest_t_ns())) {
+        const Rigid3d delta = oldest->T_w_b.Inverse() * smoother->newest().T_w_b;
+        moved = Eigen::AngleAxisd(delta.q).angle() >= options_.excitation_min_rotation_rad ||
+                delta.t.norm() >= options_.excitation_min_translation_m;
+      }
+      // T_b_c: the directions resolved are estimated, the others held along them alone.
+      int weak = 0;
+      for (int i = 0; i < 6; ++i) weak += extrinsic.eigenvalues()(i) < 1.0 ? 1 : 0;
+      if (!options_.estimate_extrinsic || !moved) weak = 6;
+      smoother->RemoveFactor(hold_factor_);
+      hold_factor_ = -1;
+      if (weak > 0 && weak < 6) {
+        // Rows u_i^T D^-1 for the weak eigenvectors u_i (scaled coordinates), held to 1e-4 of
+        // the excitation sigma: stiff, yet far from the solver's round-off.
+        Matrix6d L = Matrix6d::Zero();
+        for (int i = 0; i < weak; ++i)
+          L.row(i) = (extrinsic.eigenvectors().col(i).cwiseQuotient(sigma_extrinsic)).transpose() * 1e4;
+        hold_L_ = L;
+        hold_at_ = PoseFromBlock(T_b_c_.data());
+        hold_factor_ = smoother->AddFactor(MakePosePriorFactor(hold_at_, hold_L_), nullptr, {T_b_c_.data()});
+      }
+      const bool hold_extrinsic = weak == 6;
+      const bool hold_td = !options_.estimate_td || !moved || lt < 1.0;
+      if (hold_extrinsic != extrinsic_held_ || weak != extrinsic_held_directions_ || hold_td != td_held_) {
+        Note(Seconds(t_ns) + ": camera calibration T_b_c " +
+             (hold_extrinsic ? std::string("held")
+              : weak > 0     ? std::to_string(weak) + " of 6 directions held"
+                             : std::string("estimated")) +
+             ", td " + (hold_td ? "held" : "estimated") + " (excitation test)");
       }
       extrinsic_held_ = hold_extrinsic;
+      extrinsic_held_directions_ = weak;
       td_held_ = hold_td;
       if (extrinsic_held_) ++health_.extrinsic_held_tests;
+      if (weak > 0 && weak < 6) ++health_.extrinsic_partial_tests;
       if (td_held_) ++health_.td_held_tests;
       smoother->SetStaticBlockConstant(T_b_c_.data(), extrinsic_held_);
       smoother->SetStaticBlockConstant(&td_s_, td_held_);
@@ -438,20 +476,47 @@ void CameraFrontEnd::RecordCalibration(int64_t t_ns, SlidingWindowSmoother* smoo
   if (with_covariance) {
     // The covariance of what is estimated: a held block is computed with the other free (it
     // keeps its information in the prior, so it is computed freed for the moment).
+    // (and without the partial hold, which is no information).
     const bool held_e = smoother->IsStaticBlockConstant(T_b_c_.data());
     const bool held_t = smoother->IsStaticBlockConstant(&td_s_);
     smoother->SetStaticBlockConstant(T_b_c_.data(), false);
     smoother->SetStaticBlockConstant(&td_s_, false);
+    const bool had_hold = smoother->RemoveFactor(hold_factor_);
     if (const std::optional<Eigen::MatrixXd> C = smoother->StaticBlockCovariance({T_b_c_.data(), &td_s_}))
       e.covariance = *C;
+    if (had_hold)
+      hold_factor_ = smoother->AddFactor(MakePosePriorFactor(hold_at_, hold_L_), nullptr, {T_b_c_.data()});
     smoother->SetStaticBlockConstant(T_b_c_.data(), held_e);
     smoother->SetStaticBlockConstant(&td_s_, held_t);
   }
-  if (!calibrations_.empty() && !with_covariance && !calibrations_.back().covariance.allFinite()) {
-    calibrations_.back() = e;  // keep the history to the covariance instants and the newest
+  // The history: an entry a second and at each covariance (kept), then the newest, which the
+  // next calls replace until the next entry is due. Without history only the newest.
+  if (!record_history_) {
+    calibrations_.assign(1, e);
+    return;
+  }
+  if (calibrations_.empty() || with_covariance || t_ns - last_kept_calibration_ns_ >= kCalibrationHistoryNs) {
+    if (newest_slot_) calibrations_.pop_back();
+    calibrations_.push_back(e);
+    last_kept_calibration_ns_ = t_ns;
+    newest_slot_ = false;
+  } else if (newest_slot_) {
+    calibrations_.back() = e;
   } else {
     calibrations_.push_back(e);
+    newest_slot_ = true;
   }
+}
+
+void CameraFrontEnd::ReleaseHolds(SlidingWindowSmoother* smoother) {
+  if (!options_.enabled) return;
+  smoother->RemoveFactor(hold_factor_);
+  hold_factor_ = -1;
+  extrinsic_held_ = !options_.estimate_extrinsic;
+  td_held_ = !options_.estimate_td;
+  extrinsic_held_directions_ = 0;
+  smoother->SetStaticBlockConstant(T_b_c_.data(), extrinsic_held_);
+  smoother->SetStaticBlockConstant(&td_s_, td_held_);
 }
 
 void CameraFrontEnd::Finish(int64_t t_ns, SlidingWindowSmoother* smoother) {

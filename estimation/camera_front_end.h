@@ -28,6 +28,10 @@
 //     translation and yaw (and td, which needs motion) get no information, and a block is
 //     held at its value until the recent motion resolves its every direction to the stated
 //     sigma (the smallest eigenvalue of the information scaled by the sigmas reaches 1).
+//     T_b_c is held direction by direction: the eigenvectors of its scaled information below
+//     1 are held at their value by a stiff prior along them alone, the others estimated (a
+//     walk that turns about the vertical only sees T_b_c's translation along the vertical
+//     through nothing but the body's height; it need not hold the rest for it).
 //     Holding what the data cannot see keeps the body's drift from leaking into T_b_c
 //     (Maye, Furgale, Siegwart, "Self-supervised calibration for robotic systems", IV 2013,
 //     select segments by the information they carry on the calibration, for the same reason).
@@ -60,9 +64,12 @@ struct CameraFrontEndOptions {
   // Off: frames are ignored (fused_leg_imu). fused_leg_imu_markers turns it on.
   bool enabled = false;
   // 1σ of a detected corner per image axis [px]. The coloured-band detector reaches 0.1 px
-  // on rendered frames at rest; the walk adds motion blur, rolling of the body within the
-  // exposure and the interpolation of the pose between nodes 0.1 s apart.
-  double corner_sigma_px = 0.5;
+  // on rendered frames at rest; the walk adds aliasing at a pixel per sample, the body's
+  // motion within the exposure, and the survey's errors, which repeat on every image of a
+  // marker. marker_walk seeds 0-4 (T_b_c NEES, 7 dof / error RMS while markers are in view):
+  // 0.5 px 64 / 6.2 mm, 1.0 px 26 / 4.9 mm, 1.5 px 21 / 4.9 mm, 2.0 px 16 / 4.8 mm, where
+  // the excitation test holds T_b_c through every window of the walk.
+  double corner_sigma_px = 1.0;
   // Cauchy loss per image at loss_scale * sqrt(2N) (N corners): an image with every corner at
   // loss_scale sigma is where down-weighting starts.
   double loss_scale = 3.0;
@@ -91,13 +98,22 @@ struct CameraFrontEndOptions {
   // ±0.08 rad roll and pitch, ±0.25 rad yaw, legs/IMU at 1 mm and 1 mrad per node) resolves
   // T_b_c's weakest direction to 2-6 cm and td to 1.4-4.5 ms per 1-s window; standing, to
   // 2 m and 16-25 ms: the bounds sit between, with a factor 3 or more to either side.
+  // The window must also have moved (between its oldest and newest node) by at least
+  // excitation_min_rotation_rad or excitation_min_translation_m: the information is computed
+  // at the estimate, and at rest the velocity it sees is estimation noise, which with a few
+  // markers in view for seconds adds up to information on td that is not there (marker_walk
+  // standing 20 s with three markers in view: td was "resolved" to 5 ms and went 11 ms off).
+  // The trot moves 0.1 m and turns 0.2 rad per 1-s window.
+  double excitation_min_rotation_rad = 0.02;
+  double excitation_min_translation_m = 0.02;
   int excitation_every_nodes = 10;
   double excitation_horizon_s = 3.0;
   double excitation_position_sigma_m = 0.05;
   double excitation_rotation_sigma_rad = 0.05;
   double excitation_td_sigma_s = 0.005;
-  // Calibration covariance (StaticBlockCovariance) every this many nodes (0: only at the end).
-  int covariance_every_nodes = 10;
+  // Calibration covariance (StaticBlockCovariance, ceres::Covariance on the window) every
+  // this many nodes (0: only at the end): ~10 ms each, a quarter of the run at every 10.
+  int covariance_every_nodes = 0;
 
   template <typename Visitor>
   void VisitFields(Visitor& v) {
@@ -119,6 +135,10 @@ struct CameraFrontEndOptions {
     v.Field("td_sigma_s", td_sigma_s, "prior on the starting td when calibration.yaml states no sigma [s]");
     v.Field("excitation_every_nodes", excitation_every_nodes,
             "excitation test every this many nodes (0: never hold)");
+    v.Field("excitation_min_rotation_rad", excitation_min_rotation_rad,
+            "least rotation across the window for the calibration to be estimated [rad]");
+    v.Field("excitation_min_translation_m", excitation_min_translation_m,
+            "least translation across the window for the calibration to be estimated [m]");
     v.Field("excitation_horizon_s", excitation_horizon_s,
             "the excitation test adds the windows of this long [s]");
     v.Field("excitation_position_sigma_m", excitation_position_sigma_m,
@@ -150,7 +170,8 @@ class CameraFrontEnd {
     size_t uncorrected = 0;         // observations without the IMU's motion inside the bracket
     double detection_time_s = 0.0;  // total wall time of image read + detection
     size_t excitation_tests = 0;
-    size_t extrinsic_held_tests = 0;  // tests that held T_b_c
+    size_t extrinsic_held_tests = 0;     // tests that held T_b_c entirely
+    size_t extrinsic_partial_tests = 0;  // tests that held some of its directions
     size_t td_held_tests = 0;
   };
 
@@ -186,6 +207,8 @@ class CameraFrontEnd {
   // After the solve: the excitation test (which blocks the next solves hold) and, every
   // covariance_every_nodes, the calibration's covariance.
   void AfterSolve(int64_t t_ns, SlidingWindowSmoother* smoother);
+  // Before a batch solve: the excitation test's holds are lifted (the whole run decides).
+  void ReleaseHolds(SlidingWindowSmoother* smoother);
   // At the end: the final calibration and marker covariances.
   void Finish(int64_t t_ns, SlidingWindowSmoother* smoother);
 
@@ -250,9 +273,15 @@ class CameraFrontEnd {
   std::deque<std::pair<int64_t, Eigen::MatrixXd>> recent_information_;  // per tested window
   int nodes_since_covariance_ = 0;
   bool extrinsic_held_ = false;
+  int extrinsic_held_directions_ = 0;  // of T_b_c's 6, held by hold_factor_
+  int64_t hold_factor_ = -1;           // the smoother's id of the partial hold, -1: none
+  Matrix6d hold_L_ = Matrix6d::Zero();
+  Rigid3d hold_at_;
   bool td_held_ = false;
   Health health_;
   std::vector<CameraCalibrationEstimate> calibrations_;
+  int64_t last_kept_calibration_ns_ = 0;
+  bool newest_slot_ = false;  // calibrations_.back() is the newest, not a kept entry
   std::vector<MarkerEstimate> marker_estimates_;
   std::vector<double> detection_times_s_;
   std::vector<int64_t> observation_times_;

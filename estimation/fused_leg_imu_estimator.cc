@@ -260,6 +260,7 @@ void FusedLegImuEstimator::Finish() {
   }
   SyncHealth();
   if (options_.batch) {
+    camera_.ReleaseHolds(smoother_.get());
     const WindowSolveSummary summary = smoother_->SolveBatch();
     if (!summary.usable) Note("batch solve unusable: " + summary.message);
     Note("batch solve: " + std::to_string(summary.iterations) + " iterations, cost " +

@@ -245,6 +245,15 @@ int64_t SlidingWindowSmoother::AddFactor(ceres::CostFunction* cost, const ceres:
   return factors_.back().id;
 }
 
+bool SlidingWindowSmoother::RemoveFactor(int64_t factor_id) {
+  if (factor_id < 0) return false;
+  const auto it =
+      std::find_if(factors_.begin(), factors_.end(), [&](const Factor& f) { return f.id == factor_id; });
+  if (it == factors_.end()) return false;
+  factors_.erase(it);
+  return true;
+}
+
 void SlidingWindowSmoother::AddFactors(ceres::Problem* problem, const std::vector<Factor>& factors,
                                        bool skip_marginal_prior,
                                        std::vector<std::unique_ptr<ceres::CostFunction>>* wrappers) {

@@ -189,6 +189,9 @@ class SlidingWindowSmoother {
   // caller and must outlive the smoother. Returns the factor's id (ids increase from 0).
   int64_t AddFactor(ceres::CostFunction* cost, const ceres::LossFunction* loss,
                     const std::vector<double*>& blocks, const std::vector<int64_t>& landmark_ids = {});
+  // Removes a factor that is still in the window (e.g. a temporary hold on a static block);
+  // false when it was folded into the prior already or never existed.
+  bool RemoveFactor(int64_t factor_id);
   double* newest_pose_block() { return nodes_.back()->pose; }
   // The two window nodes whose interval holds t (t_a <= t < t_b; t equal to the newest
   // node's stamp takes the last interval), for a measurement taken between nodes (a camera

@@ -49,22 +49,23 @@ const Dataset& Walk() {
 }
 
 // The known start: the reference (mocap body, else truth) at the first joint sample.
+EstimatorSetup SetupFor(const Dataset& d) {
+  const std::vector<StampedPose> reference = ReferenceTrajectory(d, nullptr);
+  StampedPose first;
+  first.t_ns = d.joints.front().t_ns;
+  const std::vector<PosePair> start = AssociatePoses({first}, reference, AssociationOptions());
+  EstimatorSetup s;
+  s.robot = &Robot();
+  s.calibration = d.calibration;
+  s.joint_names = d.joint_names;
+  s.foot_names = d.foot_names;
+  if (!start.empty())
+    s.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
+  return s;
+}
+
 const EstimatorSetup& Setup() {
-  static const EstimatorSetup setup = [] {
-    const Dataset& d = Walk();
-    const std::vector<StampedPose> reference = ReferenceTrajectory(d, nullptr);
-    StampedPose first;
-    first.t_ns = d.joints.front().t_ns;
-    const std::vector<PosePair> start = AssociatePoses({first}, reference, AssociationOptions());
-    EstimatorSetup s;
-    s.robot = &Robot();
-    s.calibration = d.calibration;
-    s.joint_names = d.joint_names;
-    s.foot_names = d.foot_names;
-    if (!start.empty())
-      s.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
-    return s;
-  }();
+  static const EstimatorSetup setup = SetupFor(Walk());
   return setup;
 }
 
@@ -140,16 +141,7 @@ void BM_FusedLegImuMarkersRun(benchmark::State& state, bool camera) {
   const MarkerWalk& w = Markers();
   const Dataset& d = w.dataset;
   const double dataset_s = 1e-9 * static_cast<double>(d.joints.back().t_ns - d.joints.front().t_ns);
-  const std::vector<StampedPose> reference = ReferenceTrajectory(d, nullptr);
-  StampedPose first;
-  first.t_ns = d.joints.front().t_ns;
-  const std::vector<PosePair> start = AssociatePoses({first}, reference, AssociationOptions());
-  EstimatorSetup setup;
-  setup.robot = &Robot();
-  setup.calibration = d.calibration;
-  setup.joint_names = d.joint_names;
-  setup.foot_names = d.foot_names;
-  setup.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
+  EstimatorSetup setup = SetupFor(d);
   setup.markers = d.markers;
   setup.frame_detections = [&w, &d](const CameraFrame& frame) {
     return w.detections[static_cast<size_t>(&frame - d.frames.data())];

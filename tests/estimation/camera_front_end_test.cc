@@ -58,8 +58,13 @@ Rigid3d TrueTbc() {
 struct Scene {
   // The walk: forward at 5 cm/s with a sway in roll, pitch and yaw (a trot's), or standing.
   bool moving = true;
+  bool planar = false;  // turning about the vertical only, at a constant height
   Rigid3d Body(double t) const {
     if (!moving) return Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0.2));
+    if (planar) {
+      return Rigid3d(Eigen::Quaterniond(ExpSO3(Eigen::Vector3d(0, 0, 0.25 * std::sin(2 * M_PI * t / 4.1)))),
+                     Eigen::Vector3d(0.05 * t, 0.03 * std::sin(2 * M_PI * t / 3.1), 0.2));
+    }
     const Eigen::Vector3d w(0.08 * std::sin(2 * M_PI * t / 1.7), 0.08 * std::sin(2 * M_PI * t / 2.3),
                             0.25 * std::sin(2 * M_PI * t / 4.1));
     return Rigid3d(Eigen::Quaterniond(ExpSO3(w)),
@@ -230,7 +235,8 @@ TEST(CameraFrontEndTest, CalibratesTbcAndTdWhileMoving) {
   EXPECT_GT(run.front.health().observations, 400u);  // two markers in most of 300 frames
   EXPECT_EQ(run.front.health().gated, 0u);
   EXPECT_GE(run.front.health().excitation_tests, 19u);  // every 10 nodes
-  EXPECT_LT(run.front.health().extrinsic_held_tests, run.front.health().excitation_tests / 4);
+  EXPECT_EQ(run.front.health().extrinsic_held_tests, 0u);
+  EXPECT_EQ(run.front.health().extrinsic_partial_tests, 0u);
 }
 
 TEST(CameraFrontEndTest, WithoutTheImuInsideTheBracketTdIsBiased) {
@@ -266,6 +272,22 @@ TEST(CameraFrontEndTest, StandingStillHoldsTheCalibration) {
   EXPECT_TRUE(run.front.calibrations()[run.front.calibrations().size() / 2].extrinsic_held);
   EXPECT_EQ(e.td_s, run.front.calibrations()[run.front.calibrations().size() / 2].td_s);
   EXPECT_EQ(e.p_b_c, run.front.calibrations()[run.front.calibrations().size() / 2].p_b_c);
+}
+
+TEST(CameraFrontEndTest, TurningAboutTheVerticalOnlyHoldsTheUnseenDirection) {
+  // Rotation about one axis leaves T_b_c's translation along it unobservable (hand-eye), and
+  // without roll or pitch the window cannot separate the camera's height from the body's: the
+  // excitation test must find weak directions in (nearly) every window and hold those alone,
+  // not the whole of T_b_c, while td, which the turning excites, converges. (The swaying
+  // walk of CalibratesTbcAndTdWhileMoving holds none.)
+  Scene scene;
+  scene.planar = true;
+  WindowRun run(scene, Enabled(), scene.Setup(Perturbed(scene.T_b_c), -0.02, true), 20.0);
+  const CameraFrontEnd::Health& h = run.front.health();
+  EXPECT_GE(h.excitation_tests, 19u);
+  EXPECT_GE(h.extrinsic_partial_tests + 2, h.excitation_tests);
+  EXPECT_EQ(h.extrinsic_held_tests, 0u);
+  EXPECT_LT(std::abs(run.front.calibrations().back().td_s - scene.td_s), 2e-3);
 }
 
 TEST(CameraFrontEndTest, GatesACopyOfAMarkerAndDropsStaleFrames) {

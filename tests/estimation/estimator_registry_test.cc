@@ -30,6 +30,23 @@ TEST(EstimatorRegistry, EntriesKeepTheirDefiningChoices) {
   EXPECT_EQ(ConfigureEstimator("kinodynamic").options["model"]["integrator"], "midpoint");
   EXPECT_EQ(ConfigureEstimator("fused_leg_imu").options["batch"], false);
   EXPECT_EQ(ConfigureEstimator("batch_leg_imu").options["batch"], true);
+  EXPECT_EQ(ConfigureEstimator("fused_leg_imu_markers").options["camera"]["enabled"], true);
+  EXPECT_EQ(ConfigureEstimator("batch_leg_imu_markers").options["batch"], true);
+  EXPECT_EQ(ConfigureEstimator("fused_leg_imu").options["camera"]["enabled"], false);
+}
+
+TEST(EstimatorRegistry, MarkerEstimatorsRunOnlyWhereTheCameraAndMarkersAre) {
+  Dataset d;
+  std::string why;
+  EXPECT_TRUE(CanRun(FindEstimator("fused_leg_imu"), d, &why));
+  EXPECT_FALSE(CanRun(FindEstimator("fused_leg_imu_markers"), d, &why));
+  EXPECT_EQ(why, "no camera frames");
+  d.frames.push_back(CameraFrame{1, "000000.png", std::nullopt});
+  d.calibration.camera = CameraIntrinsics();
+  EXPECT_FALSE(CanRun(FindEstimator("batch_leg_imu_markers"), d, &why));
+  EXPECT_EQ(why, "no markers.yaml");
+  d.markers = MarkerMap();
+  EXPECT_TRUE(CanRun(FindEstimator("fused_leg_imu_markers"), d, &why));
 }
 
 TEST(EstimatorRegistry, SettingsReachTheEstimatorAndBadOnesAreRejected) {
