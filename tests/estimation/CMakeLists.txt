@@ -30,7 +30,7 @@ freedog_add_test(estimation_smoother_test
   DEPS freedog::estimation)
 
 freedog_add_test(estimation_fused_test
-  SOURCES fused_leg_imu_estimator_test.cc
+  SOURCES fused_leg_imu_estimator_test.cc fused_markers_test.cc
   DEPS freedog::estimation freedog::evaluation freedog::sim)
 
 freedog_add_test(estimation_fused_faults_test
