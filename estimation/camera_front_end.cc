@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "estimation/marginalization.h"
 #include "estimation/prior_factors.h"
 #include "vision/apriltag_detector.h"
 #include "vision/color_band_detector.h"
@@ -43,29 +44,11 @@ double RotationAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return Eigen::AngleAxisd(a.conjugate() * b).angle();
 }
 
-// The information of `block` after the other rows are eliminated, scaled by `sigma` (an
-// eigenvalue >= 1: that direction resolved to sigma or better).
+// The information of rows [start, start + size) after the other rows are eliminated,
+// scaled by `sigma` (an eigenvalue >= 1: that direction resolved to sigma or better).
 Eigen::MatrixXd ScaledBlockInformation(const Eigen::MatrixXd& info, int start, int size,
                                        const Eigen::VectorXd& sigma) {
-  const int n = static_cast<int>(info.rows());
-  Eigen::MatrixXd S = info.block(start, start, size, size);
-  std::vector<int> others;
-  for (int i = 0; i < n; ++i) {
-    if (i < start || i >= start + size) others.push_back(i);
-  }
-  if (!others.empty()) {
-    const int m = static_cast<int>(others.size());
-    Eigen::MatrixXd Hoo(m, m), Hbo(size, m);
-    for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < m; ++j) Hoo(i, j) = info(others[i], others[j]);
-      for (int j = 0; j < size; ++j) Hbo(j, i) = info(start + j, others[i]);
-    }
-    const double scale = std::max(Hoo.diagonal().maxCoeff(), 1e-300);
-    Hoo.diagonal().array() += 1e-12 * scale;
-    S -= Hbo * Hoo.ldlt().solve(Hbo.transpose());
-  }
-  const Eigen::MatrixXd scaled = sigma.asDiagonal() * S * sigma.asDiagonal();
-  return 0.5 * (scaled + scaled.transpose());
+  return sigma.asDiagonal() * InformationOnRows(info, start, size) * sigma.asDiagonal();
 }
 
 }  // namespace
@@ -415,8 +398,9 @@ void CameraFrontEnd::AfterSolve(int64_t t_ns, SlidingWindowSmoother* smoother) {
       bool moved = false;
       if (const std::optional<NodeState> oldest = smoother->NodeAt(smoother->oldest_t_ns())) {
         const Rigid3d delta = oldest->T_w_b.Inverse() * smoother->newest().T_w_b;
-        moved = Eigen::AngleAxisd(delta.q).angle() >= options_.excitation_min_rotation_rad ||
-                delta.t.norm() >= options_.excitation_min_translation_m;
+        moved =
+            RotationAngle(Eigen::Quaterniond::Identity(), delta.q) >= options_.excitation_min_rotation_rad ||
+            delta.t.norm() >= options_.excitation_min_translation_m;
       }
       // T_b_c: the directions resolved are estimated, the others held along them alone.
       int weak = 0;
@@ -430,9 +414,8 @@ void CameraFrontEnd::AfterSolve(int64_t t_ns, SlidingWindowSmoother* smoother) {
         Matrix6d L = Matrix6d::Zero();
         for (int i = 0; i < weak; ++i)
           L.row(i) = (extrinsic.eigenvectors().col(i).cwiseQuotient(sigma_extrinsic)).transpose() * 1e4;
-        hold_L_ = L;
-        hold_at_ = PoseFromBlock(T_b_c_.data());
-        hold_factor_ = smoother->AddFactor(MakePosePriorFactor(hold_at_, hold_L_), nullptr, {T_b_c_.data()});
+        hold_factor_ = smoother->AddFactor(MakePosePriorFactor(PoseFromBlock(T_b_c_.data()), L), nullptr,
+                                           {T_b_c_.data()});
       }
       const bool hold_extrinsic = weak == 6;
       const bool hold_td = !options_.estimate_td || !moved || lt < 1.0;
@@ -481,11 +464,9 @@ void CameraFrontEnd::RecordCalibration(int64_t t_ns, SlidingWindowSmoother* smoo
     const bool held_t = smoother->IsStaticBlockConstant(&td_s_);
     smoother->SetStaticBlockConstant(T_b_c_.data(), false);
     smoother->SetStaticBlockConstant(&td_s_, false);
-    const bool had_hold = smoother->RemoveFactor(hold_factor_);
-    if (const std::optional<Eigen::MatrixXd> C = smoother->StaticBlockCovariance({T_b_c_.data(), &td_s_}))
+    if (const std::optional<Eigen::MatrixXd> C =
+            smoother->StaticBlockCovariance({T_b_c_.data(), &td_s_}, {hold_factor_}))
       e.covariance = *C;
-    if (had_hold)
-      hold_factor_ = smoother->AddFactor(MakePosePriorFactor(hold_at_, hold_L_), nullptr, {T_b_c_.data()});
     smoother->SetStaticBlockConstant(T_b_c_.data(), held_e);
     smoother->SetStaticBlockConstant(&td_s_, held_t);
   }

@@ -275,8 +275,6 @@ class CameraFrontEnd {
   bool extrinsic_held_ = false;
   int extrinsic_held_directions_ = 0;  // of T_b_c's 6, held by hold_factor_
   int64_t hold_factor_ = -1;           // the smoother's id of the partial hold, -1: none
-  Matrix6d hold_L_ = Matrix6d::Zero();
-  Rigid3d hold_at_;
   bool td_held_ = false;
   Health health_;
   std::vector<CameraCalibrationEstimate> calibrations_;

@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 namespace freedog {
@@ -469,6 +470,32 @@ std::shared_ptr<const MarginalizationPrior> Marginalizer::Marginalize(
   }
   data->gradient.noalias() = data->J.transpose() * data->r0;
   return std::make_shared<const MarginalizationPrior>(std::move(data));
+}
+
+Eigen::MatrixXd InformationOnRows(const Eigen::MatrixXd& H, int start, int size) {
+  const int n = static_cast<int>(H.rows());
+  if (start < 0 || size < 0 || start + size > n || H.cols() != n)
+    throw std::invalid_argument("InformationOnRows: rows outside the matrix");
+  const Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd Hs = d.asDiagonal() * H * d.asDiagonal();
+  std::vector<int> others;
+  for (int i = 0; i < n; ++i) {
+    if (i < start || i >= start + size) others.push_back(i);
+  }
+  Eigen::MatrixXd S = Hs.block(start, start, size, size);
+  if (!others.empty()) {
+    const int m = static_cast<int>(others.size());
+    Eigen::MatrixXd Hoo(m, m), Hbo(size, m);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) Hoo(i, j) = Hs(others[i], others[j]);
+      for (int j = 0; j < size; ++j) Hbo(j, i) = Hs(start + j, others[i]);
+    }
+    Hoo.diagonal().array() += 1e-10;
+    S -= Hbo * Hoo.ldlt().solve(Hbo.transpose());
+  }
+  const Eigen::VectorXd unscale = d.segment(start, size).cwiseInverse();
+  S = unscale.asDiagonal() * S * unscale.asDiagonal();
+  return 0.5 * (S + S.transpose());
 }
 
 }  // namespace freedog

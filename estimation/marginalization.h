@@ -109,6 +109,13 @@ class MarginalizationPrior {
   std::shared_ptr<const internal::MarginalizationPriorData> data_;
 };
 
+// The information H carries on rows [start, start + size) once every other row is eliminated
+// by Schur complement, H_bb - H_bo H_oo^-1 H_ob, after Jacobi scaling and with a damping of
+// 1e-10 (scaled units) on H_oo, so that directions nothing observes (a window's gauge) are
+// removed instead of failing the factorisation. Symmetric. For excitation tests; the prior
+// of a marginalisation uses Marginalizer's thresholded pseudo-inverse.
+Eigen::MatrixXd InformationOnRows(const Eigen::MatrixXd& H, int start, int size);
+
 class Marginalizer {
  public:
   explicit Marginalizer(const MarginalizationOptions& options = {});

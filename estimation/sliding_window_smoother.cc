@@ -540,11 +540,16 @@ std::optional<Matrix6d> SlidingWindowSmoother::NewestPoseCovariance() {
 }
 
 std::optional<Eigen::MatrixXd> SlidingWindowSmoother::StaticBlockCovariance(
-    const std::vector<const double*>& blocks) {
+    const std::vector<const double*>& blocks, const std::vector<int64_t>& skip_factor_ids) {
   if (nodes_.empty() || blocks.empty()) return std::nullopt;
+  std::vector<Factor> counted;
+  for (const Factor& f : factors_) {
+    if (std::find(skip_factor_ids.begin(), skip_factor_ids.end(), f.id) == skip_factor_ids.end() || f.id < 0)
+      counted.push_back(f);
+  }
   std::vector<std::unique_ptr<ceres::CostFunction>> wrappers;  // outlive the problem
   ceres::Problem problem(ProblemOptions());
-  AddFactors(&problem, factors_, false, &wrappers);
+  AddFactors(&problem, counted, false, &wrappers);
   SetManifolds(&problem);
   SetConstantStaticBlocks(&problem);
   std::vector<int> sizes;
@@ -615,24 +620,9 @@ std::optional<Eigen::MatrixXd> SlidingWindowSmoother::RecentStaticInformation(
     for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) triplets.emplace_back(r, crs.cols[k], crs.values[k]);
   }
   J.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::MatrixXd H = Eigen::MatrixXd(J.transpose() * J);
+  const Eigen::MatrixXd H = Eigen::MatrixXd(J.transpose() * J);
   if (!H.allFinite()) return std::nullopt;
-  // Jacobi scaling, then a tiny damping: the gauge directions of the window have no
-  // information, and the damping removes them from the Schur complement instead of failing.
-  const int n = static_cast<int>(H.rows());
-  Eigen::VectorXd d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd Hs = d.asDiagonal() * H * d.asDiagonal();
-  const int m = n - n_x;
-  Eigen::MatrixXd S = Hs.bottomRightCorner(m, m);
-  if (n_x > 0) {
-    Eigen::MatrixXd Hxx = Hs.topLeftCorner(n_x, n_x);
-    Hxx.diagonal().array() += 1e-10;
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(Hxx);
-    S -= Hs.bottomLeftCorner(m, n_x) * ldlt.solve(Hs.topRightCorner(n_x, m));
-  }
-  const Eigen::VectorXd dc = d.tail(m).cwiseInverse();
-  S = dc.asDiagonal() * S * dc.asDiagonal();
-  S = 0.5 * (S + S.transpose());
+  const Eigen::MatrixXd S = InformationOnRows(H, n_x, static_cast<int>(H.rows()) - n_x);
   // Scatter into the asked order (blocks absent from the problem keep zero rows).
   int col = 0;
   std::vector<std::pair<int, int>> spans;  // (offset in info, size)

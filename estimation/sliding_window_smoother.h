@@ -227,8 +227,10 @@ class SlidingWindowSmoother {
   std::optional<Matrix6d> NewestPoseCovariance();
   // Joint marginal covariance of static blocks (in their tangent spaces, in the order given)
   // on the window with its prior: what everything seen so far says about a calibration.
-  // Blocks held constant or touched by no factor are refused (nullopt).
-  std::optional<Eigen::MatrixXd> StaticBlockCovariance(const std::vector<const double*>& blocks);
+  // Blocks held constant or touched by no factor are refused (nullopt). The factors
+  // `skip_factor_ids` are left out (a temporary hold, which is no information).
+  std::optional<Eigen::MatrixXd> StaticBlockCovariance(const std::vector<const double*>& blocks,
+                                                       const std::vector<int64_t>& skip_factor_ids = {});
   // The information the window's own factors (not the marginal prior, nor factors on static
   // blocks only, i.e. their priors) give static blocks, every other block of the window
   // eliminated by Schur complement: H_cc - H_cx H_xx^-1 H_xc in the blocks' tangent spaces, in

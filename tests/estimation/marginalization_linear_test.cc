@@ -255,6 +255,27 @@ TEST(MarginalizationTest, UndeclaredBlockAndFailedEvaluationThrow) {
   }
 }
 
+TEST(InformationOnRowsTest, IsTheSchurComplementOfTheOtherRows) {
+  // A well-conditioned 4x4 information with rows of very different scales (metres against
+  // seconds): the helper must equal the textbook Schur complement onto rows 1..2 to 1e-9
+  // relative (the 1e-10 damping), and refuse rows outside the matrix.
+  Eigen::Matrix4d A;
+  A << 2, 0.3, 0, 0.1, 0.5, 3, 0.2, 0, 0, 0.4, 1, 0.3, 0.2, 0, 0.1, 2;
+  const Eigen::Vector4d scale(1e3, 1.0, 1e-2, 10.0);
+  const Eigen::Matrix4d H = scale.asDiagonal() * (A.transpose() * A) * scale.asDiagonal();
+  const Eigen::MatrixXd S = InformationOnRows(H, 1, 2);
+  const Eigen::Matrix2d Hbb = H.block<2, 2>(1, 1);
+  Eigen::Matrix2d Hbo, Hoo;
+  Hbo << H(1, 0), H(1, 3), H(2, 0), H(2, 3);
+  Hoo << H(0, 0), H(0, 3), H(3, 0), H(3, 3);
+  const Eigen::Matrix2d expected = Hbb - Hbo * Hoo.inverse() * Hbo.transpose();
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j)
+      EXPECT_NEAR(S(i, j), expected(i, j), 1e-9 * std::sqrt(expected(i, i) * expected(j, j))) << i << j;
+  }
+  EXPECT_THROW(InformationOnRows(H, 3, 2), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace marginalization_test
 }  // namespace freedog
