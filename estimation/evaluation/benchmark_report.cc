@@ -196,6 +196,26 @@ std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records) {
                   hi3);
     out << line;
   }
+  // One row per run of an estimator that calibrates the camera online.
+  bool camera_header = false;
+  for (const BenchmarkRecord& r : records) {
+    if (!r.camera.reported) continue;
+    if (!camera_header) {
+      out << "\nCamera calibrated online (final estimate against truth/calibration.yaml; error while a "
+             "marker is in view: unaligned RMS within 0.2 s of an observed image):\n\n"
+             "| dataset | estimator | T_b_c error (mm) | (deg) | td error (ms) | NEES (7 dof) | "
+             "error with markers (mm) | without (mm) |\n"
+             "|---|---|---|---|---|---|---|---|\n";
+      camera_header = true;
+    }
+    const CameraScore& c = r.camera;
+    char line[320];
+    std::snprintf(line, sizeof(line), "| %s | %s | %.2f | %.3f | %.2f | %.1f | %.2f | %.2f |\n",
+                  r.dataset.c_str(), r.estimator.c_str(), 1e3 * c.T_b_c_position_error_m,
+                  c.T_b_c_rotation_error_rad * 180.0 / M_PI, 1e3 * c.td_error_s, c.nees,
+                  1e3 * c.error_with_markers_rms_m, 1e3 * c.error_without_markers_rms_m);
+    out << line;
+  }
   return out.str();
 }
 

@@ -105,6 +105,23 @@ TEST(BenchmarkReportTest, JsonAndMarkdownCarryTheFigures) {
   EXPECT_NE(md.find("| naive | 3 |"), std::string::npos) << md;
   EXPECT_NE(md.find("4.00 (4.00–4.00)"), std::string::npos) << md;
   EXPECT_NE(md.find("| 14 |"), std::string::npos) << md;
+  // No camera calibrated: no camera table; with one, its row in the units of the header.
+  EXPECT_EQ(md.find("Camera calibrated online"), std::string::npos) << md;
+  BenchmarkRecord camera = records.front();
+  camera.estimator = "fused_leg_imu_markers";
+  camera.camera.reported = true;
+  camera.camera.T_b_c_position_error_m = 0.0048;
+  camera.camera.T_b_c_rotation_error_rad = 0.002;
+  camera.camera.td_error_s = 0.00037;
+  camera.camera.nees = 21.0;
+  camera.camera.error_with_markers_rms_m = 0.0054;
+  camera.camera.error_without_markers_rms_m = 0.0143;
+  const std::string with_camera = ResultsMarkdown({camera});
+  EXPECT_NE(
+      with_camera.find("| example_1 | fused_leg_imu_markers | 4.80 | 0.115 | 0.37 | 21.0 | 5.40 | 14.30 |"),
+      std::string::npos)
+      << with_camera;
+  EXPECT_NE(ResultsJson({camera}).find("\"td_error_s\": 0.00037"), std::string::npos);
 
   const std::filesystem::path png =
       std::filesystem::temp_directory_path() / ("freedog_bench_plot_" + std::to_string(::getpid()) + ".png");
