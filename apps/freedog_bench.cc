@@ -17,8 +17,10 @@
 // applied before the --set settings. results.json records the scenario options, the
 // settings, and every record's effective estimator options.
 //
-// Writes DIR/<dataset>/<estimator>.tum (TUM trajectories), DIR/<dataset>/error.png (error
-// against time, distance travelled, foot in flight), DIR/results.json and DIR/results.md.
+// Writes DIR/<dataset>/<estimator>.tum (TUM trajectories), DIR/<dataset>/<estimator>.camera.csv
+// (the online camera calibration over time, for the estimators that make one),
+// DIR/<dataset>/error.png (error against time, distance travelled, foot in flight),
+// DIR/results.json and DIR/results.md.
 // Every input is read and every estimator name checked before anything is written, so a
 // bad dataset leaves no partial results behind.
 #include <algorithm>
@@ -196,6 +198,10 @@ std::string WriteOutputs(const std::string& out, const std::vector<NamedDataset>
     fs::create_directories(folder);
     for (const BenchmarkRun& run : runs_by_dataset[d.name]) {
       WriteTumTrajectory(run.trajectory, (folder / (run.record.estimator + ".tum")).string());
+      if (!run.camera_calibrations.empty()) {
+        WriteCameraCalibrationCsv(d.dataset, run.camera_calibrations,
+                                  (folder / (run.record.estimator + ".camera.csv")).string());
+      }
     }
     if (plots) WriteErrorPlot(d.dataset, d.name, runs_by_dataset[d.name], (folder / "error.png").string());
   }

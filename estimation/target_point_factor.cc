@@ -1,15 +1,14 @@
 #include "estimation/target_point_factor.h"
 
-#include <array>
 #include <stdexcept>
 #include <vector>
 
 #include <ceres/autodiff_cost_function.h>
-#include <ceres/jet.h>
 #include <Eigen/Geometry>
 
 #include "estimation/state_blocks.h"
 #include "kinematics/rigid_transform.h"
+#include "kinematics/rotation.h"
 #include "vision/camera_model.h"
 
 namespace freedog {
@@ -73,12 +72,21 @@ bool HasCorrection(const TargetPointsMeasurement& m) {
          !m.correction_p0.isZero(0.0) || !m.correction_w_rate.isZero(0.0) || !m.correction_p_rate.isZero(0.0);
 }
 
-// The online variants (intrinsics and rig offset held; the marker pose a block, or fixed):
-// the pose chain T_c_m is differentiated with Jets over the blocks' N parameters once per
-// image, and each point through the analytic projection Jacobian (camera_model.h):
-// d r / d x = J_pixel_p_c (d R / d x p + d t / d x) / sigma. Autodiff through the projection
-// of every point with N-wide Jets cost four fifths of the factor (bench_estimator).
-template <int N>
+// The online variants (intrinsics and rig offset held; the marker pose a block, or fixed),
+// with analytic Jacobians: Jets over the blocks' 29 parameters cost 20 us an image, most of
+// the window's Jacobian time with the camera (bench_estimator). With right perturbations on
+// the PoseManifold tangents (p + dp, q Exp(dtheta)), and T_w_c = T_w_b(s) T_b_c perturbed as
+// (R_w_c Exp(eps), t_w_c + dt), every point's p_c = R_w_c^T (T_w_m p - t_w_c) moves by
+//   d p_c = [p_c]x eps - R_w_c^T dt + R_w_c^T (dp_m - R_w_m [p]x dtheta_m),
+// and (eps, dt) come from the blocks through the slerp of the bracket (Sola et al., "A micro
+// Lie theory", 2018, for the SO(3) Jacobians Jr, Jl):
+//   R(s) = R_a Exp(s phi), phi = Log(R_a^T R_b), p(s) = (1 - s) p_a + s p_b,
+//   eta(R(s)) = (Exp(s phi)^T - s Jr(s phi) Jl^-1(phi)) dtheta_a + s Jr(s phi) Jr^-1(phi) dtheta_b
+//             + phi ds,
+// the IMU correction C(s) = (R_0 Exp(w (s - s0)), p_0 + p_rate (s - s0)) moving with s, and
+// ds = dtd / (t_b - t_a). The tangent Jacobians are returned in ambient form through the
+// manifold's MinusJacobian (J_tangent MinusJacobian(x) PlusJacobian(x) = J_tangent), so the
+// factor must be used with PoseManifold on its pose blocks, as the window does.
 class MarkerPointsCost final : public ceres::CostFunction {
  public:
   MarkerPointsCost(const TargetPointsMeasurement& m, const PinholeRadtand& camera,
@@ -91,49 +99,117 @@ class MarkerPointsCost final : public ceres::CostFunction {
   }
 
   bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    using J = ceres::Jet<double, N>;
     const std::vector<int32_t>& sizes = parameter_block_sizes();
-    // Every parameter a Jet with its own derivative slot, blocks in order.
-    std::array<std::array<J, kPoseSize>, 5> blocks;
-    int slot = 0;
-    for (size_t b = 0; b < sizes.size(); ++b) {
-      for (int i = 0; i < sizes[b]; ++i) blocks[b][i] = J(x[b][i], slot++);
+    bool any_jacobian = false;
+    for (size_t b = 0; jacobians && b < sizes.size(); ++b) any_jacobian = any_jacobian || jacobians[b];
+    const Rigid3d T_w_m = T_w_m_ ? *T_w_m_ : PoseOf(x[4]);
+    // Ceres evaluates residuals alone at every trial step.
+    if (!any_jacobian) {
+      const Rigid3d T_c_m = CameraFromTarget<double>(m_, corrected_, x[0], x[1], PoseOf(x[2]), x[3], T_w_m);
+      return Residuals(T_c_m, residuals);
     }
-    const Rigid3<J> T_w_m =
-        T_w_m_ ? Rigid3<J>(T_w_m_->q.cast<J>(), T_w_m_->t.cast<J>()) : PoseOf(blocks[4].data());
-    const Rigid3<J> T_c_m = CameraFromTarget<J>(m_, corrected_, blocks[0].data(), blocks[1].data(),
-                                                PoseOf(blocks[2].data()), blocks[3].data(), T_w_m);
-    const Eigen::Matrix<J, 3, 3> R = T_c_m.q.toRotationMatrix();
+    using Mat3 = Eigen::Matrix3d;
+    using Mat37 = Eigen::Matrix<double, 3, kPoseSize>;
+    using Mat67 = Eigen::Matrix<double, 6, kPoseSize, Eigen::RowMajor>;
+    const Rigid3d A = PoseOf(x[0]), B = PoseOf(x[1]), T_b_c = PoseOf(x[2]);
+    const double s = (m_.t_stamp_minus_t_a_s + x[3][0]) / m_.t_b_minus_t_a_s;
+    const Eigen::Vector3d phi = QuaternionLog<double>(A.q.conjugate() * B.q);
+    const Mat3 R_s_rel = QuaternionExp<double>(Eigen::Vector3d(s * phi)).toRotationMatrix();
+    const Mat3 R_s = A.q.toRotationMatrix() * R_s_rel;
+    const double u = s - m_.correction_s0;
+    const Mat3 R_c = (m_.correction_q0 * QuaternionExp<double>(Eigen::Vector3d(m_.correction_w_rate * u)))
+                         .toRotationMatrix();
+    const Eigen::Vector3d p_corr = m_.correction_p0 + m_.correction_p_rate * u;
+    const Mat3 R_b_c = T_b_c.q.toRotationMatrix();
+    const Mat3 R_w_b = R_s * R_c;
+    const Mat3 R_w_c = R_w_b * R_b_c;
+    const Mat3 R_c_w = R_w_c.transpose();
+    const Eigen::Vector3d v = R_c * T_b_c.t + p_corr;  // the camera from the interpolated frame
+    const Eigen::Vector3d t_w_c = R_s * v + A.t + s * (B.t - A.t);
+    const Mat3 R_w_m = T_w_m.q.toRotationMatrix();
+
+    // (eps, dt) of T_w_c per unit of the interpolated rotation's perturbation eta.
+    const Mat3 K_eps = (R_c * R_b_c).transpose();
+    const Mat3 K_t = -R_s * Hat(v);
+    const Mat3 H_a = R_s_rel.transpose() - s * RightJacobianSO3<double>(Eigen::Vector3d(s * phi)) *
+                                               LeftJacobianInverseSO3<double>(phi);
+    const Mat3 H_b =
+        s * RightJacobianSO3<double>(Eigen::Vector3d(s * phi)) * RightJacobianInverseSO3<double>(phi);
+    // Tangent (eps, dt) Jacobians of the three poses, then in ambient form; dt already seen
+    // from the camera (R_c_w dt).
+    Eigen::Matrix<double, 3, 6> eps_tan[3], dt_tan[3];
+    eps_tan[0] << Mat3::Zero(), K_eps * H_a;
+    dt_tan[0] << (1.0 - s) * Mat3::Identity(), K_t * H_a;
+    eps_tan[1] << Mat3::Zero(), K_eps * H_b;
+    dt_tan[1] << s * Mat3::Identity(), K_t * H_b;
+    eps_tan[2] << Mat3::Zero(), Mat3::Identity();
+    dt_tan[2] << R_w_b, Mat3::Zero();
+    const PoseManifold manifold;
+    Mat37 eps_amb[3], dt_amb[3];
+    for (int b = 0; b < 3; ++b) {
+      Mat67 minus;
+      manifold.MinusJacobian(x[b], minus.data());
+      eps_amb[b] = eps_tan[b] * minus;
+      dt_amb[b] = R_c_w * dt_tan[b] * minus;
+    }
+    // td through s: the slerp, the chord, the correction's rotation and position.
+    const double ds = 1.0 / m_.t_b_minus_t_a_s;
+    const Eigen::Vector3d eps_td = ds * (K_eps * phi + R_b_c.transpose() * m_.correction_w_rate);
+    const Eigen::Vector3d dt_td =
+        ds * R_c_w *
+        (K_t * phi + (B.t - A.t) + R_s * (m_.correction_p_rate - R_c * Hat(T_b_c.t) * m_.correction_w_rate));
+    // d dtheta_m / d q_m: the rotation rows of the marker's MinusJacobian.
+    Eigen::Matrix<double, 3, 4> marker_q = Eigen::Matrix<double, 3, 4>::Zero();
+    if (!T_w_m_) {
+      Mat67 minus;
+      manifold.MinusJacobian(x[4], minus.data());
+      marker_q = minus.bottomRightCorner<3, 4>();
+    }
+    const Mat3 R_c_m = R_c_w * R_w_m;
+
     const double inv_sigma = 1.0 / m_.sigma_px;
     for (size_t k = 0; k < m_.p_t.size(); ++k) {
       const Eigen::Vector3d& p = m_.p_t[k];
-      Eigen::Matrix<J, 3, 1> p_c = T_c_m.t;
-      for (int r = 0; r < 3; ++r) p_c[r] += R(r, 0) * p.x() + R(r, 1) * p.y() + R(r, 2) * p.z();
-      const Eigen::Vector3d p_c_value(p_c[0].a, p_c[1].a, p_c[2].a);
-      if (!(p_c_value.z() > kMinProjectionDepth)) return false;
+      const Eigen::Vector3d p_c = R_c_w * (R_w_m * p + T_w_m.t - t_w_c);
+      if (!(p_c.z() > kMinProjectionDepth)) return false;
       Eigen::Matrix<double, 2, 3> J_pixel;
-      const Eigen::Vector2d pixel =
-          ProjectWithJacobians(camera_, p_c_value, jacobians ? &J_pixel : nullptr, nullptr);
+      const Eigen::Vector2d pixel = ProjectWithJacobians(camera_, p_c, &J_pixel, nullptr);
       residuals[2 * k] = (pixel.x() - m_.pixels[k].x()) * inv_sigma;
       residuals[2 * k + 1] = (pixel.y() - m_.pixels[k].y()) * inv_sigma;
-      if (!jacobians) continue;
-      Eigen::Matrix<double, 3, N> dp;
-      for (int r = 0; r < 3; ++r) dp.row(r) = p_c[r].v.transpose();
-      const Eigen::Matrix<double, 2, N> rows = inv_sigma * J_pixel * dp;
-      int offset = 0;
-      for (size_t b = 0; b < sizes.size(); ++b) {
-        if (jacobians[b]) {
-          for (int r = 0; r < 2; ++r) {
-            for (int i = 0; i < sizes[b]; ++i) jacobians[b][(2 * k + r) * sizes[b] + i] = rows(r, offset + i);
-          }
-        }
-        offset += sizes[b];
+      const Eigen::Matrix<double, 2, 3> G = inv_sigma * J_pixel;
+      const Mat3 P = Hat(p_c);
+      for (int b = 0; b < 3; ++b) {
+        if (!jacobians[b]) continue;
+        Eigen::Map<Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor>>(jacobians[b] + 2 * k * kPoseSize) =
+            G * (P * eps_amb[b] - dt_amb[b]);
+      }
+      if (jacobians[3]) {
+        const Eigen::Vector2d j = G * (P * eps_td - dt_td);
+        jacobians[3][2 * k] = j.x();
+        jacobians[3][2 * k + 1] = j.y();
+      }
+      if (!T_w_m_ && jacobians[4]) {
+        Eigen::Map<Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor>> J(jacobians[4] + 2 * k * kPoseSize);
+        J.leftCols<3>() = G * R_c_w;
+        J.rightCols<4>() = -G * R_c_m * Hat(p) * marker_q;
       }
     }
     return true;
   }
 
  private:
+  bool Residuals(const Rigid3d& T_c_m, double* residuals) const {
+    const double inv_sigma = 1.0 / m_.sigma_px;
+    for (size_t k = 0; k < m_.p_t.size(); ++k) {
+      const Eigen::Vector3d p_c = T_c_m * m_.p_t[k];
+      if (!(p_c.z() > kMinProjectionDepth)) return false;
+      const Eigen::Vector2d pixel = ProjectWithJacobians(camera_, p_c, nullptr, nullptr);
+      residuals[2 * k] = (pixel.x() - m_.pixels[k].x()) * inv_sigma;
+      residuals[2 * k + 1] = (pixel.y() - m_.pixels[k].y()) * inv_sigma;
+    }
+    return true;
+  }
+
   TargetPointsMeasurement m_;
   bool corrected_;
   PinholeRadtand camera_;
@@ -153,8 +229,8 @@ ceres::CostFunction* MakeMarkerPointsFactor(const TargetPointsMeasurement& measu
                                             const PinholeRadtand& camera,
                                             const std::optional<Rigid3d>& T_w_m) {
   CheckMeasurement(measurement);
-  if (T_w_m) return new MarkerPointsCost<3 * kPoseSize + 1>(measurement, camera, T_w_m);
-  return new MarkerPointsCost<4 * kPoseSize + 1>(measurement, camera, std::nullopt);
+  if (T_w_m) return new MarkerPointsCost(measurement, camera, T_w_m);
+  return new MarkerPointsCost(measurement, camera, std::nullopt);
 }
 
 ceres::CostFunction* MakeTargetPointsFactor(const TargetPointsMeasurement& measurement) {

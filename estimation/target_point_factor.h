@@ -77,8 +77,12 @@ ceres::CostFunction* MakeTargetPointsFactor(const TargetPointsMeasurement& measu
 
 // The same residuals for the online estimator, where the intrinsics and the rig offset are
 // held (calibrated beforehand) and need no derivatives: over [pose_a, pose_b, T_b_c, td,
-// T_w_m] (29 parameters instead of 45, autodiff cost in proportion), or, for a marker whose
-// pose T_w_m is known exactly, over [pose_a, pose_b, T_b_c, td] with T_w_m fixed.
+// T_w_m], or, for a marker whose pose T_w_m is known exactly, over [pose_a, pose_b, T_b_c,
+// td] with T_w_m fixed. The Jacobians are analytic (the camera's share of the window's
+// Jacobian time is a third of what Jets over the blocks cost, bench_estimator) and returned
+// in the ambient form that PoseManifold's PlusJacobian maps to the right tangents: the pose
+// blocks must carry PoseManifold (the window's do), since the Jacobian along a quaternion's
+// norm is not the true one.
 ceres::CostFunction* MakeMarkerPointsFactor(const TargetPointsMeasurement& measurement,
                                             const PinholeRadtand& camera,
                                             const std::optional<Rigid3d>& T_w_m = std::nullopt);

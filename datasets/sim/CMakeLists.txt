@@ -32,6 +32,7 @@ freedog_add_library(sim
     contact_truth.cc
     body_motion.cc
     body_oscillation.cc
+    motion_sequence.cc
     crawl_gait.cc
     heading_controller.cc
     terrain.cc

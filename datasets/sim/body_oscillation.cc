@@ -25,6 +25,8 @@ bool BodyOscillationOptions::IsValid(std::string* error) const {
     return fail("periods must be >= 0.2 s (the servos cannot follow faster motion)");
   if (!std::isfinite(foot_depth_m) || foot_depth_m < 0.08 || foot_depth_m > 0.17)
     return fail("foot_depth_m must be in [0.08, 0.17]");
+  if (!rest_offset_m.allFinite() || rest_offset_m.norm() > 0.03)
+    return fail("rest_offset_m must be within 0.03 m");
   return true;
 }
 
@@ -41,7 +43,7 @@ BodyOscillation::BodyOscillation(const RobotModel& robot, const BodyOscillationO
 double BodyOscillation::duration_s() const { return 2.0 * options_.settle_s + options_.duration_s; }
 
 Eigen::Vector3d BodyOscillation::initial_body_position() const {
-  return Eigen::Vector3d(0.0, 0.0, body_height_);
+  return Eigen::Vector3d(options_.rest_offset_m.x(), options_.rest_offset_m.y(), body_height_);
 }
 
 MotionPlan BodyOscillation::PlanAt(double t_s) const {

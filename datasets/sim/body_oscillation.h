@@ -31,6 +31,10 @@ struct BodyOscillationOptions {
   Eigen::Vector3d angular_period_s = Eigen::Vector3d(2.0, 2.0, 2.0);
   // Depth of the foot centres below the body origin at rest [m].
   double foot_depth_m = RobotModel::kNominalFootDepth;
+  // Horizontal offset of the body origin at rest from the centre of the stance [m]: zero
+  // alone; before a trot (a prelude, motion_sequence.h) the trot's start, which puts the
+  // centre of mass rather than the body origin over the stance.
+  Eigen::Vector2d rest_offset_m = Eigen::Vector2d::Zero();
 
   bool IsValid(std::string* error) const;
 };

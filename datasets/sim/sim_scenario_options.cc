@@ -110,7 +110,8 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
   v.Field("gait.measured_feet", gait.measured_feet,
           "replan each crawl step from the feet measured by mocap and encoders");
   // Standing body oscillation (sway, wiggle, stand).
-  v.Field("motion", motion, "crawl or oscillation");
+  v.Field("motion", motion, "crawl, trot or oscillation");
+  v.Field("prelude", prelude, "none, or oscillation before the trot");
   v.Field("oscillation.duration", oscillation.duration_s, "oscillation time [s]");
   v.Field("oscillation.settle", oscillation.settle_s, "standing time before and after [s]");
   v.Field("oscillation.ramp", oscillation.ramp_s, "amplitude fade in/out time [s]");
@@ -270,6 +271,9 @@ bool SimScenarioOptions::IsValid(std::string* error) const {
     return fail("motion must be 'crawl', 'trot', 'oscillation', 'stills' or 'markers', not '" + motion + "'");
   if (motion == "stills") return stills.IsValid(error);
   if (motion == "markers") return markers.IsValid(error);
+  if (prelude != "none" && prelude != "oscillation")
+    return fail("prelude must be 'none' or 'oscillation', not '" + prelude + "'");
+  if (prelude == "oscillation" && motion != "trot") return fail("prelude=oscillation needs motion=trot");
   if (!trot.IsValid(error) || !scene.IsValid(error) || !pursuit.IsValid(error)) return false;
   if (steering != "none" && steering != "line" && steering != "heading")
     return fail("steering must be 'heading', 'none' or 'line', not '" + steering + "'");

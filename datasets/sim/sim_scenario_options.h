@@ -44,6 +44,10 @@ struct SimScenarioOptions {
   // options in `stills`, seeded by the run's seed) or "markers" (no physics: the rendered
   // marker boxes of marker_scenario.h, options in `markers`, seeded by the run's seed).
   std::string motion = "crawl";
+  // Before the trot: "none", or "oscillation" (standing, the body moves as `oscillation`
+  // says, and the trot sets off from where it ends: the calibration wiggle of §5.2.2, which
+  // rolls and pitches the body camera as walking does not).
+  std::string prelude = "none";
   CrawlGaitOptions gait;
   TrotGaitOptions trot;
   BodyOscillationOptions oscillation;

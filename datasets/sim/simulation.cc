@@ -22,6 +22,7 @@
 #include "datasets/sim/marker_course.h"
 #include "datasets/sim/marker_scenario.h"
 #include "datasets/sim/mocap_model.h"
+#include "datasets/sim/motion_sequence.h"
 #include "datasets/sim/mujoco_robot.h"
 #include "datasets/sim/pure_pursuit_steering.h"
 #include "datasets/sim/robot_variation.h"
@@ -229,6 +230,13 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
     motion = std::make_unique<CrawlGait>(robot, options.gait, com_offset_b, &terrain);
   } else if (trot) {
     motion = std::make_unique<TrotGait>(robot, options.trot, com_offset_b);
+    if (options.prelude == "oscillation") {
+      // Stand where the trot sets off: its stance, its body position.
+      BodyOscillationOptions wiggle = options.oscillation;
+      wiggle.foot_depth_m = options.trot.foot_depth_m;
+      wiggle.rest_offset_m = motion->initial_body_position().head<2>();
+      motion = std::make_unique<MotionSequence>(std::make_unique<BodyOscillation>(robot, wiggle), std::move(motion));
+    }
   } else {
     motion = std::make_unique<BodyOscillation>(robot, options.oscillation);
   }

@@ -219,6 +219,39 @@ std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records) {
   return out.str();
 }
 
+void WriteCameraCalibrationCsv(const Dataset& dataset, const std::vector<CameraCalibrationEstimate>& history,
+                               const std::string& path) {
+  const std::optional<Calibration>& truth = dataset.truth.calibration;
+  const bool with_truth = truth && truth->T_b_c && truth->td_s;
+  const int64_t t0 = dataset.joints.empty() ? 0 : dataset.joints.front().t_ns;
+  std::string text =
+      "t_s,x,y,z,qx,qy,qz,qw,td_s,sigma_x,sigma_y,sigma_z,sigma_rx,sigma_ry,sigma_rz,sigma_td,"
+      "extrinsic_held,td_held";
+  text += with_truth ? ",position_error_m,rotation_error_rad,td_error_s\n" : "\n";
+  for (const CameraCalibrationEstimate& e : history) {
+    char t[32];
+    std::snprintf(t, sizeof(t), "%.6f", 1e-9 * static_cast<double>(e.t_ns - t0));
+    text += t;
+    for (double v : {e.p_b_c.x(), e.p_b_c.y(), e.p_b_c.z(), e.q_b_c.x(), e.q_b_c.y(), e.q_b_c.z(), e.q_b_c.w(),
+                     e.td_s})
+      text += "," + FormatDouble(v);
+    for (int k = 0; k < 7; ++k) {
+      const double variance = e.covariance(k, k);
+      text += ",";
+      if (std::isfinite(variance) && variance >= 0.0) text += FormatDouble(std::sqrt(variance));
+    }
+    text += e.extrinsic_held ? ",1" : ",0";
+    text += e.td_held ? ",1" : ",0";
+    if (with_truth) {
+      const Eigen::Matrix<double, 7, 1> d = CameraCalibrationError(e, *truth->T_b_c, *truth->td_s);
+      text += "," + FormatDouble(d.head<3>().norm()) + "," + FormatDouble(d.segment<3>(3).norm()) + "," +
+              FormatDouble(std::abs(d(6)));
+    }
+    text += "\n";
+  }
+  WriteTextFileAtomically(text, path);
+}
+
 void WriteErrorPlot(const Dataset& dataset, const std::string& dataset_name,
                     const std::vector<BenchmarkRun>& runs, const std::string& path) {
   std::vector<PlotPanel> panels;

@@ -37,6 +37,15 @@ std::string ResultsJson(const std::vector<BenchmarkRecord>& records,
 // and the thesis's figure beside it.
 std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records);
 
+// An estimator's online camera calibration over time as CSV, one row per estimate:
+// t_s (since the dataset's first joint sample), x y z qx qy qz qw (T_b_c), td_s, the 1-sigma
+// of [dp (B); dphi (C); dtd] (sigma_x … sigma_td, empty when not computed), extrinsic_held
+// and td_held (0/1), and, when the dataset has the true calibration, position_error_m,
+// rotation_error_rad and td_error_s. Written atomically; throws std::runtime_error naming
+// the path on failure.
+void WriteCameraCalibrationCsv(const Dataset& dataset, const std::vector<CameraCalibrationEstimate>& history,
+                               const std::string& path);
+
 // Fig. 4.5 of the thesis for one dataset: tracking error against time for every estimator,
 // distance travelled, and which foot is in flight (from the dataset's truth contacts when
 // present, otherwise that panel is left out).

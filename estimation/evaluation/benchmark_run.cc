@@ -165,6 +165,8 @@ BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_na
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   run.trajectory = estimator.trajectory();
+  if (const std::vector<CameraCalibrationEstimate>* history = estimator.camera_calibrations())
+    run.camera_calibrations = *history;
   r.health = estimator.health();
   const std::vector<PosePair> pairs = AssociatePoses(run.trajectory, reference, options.association);
   if (pairs.size() < 3) {
@@ -257,6 +259,16 @@ void MeanChiSquareBounds(int dof, size_t n, double* lower, double* upper) {
   *upper = k * std::pow(m + z * s, 3) / static_cast<double>(std::max<size_t>(n, 1));
 }
 
+Eigen::Matrix<double, 7, 1> CameraCalibrationError(const CameraCalibrationEstimate& estimate,
+                                                   const StoredTransform& T_b_c_true, double td_true_s) {
+  Eigen::Matrix<double, 7, 1> d;
+  d.head<3>() = T_b_c_true.translation - estimate.p_b_c;
+  const Eigen::AngleAxisd aa(estimate.q_b_c.conjugate() * T_b_c_true.rotation.normalized());
+  d.segment<3>(3) = aa.angle() * aa.axis();
+  d(6) = td_true_s - estimate.td_s;
+  return d;
+}
+
 void ScoreCamera(const Estimator& estimator, const Dataset& dataset, const std::vector<PosePair>& pairs,
                  CameraScore* score) {
   *score = CameraScore();
@@ -287,16 +299,8 @@ void ScoreCamera(const Estimator& estimator, const Dataset& dataset, const std::
   score->td_s = last.td_s;
   const std::optional<Calibration>& truth = dataset.truth.calibration;
   if (truth && truth->T_b_c && truth->td_s) {
-    const Eigen::Vector3d p_true = truth->T_b_c->translation;
-    const Eigen::Quaterniond q_true = truth->T_b_c->rotation.normalized();
-    // Errors in the estimate's tangent [dp (B); dphi (C); dtd], as its covariance.
     const auto errors = [&](const CameraCalibrationEstimate& e) {
-      Eigen::Matrix<double, 7, 1> d;
-      d.head<3>() = p_true - e.p_b_c;
-      const Eigen::AngleAxisd aa(e.q_b_c.conjugate() * q_true);
-      d.segment<3>(3) = aa.angle() * aa.axis();
-      d(6) = *truth->td_s - e.td_s;
-      return d;
+      return CameraCalibrationError(e, *truth->T_b_c, *truth->td_s);
     };
     const Eigen::Matrix<double, 7, 1> d = errors(last);
     score->T_b_c_position_error_m = d.head<3>().norm();

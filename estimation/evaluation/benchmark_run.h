@@ -103,6 +103,11 @@ struct BenchmarkRecord {
   nlohmann::ordered_json options;
 };
 
+// The error of a camera calibration estimate against the truth, in the estimate's
+// covariance tangent: [p_true - p (B); Log(q^-1 q_true) (C); td_true - td].
+Eigen::Matrix<double, 7, 1> CameraCalibrationError(const CameraCalibrationEstimate& estimate,
+                                                   const StoredTransform& T_b_c_true, double td_true_s);
+
 // Scores an estimator's camera calibration and markers against dataset.truth (calibration,
 // markers) into *score.
 // `pairs` are the run's estimate-reference pairs.
@@ -113,6 +118,8 @@ void ScoreCamera(const Estimator& estimator, const Dataset& dataset, const std::
 struct BenchmarkRun {
   BenchmarkRecord record;
   std::vector<StampedPose> trajectory;  // the estimate, for the TUM file
+  // The estimator's online camera calibration over time (empty when it has none).
+  std::vector<CameraCalibrationEstimate> camera_calibrations;
   std::vector<double> error_time_s;     // time since the start of the reference
   std::vector<double> error_m;          // unaligned position error (the thesis's plot)
 };

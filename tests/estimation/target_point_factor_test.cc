@@ -7,6 +7,8 @@
 #include <memory>
 #include <random>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -178,46 +180,74 @@ TEST(TargetPointFactorTest, TheCorrectionComposesOnTheInterpolatedPose) {
             1.0);  // and the correction does move the pixels
 }
 
-TEST(TargetPointFactorTest, MarkerVariantsMatchTheGeneralFactorAndCheckNumerically) {
-  // The online variants hold the intrinsics (and, fixed, the marker pose): their residuals
-  // must equal the general factor's with the same values (T_w_m = T_w_r T_r_t), and their
-  // Jacobians pass the same numerical check.
+// The online variants hold the intrinsics (and, fixed, the marker pose) and differentiate
+// analytically: their residuals must equal the general (autodiff) factor's with the same
+// values (T_w_m = T_w_r T_r_t), and their tangent Jacobians pass the numerical check, on a
+// short bracket (10 ms, the slerp angle 4 mrad) and a wide one (0.5 s, 0.19 rad) where the
+// SO(3) Jacobians of the slerp are far from the identity, with an IMU correction that moves
+// in rotation and position.
+struct Bracket {
+  double t_a, t_b, stamp_minus_t_a, td;
+};
+
+class MarkerVariantTest : public ::testing::TestWithParam<Bracket> {};
+
+TEST_P(MarkerVariantTest, MatchesTheGeneralFactorAndChecksNumerically) {
+  const Bracket bracket = GetParam();
   const Scene scene;
   PoseManifold pose;
   TargetPointsMeasurement m;
-  m.t_stamp_minus_t_a_s = 0.004;
-  m.t_b_minus_t_a_s = 0.01;
+  m.t_stamp_minus_t_a_s = bracket.stamp_minus_t_a;
+  m.t_b_minus_t_a_s = bracket.t_b - bracket.t_a;
   m.p_t = {Eigen::Vector3d(0.1, 0.05, 0.0), Eigen::Vector3d(0.15, 0.02, 0.0),
            Eigen::Vector3d(0.12, 0.09, 0.0)};
   m.pixels = {Eigen::Vector2d(320, 240), Eigen::Vector2d(330, 250), Eigen::Vector2d(310, 235)};
   m.sigma_px = 0.5;
   m.correction_s0 = 0.3;
+  m.correction_q0 = QuaternionExp<double>(Eigen::Vector3d(0.002, -0.001, 0.003));
   m.correction_p0 = Eigen::Vector3d(0.001, -0.002, 0.0005);
   m.correction_w_rate = Eigen::Vector3d(0.003, 0.0, -0.002);
+  m.correction_p_rate = Eigen::Vector3d(-0.002, 0.001, 0.004);
   Blocks blocks;
-  Fill(scene, 0.5, 0.51, 0.002, &blocks);
+  Fill(scene, bracket.t_a, bracket.t_b, bracket.td, &blocks);
   const Rigid3d T_w_m = scene.T_w_r * scene.T_r_t;
   double m_block[kPoseSize];
   SetPoseBlock(T_w_m, m_block);
   std::unique_ptr<ceres::CostFunction> general(MakeTargetPointsFactor(m));
   std::unique_ptr<ceres::CostFunction> free_marker(MakeMarkerPointsFactor(m, scene.camera));
   std::unique_ptr<ceres::CostFunction> fixed_marker(MakeMarkerPointsFactor(m, scene.camera, T_w_m));
-  Eigen::VectorXd r_general(6), r_free(6), r_fixed(6);
+  Eigen::VectorXd r_general(6), r_free(6), r_fixed(6), r_free_jac(6);
   ASSERT_TRUE(general->Evaluate(blocks.list, r_general.data(), nullptr));
   const double* free_blocks[5] = {blocks.a, blocks.b, blocks.T_b_c, &blocks.td, m_block};
   ASSERT_TRUE(free_marker->Evaluate(free_blocks, r_free.data(), nullptr));
   ASSERT_TRUE(fixed_marker->Evaluate(free_blocks, r_fixed.data(), nullptr));
+  // Residuals in whitened pixels; the paths differ by round-off only.
   EXPECT_LT((r_general - r_free).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT((r_general - r_fixed).cwiseAbs().maxCoeff(), 1e-9);
+  // The Jacobian path computes the residuals its own way: the same to round-off.
+  std::vector<double> scratch(6 * kPoseSize * 5);
+  double* jac[5] = {scratch.data(), scratch.data() + 6 * kPoseSize, scratch.data() + 12 * kPoseSize,
+                    scratch.data() + 18 * kPoseSize, scratch.data() + 24 * kPoseSize};
+  ASSERT_TRUE(free_marker->Evaluate(free_blocks, r_free_jac.data(), jac));
+  EXPECT_LT((r_general - r_free_jac).cwiseAbs().maxCoeff(), 1e-9);
+  // Central differences with h = 1e-6 on residuals of order 100: about 1e-7 relative.
   const JacobianCheck free_check =
       CheckJacobians(*free_marker, {&pose, &pose, &pose, nullptr, &pose}, free_blocks);
   ASSERT_TRUE(free_check.evaluated) << free_check.log;
-  EXPECT_LT(free_check.max_relative_error, 1e-5);
+  EXPECT_LT(free_check.max_relative_error, 1e-5) << free_check.log;
   const JacobianCheck fixed_check =
       CheckJacobians(*fixed_marker, {&pose, &pose, &pose, nullptr}, free_blocks);
   ASSERT_TRUE(fixed_check.evaluated) << fixed_check.log;
-  EXPECT_LT(fixed_check.max_relative_error, 1e-5);
+  EXPECT_LT(fixed_check.max_relative_error, 1e-5) << fixed_check.log;
 }
+
+INSTANTIATE_TEST_SUITE_P(Brackets, MarkerVariantTest,
+                         ::testing::Values(Bracket{0.5, 0.51, 0.004, 0.002}, Bracket{0.3, 0.8, 0.2, 0.01},
+                                           Bracket{0.3, 0.8, 0.49, 0.02}),
+                         [](const ::testing::TestParamInfo<Bracket>& info) {
+                           return std::string(info.index == 0 ? "short" : "wide_") +
+                                  (info.index == 0 ? "" : std::to_string(info.index));
+                         });
 
 TEST(TargetPointFactorTest, APointBehindTheCameraFailsTheEvaluation) {
   Scene scene;

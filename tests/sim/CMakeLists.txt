@@ -50,6 +50,10 @@ freedog_add_test(sim_crawl_footsteps_test
 freedog_add_test(sim_body_oscillation_test
   SOURCES body_oscillation_test.cc
   DEPS freedog::sim)
+
+freedog_add_test(sim_motion_sequence_test
+  SOURCES motion_sequence_test.cc
+  DEPS freedog::sim)
 # The camera renderer (datasets/sim/render/) and the scenarios that use it alone.
 freedog_add_test(sim_camera_renderer_test
   SOURCES camera_renderer_test.cc

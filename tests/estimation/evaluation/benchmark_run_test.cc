@@ -5,8 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -128,6 +132,68 @@ TEST(BenchmarkReportTest, JsonAndMarkdownCarryTheFigures) {
   WriteErrorPlot(Example(4.0, 1), "example_1", {runs.front()}, png.string());
   EXPECT_GT(std::filesystem::file_size(png), 1000u);
   std::filesystem::remove(png);
+}
+
+TEST(BenchmarkReportTest, CameraCalibrationCsvHasARowPerEstimateAndTheTruthErrors) {
+  Dataset d = Example(2.0, 1);
+  StoredTransform T_b_c;
+  T_b_c.translation = Eigen::Vector3d(0.1, 0.0, 0.05);
+  T_b_c.rotation = Eigen::Quaterniond::Identity();
+  Calibration truth;
+  truth.T_b_c = T_b_c;
+  truth.td_s = -0.06;
+  d.truth.calibration = truth;
+  CameraCalibrationEstimate a, b;
+  a.t_ns = d.joints.front().t_ns + 500000000;  // 0.5 s in
+  a.p_b_c = Eigen::Vector3d(0.1, 0.003, 0.05);  // 3 mm off
+  a.td_s = -0.05;                               // 10 ms off
+  a.extrinsic_held = true;
+  b = a;
+  b.t_ns += 1000000000;
+  b.q_b_c = Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitZ()));
+  b.covariance.setIdentity();
+  b.covariance *= 4e-6;  // sigma 2 mm (2 mrad, 2 ms)
+  b.td_held = true;
+  const std::filesystem::path csv =
+      std::filesystem::temp_directory_path() / ("freedog_camera_" + std::to_string(::getpid()) + ".csv");
+  WriteCameraCalibrationCsv(d, {a, b}, csv.string());
+  std::ifstream in(csv);
+  std::string header, row_a, row_b, extra;
+  std::getline(in, header);
+  std::getline(in, row_a);
+  std::getline(in, row_b);
+  EXPECT_FALSE(std::getline(in, extra));
+  std::filesystem::remove(csv);
+  EXPECT_EQ(header,
+            "t_s,x,y,z,qx,qy,qz,qw,td_s,sigma_x,sigma_y,sigma_z,sigma_rx,sigma_ry,sigma_rz,sigma_td,"
+            "extrinsic_held,td_held,position_error_m,rotation_error_rad,td_error_s");
+  const auto fields = [](const std::string& row) {
+    std::vector<std::string> out;
+    std::stringstream stream(row);
+    std::string f;
+    while (std::getline(stream, f, ',')) out.push_back(f);
+    if (!row.empty() && row.back() == ',') out.push_back("");
+    return out;
+  };
+  const std::vector<std::string> fa = fields(row_a), fb = fields(row_b);
+  ASSERT_EQ(fa.size(), 21u) << row_a;
+  ASSERT_EQ(fb.size(), 21u) << row_b;
+  EXPECT_EQ(fa[0], "0.500000");  // seconds since the first joint sample
+  EXPECT_EQ(fb[0], "1.500000");
+  EXPECT_DOUBLE_EQ(std::stod(fa[2]), 0.003);
+  EXPECT_DOUBLE_EQ(std::stod(fa[8]), -0.05);
+  // Unknown covariance: empty sigma fields; a known one: its square roots.
+  for (int k = 9; k < 16; ++k) {
+    EXPECT_EQ(fa[k], "") << k;
+    EXPECT_NEAR(std::stod(fb[k]), 0.002, 1e-15) << k;
+  }
+  EXPECT_EQ(fa[16] + fa[17], "10");  // extrinsic held, td not
+  EXPECT_EQ(fb[16] + fb[17], "11");
+  // Against the truth: 3 mm, no rotation, 10 ms; then 3 mm, 0.01 rad, 10 ms.
+  EXPECT_NEAR(std::stod(fa[18]), 0.003, 1e-12);
+  EXPECT_NEAR(std::stod(fa[19]), 0.0, 1e-12);
+  EXPECT_NEAR(std::stod(fa[20]), 0.01, 1e-12);
+  EXPECT_NEAR(std::stod(fb[19]), 0.01, 1e-12);
 }
 
 }  // namespace
