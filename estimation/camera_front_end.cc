@@ -118,14 +118,11 @@ void CameraFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* he
   for (const std::string& family : map_->apriltag_families) {
     AprilTagDetectorOptions o;
     o.tag_size = map_->apriltag_size_m;
-    if (family == AprilTagFamilyName(AprilTagFamily::kTag36h11)) {
-      o.family = AprilTagFamily::kTag36h11;
-    } else if (family == AprilTagFamilyName(AprilTagFamily::kTagStandard41h12)) {
-      o.family = AprilTagFamily::kTagStandard41h12;
-    } else {
+    const std::optional<AprilTagFamily> f = AprilTagFamilyFromName(family);
+    if (!f)
       throw std::invalid_argument("camera front end: markers.yaml names an unknown AprilTag family '" +
                                   family + "'");
-    }
+    o.family = *f;
     detectors_.push_back(std::make_unique<AprilTagDetector>(o));
   }
   if (detectors_.empty())

@@ -19,6 +19,13 @@ std::string AprilTagFamilyName(AprilTagFamily family) {
   return family == AprilTagFamily::kTag36h11 ? "tag36h11" : "tagStandard41h12";
 }
 
+std::optional<AprilTagFamily> AprilTagFamilyFromName(const std::string& name) {
+  for (AprilTagFamily f : {AprilTagFamily::kTag36h11, AprilTagFamily::kTagStandard41h12}) {
+    if (name == AprilTagFamilyName(f)) return f;
+  }
+  return std::nullopt;
+}
+
 bool AprilTagDetectorOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& what) {
     if (error) *error = "AprilTagDetectorOptions: " + what;

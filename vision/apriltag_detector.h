@@ -12,6 +12,7 @@
 #define FREEDOG_VISION_APRILTAG_DETECTOR_H_
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@ enum class AprilTagFamily { kTag36h11, kTagStandard41h12 };
 
 // "tag36h11", "tagStandard41h12".
 std::string AprilTagFamilyName(AprilTagFamily family);
+// The inverse; std::nullopt for any other name.
+std::optional<AprilTagFamily> AprilTagFamilyFromName(const std::string& name);
 
 struct AprilTagDetectorOptions {
   AprilTagFamily family = AprilTagFamily::kTag36h11;

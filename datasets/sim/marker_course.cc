@@ -6,6 +6,7 @@
 
 #include "datasets/random_stream.h"
 #include "kinematics/rotation.h"
+#include "vision/apriltag_detector.h"
 
 namespace freedog {
 namespace {
@@ -135,6 +136,9 @@ MarkerCourse MakeMarkerCourse(const SimSceneOptions& o) {
       {2.0 * L + 1.75 * arc, 2.0 * L + 1.35 * arc, true}  // box 2: outside the last bend, seen in it
   };
   int next_id = 0;
+  course.kind = o.marker_kind;
+  const bool tags = o.marker_kind != "color_band";
+  if (tags) course.tag_size_m = o.marker_tag_size_m;
   auto add_plate = [&](const ColorBandMarker& m, int box, int face, bool duplicate) {
     PlacedMarker placed;
     placed.id = m.id;
@@ -142,7 +146,15 @@ MarkerCourse MakeMarkerCourse(const SimSceneOptions& o) {
     placed.T_w_m = FacePose(course.boxes[box], face);
     placed.duplicate = duplicate;
     course.markers.push_back(placed);
-    course.plates.push_back(MakeColorBandPlate(m, placed.T_w_m));
+    if (tags) {
+      // The pattern includes the family's outer white ring; a fifth of the side more of white.
+      const AprilTagFamily family = *AprilTagFamilyFromName(o.marker_kind);  // checked by IsValid
+      course.plates.push_back(MakeCellPatternPlate(AprilTagCells(family, m.id),
+                                                   o.marker_tag_size_m / AprilTagBorderWidthCells(family),
+                                                   placed.T_w_m, 0.2 * o.marker_tag_size_m));
+    } else {
+      course.plates.push_back(MakeColorBandPlate(m, placed.T_w_m));
+    }
   };
   for (int k = 0; k < o.marker_boxes; ++k) {
     const Layout& l = layouts[k];
@@ -186,11 +198,16 @@ MarkerCourse MakeMarkerCourse(const SimSceneOptions& o) {
 
 MarkerMap TrueMarkerMap(const MarkerCourse& course) {
   MarkerMap map;
-  map.color_band_library = course.library;
+  if (course.kind == "color_band") {
+    map.color_band_library = course.library;
+  } else {
+    map.apriltag_families = {course.kind};
+    map.apriltag_size_m = course.tag_size_m;
+  }
   for (const PlacedMarker& m : course.markers) {
     if (m.duplicate) continue;
     MapLandmark l;
-    l.family = "color_band";
+    l.family = course.kind;
     l.id = m.id;
     l.T_w_m.translation = m.T_w_m.t;
     l.T_w_m.rotation = m.T_w_m.q.normalized();
@@ -218,13 +235,20 @@ MarkerMap SurveyedMarkerMap(const MarkerCourse& course, uint64_t seed, double po
 std::vector<MarkerTruth> MarkerCourseTruths(const MarkerCourse& course, const PinholeRadtand& camera,
                                             int image_width, int image_height, const Rigid3d& T_w_c,
                                             double margin_px, double max_view_angle) {
-  std::vector<ColorBandMarker> markers;
+  std::vector<int> ids;
+  std::vector<std::vector<Eigen::Vector3d>> corners;
   std::vector<Rigid3d> poses;
+  const double h = 0.5 * course.tag_size_m;
   for (const PlacedMarker& m : course.markers) {
-    markers.push_back(*course.library.FindById(m.id));
+    ids.push_back(m.id);
+    // A tag's square top-left, top-right, bottom-right, bottom-left (x right, y up).
+    corners.push_back(
+        course.kind == "color_band"
+            ? course.library.FindById(m.id)->Corners()
+            : std::vector<Eigen::Vector3d>{{-h, h, 0.0}, {h, h, 0.0}, {h, -h, 0.0}, {-h, -h, 0.0}});
     poses.push_back(m.T_w_m);
   }
-  return ComputeMarkerTruths(markers, poses, course.boxes, camera, image_width, image_height, margin_px,
+  return ComputeMarkerTruths(ids, corners, poses, course.boxes, camera, image_width, image_height, margin_px,
                              max_view_angle, T_w_c);
 }
 

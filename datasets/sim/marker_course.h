@@ -18,11 +18,14 @@
 //          markers (MarkerCourseDistractors).
 //
 // The marker frame M is that of vision/color_band_marker.h (x along the row, y up, z out of
-// the face), which is also the plate frame of MakeColorBandPlate.
+// the face), which is also the plate frame of MakeColorBandPlate. With marker_kind an
+// AprilTag family the faces carry tags of the same ids instead (vision/apriltag_detector.h's
+// frame, the same convention), and the maps name the family and the tag size.
 #ifndef FREEDOG_DATASETS_SIM_MARKER_COURSE_H_
 #define FREEDOG_DATASETS_SIM_MARKER_COURSE_H_
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -53,7 +56,11 @@ struct PlacedMarker {
 };
 
 struct MarkerCourse {
-  // The markers printed (ids 0.., band sizes from the options), T_marker_object identity.
+  // "color_band" or the AprilTag family printed (SimSceneOptions::marker_kind).
+  std::string kind = "color_band";
+  double tag_size_m = 0.0;  // the tags' detection-square side [m] (tags only)
+  // The coloured-band markers printed (ids 0.., band sizes from the options), T_marker_object
+  // identity; with tags the same ids, their bands unused.
   ColorBandMarkerLibrary library;
   std::vector<RenderBox> boxes;
   std::vector<PlacedMarker> markers;  // the mapped ones first, the duplicate (if any) last
@@ -63,8 +70,8 @@ struct MarkerCourse {
 // The layout; a deterministic function of the options (no draw).
 MarkerCourse MakeMarkerCourse(const SimSceneOptions& options);
 
-// truth/markers.yaml: the library and every mapped marker's true pose (sigmas 0); the
-// duplicate print is not a landmark (it shares marker 0's id).
+// truth/markers.yaml: the library (or the AprilTag family and size) and every mapped
+// marker's true pose (sigmas 0); the duplicate print is not a landmark (it shares marker 0's id).
 MarkerMap TrueMarkerMap(const MarkerCourse& course);
 // markers.yaml: the library and the poses as surveyed: the truth perturbed by a draw from
 // the seed's "marker_survey" stream, translation by N(0, position_sigma) per axis of W and

@@ -224,15 +224,30 @@ std::vector<MarkerTruth> ComputeMarkerTruths(const std::vector<ColorBandMarker>&
                                              const std::vector<RenderBox>& boxes, const PinholeRadtand& cam,
                                              int image_width, int image_height, double margin_px,
                                              double max_view_angle, const Rigid3d& T_w_c) {
+  std::vector<int> ids;
+  std::vector<std::vector<Eigen::Vector3d>> corners;
+  for (const ColorBandMarker& m : markers) {
+    ids.push_back(m.id);
+    corners.push_back(m.Corners());
+  }
+  return ComputeMarkerTruths(ids, corners, T_w_markers, boxes, cam, image_width, image_height, margin_px,
+                             max_view_angle, T_w_c);
+}
+
+std::vector<MarkerTruth> ComputeMarkerTruths(const std::vector<int>& ids,
+                                             const std::vector<std::vector<Eigen::Vector3d>>& corners_m,
+                                             const std::vector<Rigid3d>& T_w_markers,
+                                             const std::vector<RenderBox>& boxes, const PinholeRadtand& cam,
+                                             int image_width, int image_height, double margin_px,
+                                             double max_view_angle, const Rigid3d& T_w_c) {
   const Rigid3d T_c_w = T_w_c.Inverse();
   const double w = image_width, h = image_height, m = margin_px;
   std::vector<MarkerTruth> out;
-  for (size_t i = 0; i < markers.size(); ++i) {
-    const ColorBandMarker& marker = markers[i];
+  for (size_t i = 0; i < ids.size(); ++i) {
     MarkerTruth t;
-    t.id = marker.id;
+    t.id = ids[i];
     t.T_c_marker = T_c_w * T_w_markers[i];
-    const std::vector<Eigen::Vector3d> corners = marker.Corners();
+    const std::vector<Eigen::Vector3d>& corners = corners_m[i];
     t.in_front = true;
     bool inside = true, unoccluded = true;
     for (const Eigen::Vector3d& p_m : corners) {
@@ -256,7 +271,7 @@ std::vector<MarkerTruth> ComputeMarkerTruths(const std::vector<ColorBandMarker>&
     t.view_angle = std::acos(std::clamp(-normal_c.dot(to_marker), -1.0, 1.0));
     if (t.in_front) {
       t.height_px = 1e9;
-      for (size_t b = 0; b < marker.bands.size(); ++b) {
+      for (size_t b = 0; 4 * b + 3 < t.corners.size(); ++b) {
         const cv::Point2f* c = &t.corners[4 * b];
         t.height_px = std::min<double>(t.height_px, std::min(cv::norm(c[0] - c[3]), cv::norm(c[1] - c[2])));
       }

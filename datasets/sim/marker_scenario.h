@@ -88,11 +88,11 @@ struct MarkerBoxesOptions {
 struct MarkerTruth {
   int id = -1;
   Rigid3d T_c_marker;
-  std::vector<cv::Point2f> corners;  // projected ColorBandMarker::Corners() [px]
+  std::vector<cv::Point2f> corners;  // projected corners (ColorBandMarker::Corners(), a tag's 4) [px]
   bool in_front = false;             // all corners in front of the camera
   bool fully_visible = false;        // see MarkerBoxesOptions
   bool any_corner_in_image = false;
-  double height_px = 0.0;   // shortest projected band height [px]
+  double height_px = 0.0;   // shortest projected band height (tag side) [px]
   double view_angle = 0.0;  // between the marker normal and the ray to it [rad]
 };
 
@@ -101,6 +101,15 @@ struct MarkerTruth {
 // the image, no segment from the camera to a corner passes through one of `boxes`, and it
 // faces the camera within max_view_angle [rad].
 std::vector<MarkerTruth> ComputeMarkerTruths(const std::vector<ColorBandMarker>& markers,
+                                             const std::vector<Rigid3d>& T_w_markers,
+                                             const std::vector<RenderBox>& boxes,
+                                             const PinholeRadtand& camera, int image_width, int image_height,
+                                             double margin_px, double max_view_angle, const Rigid3d& T_w_c);
+// The same for any planar markers: marker i has id ids[i] and corners corners_m[i] in its
+// frame, four per quadrilateral (a band, a tag's square), height_px the shortest projected
+// side of any of them.
+std::vector<MarkerTruth> ComputeMarkerTruths(const std::vector<int>& ids,
+                                             const std::vector<std::vector<Eigen::Vector3d>>& corners_m,
                                              const std::vector<Rigid3d>& T_w_markers,
                                              const std::vector<RenderBox>& boxes,
                                              const PinholeRadtand& camera, int image_width, int image_height,

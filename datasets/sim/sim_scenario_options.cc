@@ -246,6 +246,10 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
           "scene=markers: band height [m] (default 0.09)");
   v.Field("scene.marker_distractors", scene.marker_distractors,
           "scene=markers: saturated ground patches where no marker is in view (default 4)");
+  v.Field("scene.marker_kind", scene.marker_kind,
+          "scene=markers: color_band, tag36h11 or tagStandard41h12 (default color_band)");
+  v.Field("scene.marker_tag_size", scene.marker_tag_size_m,
+          "scene=markers: AprilTag detection-square side [m] (default 0.09)");
   v.Field("markers.duplicate", scene.marker_duplicate,
           "scene=markers: a second print of marker 0 on its own box, in no map (default false)");
   v.Field("mocap_chessboard", mocap_chessboard, "track the chessboard with mocap (object chessboard)");
@@ -438,11 +442,24 @@ SimScenarioOptions ScenarioPreset(const std::string& name) {
     // Legs, IMU and markers: the trot steered round the marker course (marker_course.h: a
     // 4.51 m stadium of 1 m straights and 0.4 m bends) past five coloured-band markers on three
     // boxes outside it, seen by the USB camera on its boom; markers.yaml holds the surveyed
-    // map, truth/markers.yaml the true one. 54 s, 5.5 m (1.2 laps, back past box 0 at the
+    // map, truth/markers.yaml the true one. 54 s of trot, 5.5 m (1.2 laps, back past box 0 at the
     // end); seeds 0 and 1: a mapped marker fully in view for 34 s, the detector finding one in
     // 510 and 508 of 811 frames (63 %), none for 17 s on the far side; about 20 s to simulate.
+    // First, 9 s standing in front of box 0 with the body wiggling about every axis (the
+    // calibration motion of §5.2.2): the trot turns about the vertical only, which leaves the
+    // camera's height in the body unobservable (hand-eye from rotation about one axis); roll
+    // and pitch of 0.12 rad see it. Periods apart so that the axes decorrelate; amplitudes a
+    // third of what the legs reach. prelude=none for the walk alone.
     options.motion = "trot";
     options.trot.cycles = 106;
+    options.prelude = "oscillation";
+    options.oscillation.duration_s = 8.0;
+    options.oscillation.settle_s = 0.5;
+    options.oscillation.ramp_s = 1.0;
+    options.oscillation.amplitude_m = Eigen::Vector3d(0.01, 0.01, 0.015);
+    options.oscillation.period_s = Eigen::Vector3d(2.3, 2.9, 1.7);
+    options.oscillation.amplitude_rad = Eigen::Vector3d(0.12, 0.12, 0.15);
+    options.oscillation.angular_period_s = Eigen::Vector3d(2.0, 2.6, 3.2);
     options.steering = "line";
     SetCameraPreset(&options, "usb", nullptr);
     options.scene.kind = "markers";

@@ -5,6 +5,7 @@
 
 #include "datasets/random_stream.h"
 #include "datasets/sim/marker_course.h"
+#include "vision/apriltag_detector.h"
 
 namespace freedog {
 
@@ -34,6 +35,18 @@ bool SimSceneOptions::IsValid(std::string* error) const {
     return fail("marker boxes: clearance >= 0.25 m, positive sizes");
   if (!(marker_band_width_m > 0.0) || !(marker_band_height_m > 0.0))
     return fail("marker bands: positive sizes");
+  if (marker_kind != "color_band") {
+    const std::optional<AprilTagFamily> family = AprilTagFamilyFromName(marker_kind);
+    if (!family)
+      return fail("marker_kind must be color_band, tag36h11 or tagStandard41h12, not '" + marker_kind + "'");
+    // The printed pattern (the family's full width) and the white margin of marker_course.cc.
+    const double side =
+        marker_tag_size_m *
+        (AprilTagCells(*family, 0).cols / static_cast<double>(AprilTagBorderWidthCells(*family)) + 0.4);
+    if (!(marker_tag_size_m > 0.0) || !(side <= std::min(marker_box_size_m, marker_box_height_m)))
+      return fail("marker_tag_size: the printed tag (" + std::to_string(side) +
+                  " m with its margin) must fit on a box face");
+  }
   // The plate (5 band widths and the band height, 1 cm of paper around) fits on a face.
   if (5.0 * marker_band_width_m + 0.02 > marker_box_size_m ||
       marker_band_height_m + 0.02 > marker_box_height_m)

@@ -73,6 +73,11 @@ struct SimSceneOptions {
   bool marker_duplicate = false;
   // Saturated ground patches in the band colours along the stretch without markers.
   int marker_distractors = 4;
+  // What is printed on the faces: "color_band" (the bands above) or an AprilTag family
+  // ("tag36h11", "tagStandard41h12", ids 0..), tags of marker_tag_size_m (the detection
+  // square's side, vision/apriltag_detector.h) with a white margin of a fifth of it.
+  std::string marker_kind = "color_band";
+  double marker_tag_size_m = 0.09;
 
   bool IsValid(std::string* error) const;
 };

@@ -10,7 +10,7 @@
 // BM_FusedLegImuRun/window_nodes:<n> (DENSE_SCHUR). The machine is shared: read the _median
 // rows, never single figures.
 //
-// BM_FusedLegImuMarkersRun: fused_leg_imu_markers on marker_walk seed 0 (54 s, 811 frames,
+// BM_FusedLegImuMarkersRun: fused_leg_imu_markers on marker_walk seed 0 (63 s, 946 frames,
 // simulated once with its images in memory): the markers are detected once up front
 // (ColorBandDetector on the decoded frames; detect_ms_p50/_p99 per frame) and handed to the
 // estimator through EstimatorSetup::frame_detections, so realtime_factor and the solve

@@ -16,8 +16,9 @@ namespace freedog {
 namespace {
 
 TEST(FusedMarkersTest, ShortMarkerWalkBeatsTheLegsAndMovesTheCalibrationTowardsTheTruth) {
-  // 13 s: 0.5 s standing, 12 s of trot along the first straight and into the first bend
-  // (box 0's markers in view most of the way), with the budget lifted (a test, not a timing).
+  // 22 s: the preset's 9-s wiggle in front of box 0, then 0.5 s standing and 12 s of trot
+  // along the first straight and into the first bend (box 0's markers in view most of the
+  // way), with the budget lifted (a test, not a timing).
   SimScenarioOptions options = ScenarioPreset("marker_walk");
   options.trot.cycles = 24;
   const RobotModel robot = RobotModel::LittleDog();
@@ -43,16 +44,17 @@ TEST(FusedMarkersTest, ShortMarkerWalkBeatsTheLegsAndMovesTheCalibrationTowardsT
   const BenchmarkRecord legs = run("fused_leg_imu");
   const BenchmarkRecord markers = run("fused_leg_imu_markers");
   ASSERT_TRUE(markers.camera.reported);
-  // Measured, seeds 3 / 8: final 3.6 / 3.9 mm against the legs' 7.6 / 9.7; td 0.36 / 0.49
-  // ms off; T_b_c 3.2 / 5.2 mm (from 19.7) and 1.6 / 1.8 mrad; markers in view 11.7 / 11.6 s.
+  // Measured, seeds 3 / 8: final 3.6 / 3.9 mm against the legs' 19.9 / 18.6; td 0.52 / 0.24
+  // ms off; T_b_c 1.1 / 2.6 mm (from 19.7) and 1.3 / 1.8 mrad; markers in view 19.6 / 18.9 s.
   // The markers bound the error the legs accumulate: under 1 cm at the end (the issue's
   // bound for the long walk) and below the legs' own.
   EXPECT_LT(markers.final_error_m, 0.01);
   EXPECT_LT(markers.final_error_m, legs.final_error_m);
   // The calibration moves towards the truth: td to a few ms (it is well excited), T_b_c's
-  // translation to under half its starting error.
+  // translation to under a quarter of its starting error (the wiggle sees every direction
+  // of it; twice the worst of the two seeds).
   EXPECT_LT(markers.camera.td_error_s, 0.005);
-  EXPECT_LT(markers.camera.T_b_c_position_error_m, 0.5 * start_error_m);
+  EXPECT_LT(markers.camera.T_b_c_position_error_m, 0.25 * start_error_m);
   EXPECT_LT(markers.camera.T_b_c_rotation_error_rad,
             0.5 * std::sqrt(0.02 * 0.02 + 0.02 * 0.02 + 0.015 * 0.015));
   EXPECT_GT(markers.camera.seconds_with_markers, 5.0);

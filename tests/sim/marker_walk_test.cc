@@ -13,6 +13,8 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -24,6 +26,7 @@
 #include "datasets/sim/simulation.h"
 #include "kinematics/robot_model.h"
 #include "kinematics/rotation.h"
+#include "vision/apriltag_detector.h"
 #include "vision/color_band_detector.h"
 
 namespace freedog {
@@ -182,9 +185,55 @@ TEST(MarkerCourse, DetectorFindsAMarkerWhereTheTruthSaysItIsFullyVisible) {
   EXPECT_EQ(found, static_cast<int>(visible.size()));
 }
 
+TEST(MarkerCourse, AprilTagCourseDetectsEachTagWhereTheTruthSaysAndMapsTheFamily) {
+  // scene.marker_kind=tag36h11: the same boxes and faces with tags of 9 cm; libapriltag finds
+  // every fully visible one, its four corners within a pixel of the projected truth (at
+  // 1.1 m a tag spans 30 px: a pixel is 3 mm of it), and the maps name the family and size.
+  SimSceneOptions o = MarkerScene(true);
+  o.marker_kind = "tag36h11";
+  std::string error;
+  ASSERT_TRUE(o.IsValid(&error)) << error;
+  const MarkerCourse course = MakeMarkerCourse(o);
+  ASSERT_EQ(course.plates.size(), course.markers.size());
+  const MarkerMap truth = TrueMarkerMap(course);
+  EXPECT_TRUE(truth.color_band_library.markers.empty());
+  ASSERT_EQ(truth.apriltag_families, std::vector<std::string>{"tag36h11"});
+  EXPECT_EQ(truth.apriltag_size_m, o.marker_tag_size_m);
+  ASSERT_EQ(truth.landmarks.size(), 5u);  // the duplicate is in no map
+  for (const MapLandmark& l : truth.landmarks) EXPECT_EQ(l.family, "tag36h11");
+
+  const PinholeRadtand camera = SimCamera::IntrinsicsFor(640, 480);
+  const Rigid3d T_w_c = CameraOnCourse(o, 0.5);
+  std::map<int, const MarkerTruth*> visible;
+  const std::vector<MarkerTruth> truths = MarkerCourseTruths(course, camera, 640, 480, T_w_c);
+  for (const MarkerTruth& t : truths) {
+    if (t.fully_visible) visible[t.id] = &t;
+  }
+  ASSERT_FALSE(visible.empty());
+  const cv::Mat image = CameraRenderer(camera).Render(MakeSimScene(o, Rigid3d(), 0), T_w_c);
+  AprilTagDetectorOptions tag_options;
+  tag_options.tag_size = o.marker_tag_size_m;
+  const std::vector<MarkerDetection> detections = AprilTagDetector(tag_options).Detect(image);
+  int found = 0;
+  for (const MarkerDetection& d : detections) {
+    ASSERT_TRUE(visible.count(d.id)) << "detected tag " << d.id << " which is not fully visible";
+    const MarkerTruth& t = *visible[d.id];
+    ASSERT_EQ(d.corners.size(), 4u);
+    ASSERT_EQ(t.corners.size(), 4u);
+    for (size_t i = 0; i < 4; ++i) EXPECT_LT(cv::norm(d.corners[i] - t.corners[i]), 1.0) << d.id << " " << i;
+    ++found;
+  }
+  EXPECT_EQ(found, static_cast<int>(visible.size()));
+  // A tag that does not fit on a box face is refused.
+  o.marker_tag_size_m = 0.12;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("marker_tag_size"), std::string::npos) << error;
+}
+
 TEST(MarkerWalk, ShortRunWritesTheSurveyedAndTrueMaps) {
   SimScenarioOptions options = ScenarioPreset("marker_walk");
   options.trot.cycles = 4;
+  options.prelude = "none";  // the maps are what is tested
   options.camera_options.image_width = 160;
   options.camera_options.image_height = 120;
   const uint64_t seed = 3;
