@@ -2,7 +2,7 @@
 
 #include <utility>
 
-#include <ceres/autodiff_cost_function.h>
+#include <ceres/sized_cost_function.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
@@ -69,6 +69,104 @@ class ImuResidualFunctor {
   Eigen::Matrix<double, 15, 15> sqrt_information_;
 };
 
+// The factor with analytic Jacobians (Forster et al. 2017, Appendix; the SO(3) Jacobians of
+// Sola et al., "A micro Lie theory", 2018): autodiff with 32-wide Jets was the largest cost
+// of the window's Jacobian evaluation (bench_estimator). With right perturbations on the
+// PoseManifold tangents (p + dp, R Exp(dtheta)), a = p_j - p_i - v_i dt - g dt^2 / 2,
+// b = v_j - v_i - g dt, E = dR_c^T R_i^T R_j (so r_phi = Log E) and dR_c = dR Exp(J_g dbg):
+//   r_p:   dp_i -R_i^T, dtheta_i [R_i^T a]x, v_i -R_i^T dt, bg_i -dp_dbg, ba_i -dp_dba, dp_j R_i^T
+//   r_phi: dtheta_i -Jr^-1(r_phi) R_j^T R_i, dtheta_j Jr^-1(r_phi),
+//          bg_i -Jr^-1(r_phi) E^T Jr(J_g dbg) J_g
+//   r_v:   dtheta_i [R_i^T b]x, v_i -R_i^T, bg_i -dv_dbg, ba_i -dv_dba, v_j R_i^T
+//   r_bg, r_ba: -I on block i's biases, I on block j's.
+// The pose columns are returned in ambient form through PoseManifold's MinusJacobian (as the
+// marker factor does), so the pose blocks must carry PoseManifold, as the window's do.
+class ImuCost final
+    : public ceres::SizedCostFunction<15, kPoseSize, kSpeedBiasSize, kPoseSize, kSpeedBiasSize> {
+ public:
+  ImuCost(std::shared_ptr<const ImuPreintegration> preintegration,
+          const Eigen::Matrix<double, 15, 15>& sqrt_information)
+      : functor_(preintegration, sqrt_information),
+        pre_(std::move(preintegration)),
+        sqrt_information_(sqrt_information) {}
+
+  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
+    Eigen::Matrix<double, 15, 1> r;
+    functor_.Unwhitened(x[0], x[1], x[2], x[3], r.data());
+    Eigen::Map<Eigen::Matrix<double, 15, 1>> whitened(residuals);
+    whitened = sqrt_information_ * r;
+    if (!jacobians) return true;
+    using Mat3 = Eigen::Matrix3d;
+    const Eigen::Map<const Eigen::Vector3d> p_i(x[0]), p_j(x[2]), v_i(x[1]), v_j(x[3]);
+    const Eigen::Map<const Eigen::Vector3d> bg_i(x[1] + 3);
+    const Mat3 R_i = PoseRotation(x[0]).toRotationMatrix();
+    const Mat3 R_j = PoseRotation(x[2]).toRotationMatrix();
+    const double dt = pre_->sum_dt();
+    const Eigen::Vector3d g = GravityW<double>();
+    const Eigen::Vector3d a = p_j - p_i - v_i * dt - 0.5 * dt * dt * g;
+    const Eigen::Vector3d b = v_j - v_i - g * dt;
+    const Eigen::Vector3d gyro_correction = pre_->dR_dbg() * (bg_i - pre_->linearization_gyro_bias());
+    const Mat3 R_c = (pre_->delta_q() * QuaternionExp<double>(gyro_correction)).toRotationMatrix();  // dR_c
+    const Mat3 E = R_c.transpose() * R_i.transpose() * R_j;
+    const Mat3 Jr_inv = RightJacobianInverseSO3<double>(Eigen::Vector3d(r.segment<3>(kImuDphi)));
+    const Mat3 R_i_T = R_i.transpose();
+
+    // Tangent Jacobians of the unwhitened residual, 15 x 6 (poses) and 15 x 9 (speed, biases).
+    Eigen::Matrix<double, 15, 6> J_pose_i = Eigen::Matrix<double, 15, 6>::Zero();
+    Eigen::Matrix<double, 15, 6> J_pose_j = Eigen::Matrix<double, 15, 6>::Zero();
+    Eigen::Matrix<double, 15, 9> J_sb_i = Eigen::Matrix<double, 15, 9>::Zero();
+    Eigen::Matrix<double, 15, 9> J_sb_j = Eigen::Matrix<double, 15, 9>::Zero();
+    J_pose_i.block<3, 3>(kImuDp, 0) = -R_i_T;
+    J_pose_i.block<3, 3>(kImuDp, 3) = Hat<double>(Eigen::Vector3d(R_i_T * a));
+    J_pose_i.block<3, 3>(kImuDphi, 3) = -Jr_inv * R_j.transpose() * R_i;
+    J_pose_i.block<3, 3>(kImuDv, 3) = Hat<double>(Eigen::Vector3d(R_i_T * b));
+    J_pose_j.block<3, 3>(kImuDp, 0) = R_i_T;
+    J_pose_j.block<3, 3>(kImuDphi, 3) = Jr_inv;
+    J_sb_i.block<3, 3>(kImuDp, 0) = -R_i_T * dt;
+    J_sb_i.block<3, 3>(kImuDp, 3) = -pre_->dp_dbg();
+    J_sb_i.block<3, 3>(kImuDp, 6) = -pre_->dp_dba();
+    J_sb_i.block<3, 3>(kImuDphi, 3) =
+        -Jr_inv * E.transpose() * RightJacobianSO3<double>(gyro_correction) * pre_->dR_dbg();
+    J_sb_i.block<3, 3>(kImuDv, 0) = -R_i_T;
+    J_sb_i.block<3, 3>(kImuDv, 3) = -pre_->dv_dbg();
+    J_sb_i.block<3, 3>(kImuDv, 6) = -pre_->dv_dba();
+    J_sb_i.block<3, 3>(kImuDbg, 3) = -Mat3::Identity();
+    J_sb_i.block<3, 3>(kImuDba, 6) = -Mat3::Identity();
+    J_sb_j.block<3, 3>(kImuDv, 0) = R_i_T;
+    J_sb_j.block<3, 3>(kImuDbg, 3) = Mat3::Identity();
+    J_sb_j.block<3, 3>(kImuDba, 6) = Mat3::Identity();
+
+    const PoseManifold manifold;
+    using RowMajor15x7 = Eigen::Matrix<double, 15, kPoseSize, Eigen::RowMajor>;
+    using RowMajor15x9 = Eigen::Matrix<double, 15, kSpeedBiasSize, Eigen::RowMajor>;
+    Eigen::Matrix<double, 6, kPoseSize, Eigen::RowMajor> minus;
+    if (jacobians[0]) {
+      manifold.MinusJacobian(x[0], minus.data());
+      Eigen::Map<RowMajor15x7> J(jacobians[0]);
+      J = sqrt_information_ * J_pose_i * minus;
+    }
+    if (jacobians[1]) {
+      Eigen::Map<RowMajor15x9> J(jacobians[1]);
+      J = sqrt_information_ * J_sb_i;
+    }
+    if (jacobians[2]) {
+      manifold.MinusJacobian(x[2], minus.data());
+      Eigen::Map<RowMajor15x7> J(jacobians[2]);
+      J = sqrt_information_ * J_pose_j * minus;
+    }
+    if (jacobians[3]) {
+      Eigen::Map<RowMajor15x9> J(jacobians[3]);
+      J = sqrt_information_ * J_sb_j;
+    }
+    return true;
+  }
+
+ private:
+  ImuResidualFunctor functor_;
+  std::shared_ptr<const ImuPreintegration> pre_;
+  Eigen::Matrix<double, 15, 15> sqrt_information_;
+};
+
 }  // namespace
 
 Eigen::Matrix<double, 15, 15> ImuSqrtInformation(const ImuPreintegration& preintegration) {
@@ -92,9 +190,7 @@ Eigen::Matrix<double, 15, 1> ImuResidual(const ImuPreintegration& preintegration
 
 ceres::CostFunction* MakeImuFactor(std::shared_ptr<const ImuPreintegration> preintegration) {
   const Eigen::Matrix<double, 15, 15> sqrt_information = ImuSqrtInformation(*preintegration);
-  return new ceres::AutoDiffCostFunction<ImuResidualFunctor, 15, kPoseSize, kSpeedBiasSize, kPoseSize,
-                                         kSpeedBiasSize>(
-      new ImuResidualFunctor(std::move(preintegration), sqrt_information));
+  return new ImuCost(std::move(preintegration), sqrt_information);
 }
 
 }  // namespace freedog
