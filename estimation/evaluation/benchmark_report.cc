@@ -105,6 +105,18 @@ nlohmann::ordered_json RecordJson(const BenchmarkRecord& r) {
     camera["marker_position_error_max_m"] = JsonNumber(c.marker_position_error_max_m);
     camera["marker_position_error_median_m"] = JsonNumber(c.marker_position_error_median_m);
     camera["marker_rotation_error_max_rad"] = JsonNumber(c.marker_rotation_error_max_rad);
+    nlohmann::ordered_json marker_errors = nlohmann::ordered_json::array();
+    for (const MarkerError& e : c.marker_errors) {
+      nlohmann::ordered_json m;
+      m["family"] = e.family;
+      m["id"] = e.id;
+      m["observations"] = e.observations;
+      m["position_error_m"] = JsonNumber(e.position_error_m);
+      m["rotation_error_rad"] = JsonNumber(e.rotation_error_rad);
+      m["position_nees"] = JsonNumber(e.position_nees);
+      marker_errors.push_back(m);
+    }
+    camera["marker_errors"] = marker_errors;
     out["camera"] = camera;
   }
   out["rejected"] = r.health.rejected;

@@ -333,9 +333,21 @@ void ScoreCamera(const Estimator& estimator, const Dataset& dataset, const std::
       if (m.surveyed || m.observations == 0 || !dataset.truth.markers) continue;
       const MapLandmark* t = dataset.truth.markers->Find(m.family, m.id);
       if (!t) continue;
-      position_errors.push_back((t->T_w_m.translation - m.p_w_m).norm());
-      rotation_max = std::max(
-          rotation_max, Eigen::AngleAxisd(m.q_w_m.conjugate() * t->T_w_m.rotation.normalized()).angle());
+      MarkerError e;
+      e.family = m.family;
+      e.id = m.id;
+      e.observations = m.observations;
+      const Eigen::Vector3d dp = t->T_w_m.translation - m.p_w_m;
+      e.position_error_m = dp.norm();
+      e.rotation_error_rad = Eigen::AngleAxisd(m.q_w_m.conjugate() * t->T_w_m.rotation.normalized()).angle();
+      const Eigen::Matrix3d P = m.covariance.topLeftCorner<3, 3>();
+      if (P.allFinite()) {
+        const Eigen::LDLT<Eigen::Matrix3d> ldlt(P);
+        if (ldlt.info() == Eigen::Success && ldlt.isPositive()) e.position_nees = dp.dot(ldlt.solve(dp));
+      }
+      score->marker_errors.push_back(e);
+      position_errors.push_back(e.position_error_m);
+      rotation_max = std::max(rotation_max, e.rotation_error_rad);
     }
     score->markers_scored = position_errors.size();
     if (!position_errors.empty()) {

@@ -40,6 +40,16 @@ struct SlipScore {
 // An online camera calibration and marker map against the dataset's truth (estimators that
 // report them): the final estimate, its errors (NaN without truth) and its NEES, and the
 // first time after which the errors stayed within the convergence bounds.
+// An estimated (not surveyed) marker against truth/markers.yaml.
+struct MarkerError {
+  std::string family;
+  int id = -1;
+  size_t observations = 0;
+  double position_error_m = std::nan("");
+  double rotation_error_rad = std::nan("");
+  double position_nees = std::nan("");  // 3-dof, with the estimate's position covariance
+};
+
 struct CameraScore {
   bool reported = false;
   Eigen::Vector3d p_b_c = Eigen::Vector3d::Zero();
@@ -61,6 +71,7 @@ struct CameraScore {
   double marker_position_error_max_m = std::nan("");
   double marker_position_error_median_m = std::nan("");
   double marker_rotation_error_max_rad = std::nan("");
+  std::vector<MarkerError> marker_errors;  // one per scored marker, in the estimator's order
 };
 
 // One row of results.json.

@@ -126,6 +126,22 @@ TEST(BenchmarkReportTest, JsonAndMarkdownCarryTheFigures) {
       std::string::npos)
       << with_camera;
   EXPECT_NE(ResultsJson({camera}).find("\"td_error_s\": 0.00037"), std::string::npos);
+  // Each scored marker is listed with its errors.
+  MarkerError marker;
+  marker.family = "color_band";
+  marker.id = 3;
+  marker.observations = 67;
+  marker.position_error_m = 0.0141;
+  marker.rotation_error_rad = 0.0012;
+  marker.position_nees = 3.6;
+  camera.camera.marker_errors = {marker};
+  const nlohmann::json parsed = nlohmann::json::parse(ResultsJson({camera}));
+  const nlohmann::json& listed = parsed["records"][0]["camera"]["marker_errors"];
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0]["id"], 3);
+  EXPECT_EQ(listed[0]["observations"], 67);
+  EXPECT_DOUBLE_EQ(listed[0]["position_error_m"].get<double>(), 0.0141);
+  EXPECT_DOUBLE_EQ(listed[0]["position_nees"].get<double>(), 3.6);
 
   const std::filesystem::path png =
       std::filesystem::temp_directory_path() / ("freedog_bench_plot_" + std::to_string(::getpid()) + ".png");
