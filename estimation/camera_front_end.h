@@ -68,7 +68,10 @@ struct CameraFrontEndOptions {
   // motion within the exposure, and the survey's errors, which repeat on every image of a
   // marker. marker_walk seeds 0-4 (T_b_c NEES, 7 dof / error RMS while markers are in view):
   // 0.5 px 64 / 6.2 mm, 1.0 px 26 / 4.9 mm, 1.5 px 21 / 4.9 mm, 2.0 px 16 / 4.8 mm, where
-  // the excitation test holds T_b_c through every window of the walk.
+  // the excitation test holds T_b_c through every window of the walk. With the walk's
+  // wiggle first (seeds 0-9, T_b_c error as well): 1.0 px 24 / 3.8 mm / 2.6 mm, 1.5 px
+  // 13 / 4.2 / 2.4, 2.0 px 10 / 4.3 / 2.3: a larger sigma buys a truer covariance with a
+  // larger error while markers are in view.
   double corner_sigma_px = 1.0;
   // Cauchy loss per image at loss_scale * sqrt(2N) (N corners): an image with every corner at
   // loss_scale sigma is where down-weighting starts.
