@@ -18,7 +18,8 @@
 // settings, and every record's effective estimator options.
 //
 // Writes DIR/<dataset>/<estimator>.tum (TUM trajectories), DIR/<dataset>/<estimator>.camera.csv
-// (the online camera calibration over time, for the estimators that make one),
+// (the online camera calibration over time, for the estimators that make one; with the true
+// calibration also <estimator>.camera.png, its errors against time),
 // DIR/<dataset>/error.png (error against time, distance travelled, foot in flight),
 // DIR/results.json and DIR/results.md.
 // Every input is read and every estimator name checked before anything is written, so a
@@ -201,6 +202,11 @@ std::string WriteOutputs(const std::string& out, const std::vector<NamedDataset>
       if (!run.camera_calibrations.empty()) {
         WriteCameraCalibrationCsv(d.dataset, run.camera_calibrations,
                                   (folder / (run.record.estimator + ".camera.csv")).string());
+        const std::optional<Calibration>& truth = d.dataset.truth.calibration;
+        if (plots && truth && truth->T_b_c && truth->td_s) {
+          WriteCameraCalibrationPlot(d.dataset, d.name + " " + run.record.estimator, run.camera_calibrations,
+                                     (folder / (run.record.estimator + ".camera.png")).string());
+        }
       }
     }
     if (plots) WriteErrorPlot(d.dataset, d.name, runs_by_dataset[d.name], (folder / "error.png").string());

@@ -244,8 +244,8 @@ void WriteCameraCalibrationCsv(const Dataset& dataset, const std::vector<CameraC
     char t[32];
     std::snprintf(t, sizeof(t), "%.6f", 1e-9 * static_cast<double>(e.t_ns - t0));
     text += t;
-    for (double v : {e.p_b_c.x(), e.p_b_c.y(), e.p_b_c.z(), e.q_b_c.x(), e.q_b_c.y(), e.q_b_c.z(), e.q_b_c.w(),
-                     e.td_s})
+    for (double v :
+         {e.p_b_c.x(), e.p_b_c.y(), e.p_b_c.z(), e.q_b_c.x(), e.q_b_c.y(), e.q_b_c.z(), e.q_b_c.w(), e.td_s})
       text += "," + FormatDouble(v);
     for (int k = 0; k < 7; ++k) {
       const double variance = e.covariance(k, k);
@@ -262,6 +262,56 @@ void WriteCameraCalibrationCsv(const Dataset& dataset, const std::vector<CameraC
     text += "\n";
   }
   WriteTextFileAtomically(text, path);
+}
+
+void WriteCameraCalibrationPlot(const Dataset& dataset, const std::string& title,
+                                const std::vector<CameraCalibrationEstimate>& history,
+                                const std::string& path) {
+  const std::optional<Calibration>& truth = dataset.truth.calibration;
+  if (history.empty() || !truth || !truth->T_b_c || !truth->td_s)
+    throw std::invalid_argument(
+        "WriteCameraCalibrationPlot: needs a calibration history and the true calibration");
+  const int64_t t0 = dataset.joints.empty() ? history.front().t_ns : dataset.joints.front().t_ns;
+  // One panel per quantity, from 0 to three times its target (the start, far off, is clipped)
+  // with the target drawn across it.
+  struct Quantity {
+    const char* label;
+    double target;
+    double scale;  // from the error's unit to the label's
+    int row;       // of the tangent error [dp; dphi; dtd]
+  };
+  const Quantity quantities[3] = {{"T_b_c translation error (mm)", 3.0, 1e3, 0},
+                                  {"T_b_c rotation error (deg)", 0.3, 180.0 / M_PI, 3},
+                                  {"td error (ms)", 2.0, 1e3, 6}};
+  std::vector<PlotPanel> panels;
+  for (const Quantity& q : quantities) {
+    PlotPanel panel;
+    panel.y_label = q.label;
+    panel.y_min = 0.0;
+    panel.y_max = 3.0 * q.target;
+    PlotSeries error, target, held;
+    error.label = "error";
+    target.label = "target";
+    held.label = q.row == 6 ? "held (td)" : "held (T_b_c)";
+    held.steps = true;
+    for (const CameraCalibrationEstimate& e : history) {
+      const double t = 1e-9 * static_cast<double>(e.t_ns - t0);
+      const Eigen::Matrix<double, 7, 1> d = CameraCalibrationError(e, *truth->T_b_c, *truth->td_s);
+      const double value = q.row == 6 ? std::abs(d(6)) : d.segment<3>(q.row).norm();
+      error.x.push_back(t);
+      error.y.push_back(q.scale * value);
+      held.x.push_back(t);
+      held.y.push_back((q.row == 6 ? e.td_held : e.extrinsic_held) ? 0.2 * q.target : 0.0);
+    }
+    target.x = {error.x.front(), error.x.back()};
+    target.y = {q.target, q.target};
+    panel.series = {error, target, held};
+    panels.push_back(std::move(panel));
+  }
+  LinePlotOptions options;
+  options.title = title + ": camera calibration error (held: the raised step)";
+  options.panel_height_px = 220;
+  WriteLinePlotPng(panels, options, path);
 }
 
 void WriteErrorPlot(const Dataset& dataset, const std::string& dataset_name,

@@ -46,6 +46,15 @@ std::string ResultsMarkdown(const std::vector<BenchmarkRecord>& records);
 void WriteCameraCalibrationCsv(const Dataset& dataset, const std::vector<CameraCalibrationEstimate>& history,
                                const std::string& path);
 
+// The online camera calibration against time for one run, when the dataset has the true
+// calibration: T_b_c's translation error (mm) and rotation error (deg), td's error (ms), and
+// whether T_b_c and td were held by the excitation test. Throws std::invalid_argument for an
+// empty history or a dataset without the truth, std::runtime_error when the PNG cannot be
+// written.
+void WriteCameraCalibrationPlot(const Dataset& dataset, const std::string& title,
+                                const std::vector<CameraCalibrationEstimate>& history,
+                                const std::string& path);
+
 // Fig. 4.5 of the thesis for one dataset: tracking error against time for every estimator,
 // distance travelled, and which foot is in flight (from the dataset's truth contacts when
 // present, otherwise that panel is left out).

@@ -160,7 +160,7 @@ TEST(BenchmarkReportTest, CameraCalibrationCsvHasARowPerEstimateAndTheTruthError
   truth.td_s = -0.06;
   d.truth.calibration = truth;
   CameraCalibrationEstimate a, b;
-  a.t_ns = d.joints.front().t_ns + 500000000;  // 0.5 s in
+  a.t_ns = d.joints.front().t_ns + 500000000;   // 0.5 s in
   a.p_b_c = Eigen::Vector3d(0.1, 0.003, 0.05);  // 3 mm off
   a.td_s = -0.05;                               // 10 ms off
   a.extrinsic_held = true;
@@ -210,6 +210,15 @@ TEST(BenchmarkReportTest, CameraCalibrationCsvHasARowPerEstimateAndTheTruthError
   EXPECT_NEAR(std::stod(fa[19]), 0.0, 1e-12);
   EXPECT_NEAR(std::stod(fa[20]), 0.01, 1e-12);
   EXPECT_NEAR(std::stod(fb[19]), 0.01, 1e-12);
+
+  // The plot beside it: written with the truth, refused without.
+  const std::filesystem::path png = csv.string() + ".png";
+  WriteCameraCalibrationPlot(d, "example", {a, b}, png.string());
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  std::filesystem::remove(png);
+  d.truth.calibration.reset();
+  EXPECT_THROW(WriteCameraCalibrationPlot(d, "example", {a, b}, png.string()), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(png));
 }
 
 }  // namespace
