@@ -137,27 +137,23 @@ class ImuCost final
     J_sb_j.block<3, 3>(kImuDba, 6) = Mat3::Identity();
 
     const PoseManifold manifold;
-    using RowMajor15x7 = Eigen::Matrix<double, 15, kPoseSize, Eigen::RowMajor>;
-    using RowMajor15x9 = Eigen::Matrix<double, 15, kSpeedBiasSize, Eigen::RowMajor>;
-    Eigen::Matrix<double, 6, kPoseSize, Eigen::RowMajor> minus;
-    if (jacobians[0]) {
-      manifold.MinusJacobian(x[0], minus.data());
-      Eigen::Map<RowMajor15x7> J(jacobians[0]);
-      J = sqrt_information_ * J_pose_i * minus;
-    }
-    if (jacobians[1]) {
-      Eigen::Map<RowMajor15x9> J(jacobians[1]);
-      J = sqrt_information_ * J_sb_i;
-    }
-    if (jacobians[2]) {
-      manifold.MinusJacobian(x[2], minus.data());
-      Eigen::Map<RowMajor15x7> J(jacobians[2]);
-      J = sqrt_information_ * J_pose_j * minus;
-    }
-    if (jacobians[3]) {
-      Eigen::Map<RowMajor15x9> J(jacobians[3]);
-      J = sqrt_information_ * J_sb_j;
-    }
+    // Whitened; the pose columns in ambient form.
+    const auto pose_out = [&](int k, const Eigen::Matrix<double, 15, 6>& J_tangent) {
+      if (!jacobians[k]) return;
+      Eigen::Matrix<double, 6, kPoseSize, Eigen::RowMajor> minus;
+      manifold.MinusJacobian(x[k], minus.data());
+      Eigen::Map<Eigen::Matrix<double, 15, kPoseSize, Eigen::RowMajor>> J(jacobians[k]);
+      J = sqrt_information_ * J_tangent * minus;
+    };
+    const auto speed_bias_out = [&](int k, const Eigen::Matrix<double, 15, 9>& J_sb) {
+      if (!jacobians[k]) return;
+      Eigen::Map<Eigen::Matrix<double, 15, kSpeedBiasSize, Eigen::RowMajor>> J(jacobians[k]);
+      J = sqrt_information_ * J_sb;
+    };
+    pose_out(0, J_pose_i);
+    speed_bias_out(1, J_sb_i);
+    pose_out(2, J_pose_j);
+    speed_bias_out(3, J_sb_j);
     return true;
   }
 
