@@ -83,22 +83,8 @@ CameraFrontEnd::CameraFrontEnd(const CameraFrontEndOptions& options) : options_(
 
 void CameraFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* health) {
   health_note_ = health;
-  health_ = Health();
-  calibrations_.clear();
-  marker_estimates_.clear();
-  detection_times_s_.clear();
-  observation_times_.clear();
-  landmarks_.clear();
-  pending_.clear();
+  run_ = Run();
   detectors_.clear();
-  newest_stamp_ns_.reset();
-  nodes_since_test_ = nodes_since_covariance_ = 0;
-  last_kept_calibration_ns_ = 0;
-  newest_slot_ = false;
-  recent_information_.clear();
-  extrinsic_held_ = td_held_ = false;
-  extrinsic_held_directions_ = 0;
-  hold_factor_ = -1;
   if (!options_.enabled) return;
   const Calibration& cal = setup.calibration;
   if (!cal.camera || !cal.T_b_c || !cal.td_s)
@@ -153,7 +139,7 @@ void CameraFrontEnd::Initialize(const EstimatorSetup& setup, EstimatorHealth* he
       l->id = m.id;
       SetPoseBlock(Rigid3d(m.T_w_m.rotation.normalized(), m.T_w_m.translation), l->pose.data());
       l->surveyed = true;
-      landmarks_.push_back(std::move(l));
+      run_.landmarks.push_back(std::move(l));
     }
   }
 }
@@ -172,11 +158,11 @@ void CameraFrontEnd::Start(SlidingWindowSmoother* smoother) {
   // Estimated until the first excitation test: held from the start, the first window's
   // observations would enter the marginal prior linearised at the starting values (2 cm, 3 deg
   // and 40 ms off), and td then crept back at 0.5 ms/s (CameraFrontEndTest's sway).
-  extrinsic_held_ = !options_.estimate_extrinsic;
-  td_held_ = !options_.estimate_td;
-  smoother->SetStaticBlockConstant(T_b_c_.data(), extrinsic_held_);
-  smoother->SetStaticBlockConstant(&td_s_, td_held_);
-  for (const auto& l : landmarks_) {
+  run_.extrinsic_held = !options_.estimate_extrinsic;
+  run_.td_held = !options_.estimate_td;
+  smoother->SetStaticBlockConstant(T_b_c_.data(), run_.extrinsic_held);
+  smoother->SetStaticBlockConstant(&td_s_, run_.td_held);
+  for (const auto& l : run_.landmarks) {
     const MapLandmark* m = map_->Find(l->family, l->id);
     smoother->AddStaticBlock(l->pose.data(), kPoseSize, &pose_manifold_);
     if (m->position_sigma_m > 0.0 && m->rotation_sigma_rad > 0.0) {
@@ -201,7 +187,7 @@ void CameraFrontEnd::AddFrame(const CameraFrame& frame) {
   const cv::Mat image = load_image_(frame);
   std::vector<MarkerDetection> detections;
   if (image.empty()) {
-    if (health_.unreadable++ == 0) Note("camera frame " + frame.file + " could not be read: skipped");
+    if (run_.health.unreadable++ == 0) Note("camera frame " + frame.file + " could not be read: skipped");
   } else {
     for (const auto& detector : detectors_) {
       std::vector<MarkerDetection> found = detector->Detect(image);
@@ -209,9 +195,9 @@ void CameraFrontEnd::AddFrame(const CameraFrame& frame) {
     }
   }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  health_.detection_time_s += elapsed;
-  if (!record_history_) detection_times_s_.clear();
-  detection_times_s_.push_back(elapsed);
+  run_.health.detection_time_s += elapsed;
+  if (!record_history_) run_.detection_times_s.clear();
+  run_.detection_times_s.push_back(elapsed);
   Queue(frame.t_ns, std::move(detections));
 }
 
@@ -222,26 +208,26 @@ void CameraFrontEnd::AddDetections(int64_t t_stamp_ns, std::vector<MarkerDetecti
 }
 
 bool CameraFrontEnd::IsStale(int64_t t_stamp_ns, const std::string& source) {
-  ++health_.frames;
-  if (newest_stamp_ns_ && t_stamp_ns <= *newest_stamp_ns_) {
-    if (health_.stale++ == 0)
+  ++run_.health.frames;
+  if (run_.newest_stamp_ns && t_stamp_ns <= *run_.newest_stamp_ns) {
+    if (run_.health.stale++ == 0)
       Note("camera frame " + source + " stamped " + Seconds(t_stamp_ns) +
            " is not newer than the newest frame: a re-delivered stale frame, dropped (later ones counted "
            "only)");
     return true;
   }
-  newest_stamp_ns_ = t_stamp_ns;
+  run_.newest_stamp_ns = t_stamp_ns;
   return false;
 }
 
 void CameraFrontEnd::Queue(int64_t t_stamp_ns, std::vector<MarkerDetection> detections) {
   if (detections.empty()) return;
-  ++health_.frames_with_markers;
-  pending_.push_back({t_stamp_ns, std::move(detections)});
+  ++run_.health.frames_with_markers;
+  run_.pending.push_back({t_stamp_ns, std::move(detections)});
 }
 
 CameraFrontEnd::Landmark* CameraFrontEnd::FindLandmark(const std::string& family, int id) {
-  for (const auto& l : landmarks_) {
+  for (const auto& l : run_.landmarks) {
     if (l->family == family && l->id == id) return l.get();
   }
   return nullptr;
@@ -255,18 +241,18 @@ const ceres::LossFunction* CameraFrontEnd::LossFor(int num_residuals) {
 
 void CameraFrontEnd::ObserveWindow(SlidingWindowSmoother* smoother) {
   if (!options_.enabled) return;
-  while (!pending_.empty()) {
-    const int64_t t_true = CameraTrueTimeNs(pending_.front().t_stamp_ns, td_s_);
+  while (!run_.pending.empty()) {
+    const int64_t t_true = CameraTrueTimeNs(run_.pending.front().t_stamp_ns, td_s_);
     if (t_true < smoother->oldest_t_ns()) {
-      if (health_.too_late++ == 0)
-        Note("camera frame stamped " + Seconds(pending_.front().t_stamp_ns) +
+      if (run_.health.too_late++ == 0)
+        Note("camera frame stamped " + Seconds(run_.pending.front().t_stamp_ns) +
              " arrived after its time left the window: dropped (later ones counted only)");
-      pending_.pop_front();
+      run_.pending.pop_front();
       continue;
     }
     if (t_true > smoother->newest().t_ns) break;  // waits for a later node
-    Observe(pending_.front(), smoother);
-    pending_.pop_front();
+    Observe(run_.pending.front(), smoother);
+    run_.pending.pop_front();
   }
 }
 
@@ -278,19 +264,19 @@ void CameraFrontEnd::Observe(const PendingFrame& frame, SlidingWindowSmoother* s
   MarkerPoseOptions pnp;
   pnp.corner_sigma_px = options_.corner_sigma_px;
   for (const MarkerDetection& d : frame.detections) {
-    ++health_.detections;
+    ++run_.health.detections;
     Landmark* l = FindLandmark(d.family, d.id);
     if (!l && options_.use_surveyed_poses && !map_->landmarks.empty() && !map_->Find(d.family, d.id)) {
       // A surveyed map that does not list the marker: estimated like any unknown one.
-      ++health_.unknown_ids;
+      ++run_.health.unknown_ids;
     }
     if (static_cast<int>(d.corners.size()) < options_.min_corners) {
-      ++health_.rejected_pnp;
+      ++run_.health.rejected_pnp;
       continue;
     }
     const MarkerPose pose = EstimateMarkerPose(d, camera_, pnp);
     if (!pose.ok || pose.rms_reprojection_px > options_.max_pnp_rms_px) {
-      ++health_.rejected_pnp;
+      ++run_.health.rejected_pnp;
       continue;
     }
     if (l) {
@@ -299,7 +285,7 @@ void CameraFrontEnd::Observe(const PendingFrame& frame, SlidingWindowSmoother* s
       const double dp = (predicted.t - pose.T_c_marker.t).norm();
       const double dr = RotationAngle(predicted.q, pose.T_c_marker.q);
       if (dp > options_.gate_position_m || dr > options_.gate_rotation_rad) {
-        if (health_.gated++ < 3)
+        if (run_.health.gated++ < 3)
           Note("marker " + d.family + " " + std::to_string(d.id) + " at " + Seconds(frame.t_stamp_ns) +
                " is " + std::to_string(dp) + " m / " + std::to_string(dr) +
                " rad from where the estimate puts it: gated out");
@@ -312,9 +298,9 @@ void CameraFrontEnd::Observe(const PendingFrame& frame, SlidingWindowSmoother* s
       created->id = d.id;
       SetPoseBlock(T_w_c * pose.T_c_marker, created->pose.data());
       l = created.get();
-      landmarks_.push_back(std::move(created));
+      run_.landmarks.push_back(std::move(created));
       smoother->AddStaticBlock(l->pose.data(), kPoseSize, &pose_manifold_);
-      ++health_.markers_initialised;
+      ++run_.health.markers_initialised;
     }
     TargetPointsMeasurement m;
     m.t_stamp_minus_t_a_s = 1e-9 * static_cast<double>(frame.t_stamp_ns - bracket->t_a_ns);
@@ -333,10 +319,10 @@ void CameraFrontEnd::Observe(const PendingFrame& frame, SlidingWindowSmoother* s
                           {bracket->pose_a, bracket->pose_b, T_b_c_.data(), &td_s_, l->pose.data()});
     }
     ++l->observations;
-    ++health_.observations;
-    if (observation_times_.empty() || observation_times_.back() != t_true) {
-      if (!record_history_) observation_times_.clear();
-      observation_times_.push_back(t_true);
+    ++run_.health.observations;
+    if (run_.observation_times.empty() || run_.observation_times.back() != t_true) {
+      if (!record_history_) run_.observation_times.clear();
+      run_.observation_times.push_back(t_true);
     }
   }
 }
@@ -352,7 +338,7 @@ void CameraFrontEnd::CorrectInsideBracket(const SlidingWindowSmoother::PoseBrack
   const int64_t t0 = std::clamp(t_true, bracket.t_a_ns + h, bracket.t_b_ns - h);
   const std::optional<std::vector<Rigid3d>> T = motion_(bracket.t_a_ns, {t0 - h, t0, t0 + h, bracket.t_b_ns});
   if (!T) {
-    ++health_.uncorrected;
+    ++run_.health.uncorrected;
     return;
   }
   const auto C = [&](int k, int64_t t) {
@@ -372,18 +358,18 @@ void CameraFrontEnd::CorrectInsideBracket(const SlidingWindowSmoother::PoseBrack
 void CameraFrontEnd::AfterSolve(int64_t t_ns, SlidingWindowSmoother* smoother) {
   if (!options_.enabled) return;
   if (options_.excitation_every_nodes > 0 && (options_.estimate_extrinsic || options_.estimate_td) &&
-      ++nodes_since_test_ >= options_.excitation_every_nodes) {
-    nodes_since_test_ = 0;
+      ++run_.nodes_since_test >= options_.excitation_every_nodes) {
+    run_.nodes_since_test = 0;
     if (const std::optional<Eigen::MatrixXd> window =
             smoother->RecentStaticInformation({T_b_c_.data(), &td_s_})) {
-      ++health_.excitation_tests;
+      ++run_.health.excitation_tests;
       // The disjoint windows of the horizon carry independent information: it adds.
-      recent_information_.emplace_back(t_ns, *window);
-      while (1e-9 * static_cast<double>(t_ns - recent_information_.front().first) >=
+      run_.recent_information.emplace_back(t_ns, *window);
+      while (1e-9 * static_cast<double>(t_ns - run_.recent_information.front().first) >=
              options_.excitation_horizon_s - 1e-6)
-        recent_information_.pop_front();
+        run_.recent_information.pop_front();
       Eigen::MatrixXd info = Eigen::MatrixXd::Zero(7, 7);
-      for (const auto& [t, w] : recent_information_) info += w;
+      for (const auto& [t, w] : run_.recent_information) info += w;
       Eigen::VectorXd sigma_extrinsic(6);
       sigma_extrinsic << Eigen::Vector3d::Constant(options_.excitation_position_sigma_m),
           Eigen::Vector3d::Constant(options_.excitation_rotation_sigma_rad);
@@ -403,39 +389,40 @@ void CameraFrontEnd::AfterSolve(int64_t t_ns, SlidingWindowSmoother* smoother) {
       int weak = 0;
       for (int i = 0; i < 6; ++i) weak += extrinsic.eigenvalues()(i) < 1.0 ? 1 : 0;
       if (!options_.estimate_extrinsic || !moved) weak = 6;
-      smoother->RemoveFactor(hold_factor_);
-      hold_factor_ = -1;
+      smoother->RemoveFactor(run_.hold_factor);
+      run_.hold_factor = -1;
       if (weak > 0 && weak < 6) {
         // Rows u_i^T D^-1 for the weak eigenvectors u_i (scaled coordinates), held to 1e-4 of
         // the excitation sigma: stiff, yet far from the solver's round-off.
         Matrix6d L = Matrix6d::Zero();
         for (int i = 0; i < weak; ++i)
           L.row(i) = (extrinsic.eigenvectors().col(i).cwiseQuotient(sigma_extrinsic)).transpose() * 1e4;
-        hold_factor_ = smoother->AddFactor(MakePosePriorFactor(PoseFromBlock(T_b_c_.data()), L), nullptr,
-                                           {T_b_c_.data()});
+        run_.hold_factor = smoother->AddFactor(MakePosePriorFactor(PoseFromBlock(T_b_c_.data()), L), nullptr,
+                                               {T_b_c_.data()});
       }
       const bool hold_extrinsic = weak == 6;
       const bool hold_td = !options_.estimate_td || !moved || lt < 1.0;
-      if (hold_extrinsic != extrinsic_held_ || weak != extrinsic_held_directions_ || hold_td != td_held_) {
+      if (hold_extrinsic != run_.extrinsic_held || weak != run_.extrinsic_held_directions ||
+          hold_td != run_.td_held) {
         Note(Seconds(t_ns) + ": camera calibration T_b_c " +
              (hold_extrinsic ? std::string("held")
               : weak > 0     ? std::to_string(weak) + " of 6 directions held"
                              : std::string("estimated")) +
              ", td " + (hold_td ? "held" : "estimated") + " (excitation test)");
       }
-      extrinsic_held_ = hold_extrinsic;
-      extrinsic_held_directions_ = weak;
-      td_held_ = hold_td;
-      if (extrinsic_held_) ++health_.extrinsic_held_tests;
-      if (weak > 0 && weak < 6) ++health_.extrinsic_partial_tests;
-      if (td_held_) ++health_.td_held_tests;
-      smoother->SetStaticBlockConstant(T_b_c_.data(), extrinsic_held_);
-      smoother->SetStaticBlockConstant(&td_s_, td_held_);
+      run_.extrinsic_held = hold_extrinsic;
+      run_.extrinsic_held_directions = weak;
+      run_.td_held = hold_td;
+      if (run_.extrinsic_held) ++run_.health.extrinsic_held_tests;
+      if (weak > 0 && weak < 6) ++run_.health.extrinsic_partial_tests;
+      if (run_.td_held) ++run_.health.td_held_tests;
+      smoother->SetStaticBlockConstant(T_b_c_.data(), run_.extrinsic_held);
+      smoother->SetStaticBlockConstant(&td_s_, run_.td_held);
     }
   }
   const bool covariance =
-      options_.covariance_every_nodes > 0 && ++nodes_since_covariance_ >= options_.covariance_every_nodes;
-  if (covariance) nodes_since_covariance_ = 0;
+      options_.covariance_every_nodes > 0 && ++run_.nodes_since_covariance >= options_.covariance_every_nodes;
+  if (covariance) run_.nodes_since_covariance = 0;
   RecordCalibration(t_ns, smoother, covariance);
 }
 
@@ -446,8 +433,8 @@ CameraCalibrationEstimate CameraFrontEnd::CurrentCalibration(int64_t t_ns) const
   e.p_b_c = T.t;
   e.q_b_c = T.q;
   e.td_s = td_s_;
-  e.extrinsic_held = extrinsic_held_;
-  e.td_held = td_held_;
+  e.extrinsic_held = run_.extrinsic_held;
+  e.td_held = run_.td_held;
   return e;
 }
 
@@ -462,7 +449,7 @@ void CameraFrontEnd::RecordCalibration(int64_t t_ns, SlidingWindowSmoother* smoo
     smoother->SetStaticBlockConstant(T_b_c_.data(), false);
     smoother->SetStaticBlockConstant(&td_s_, false);
     if (const std::optional<Eigen::MatrixXd> C =
-            smoother->StaticBlockCovariance({T_b_c_.data(), &td_s_}, {hold_factor_}))
+            smoother->StaticBlockCovariance({T_b_c_.data(), &td_s_}, {run_.hold_factor}))
       e.covariance = *C;
     smoother->SetStaticBlockConstant(T_b_c_.data(), held_e);
     smoother->SetStaticBlockConstant(&td_s_, held_t);
@@ -470,39 +457,40 @@ void CameraFrontEnd::RecordCalibration(int64_t t_ns, SlidingWindowSmoother* smoo
   // The history: an entry a second and at each covariance (kept), then the newest, which the
   // next calls replace until the next entry is due. Without history only the newest.
   if (!record_history_) {
-    calibrations_.assign(1, e);
+    run_.calibrations.assign(1, e);
     return;
   }
-  if (calibrations_.empty() || with_covariance || t_ns - last_kept_calibration_ns_ >= kCalibrationHistoryNs) {
-    if (newest_slot_) calibrations_.pop_back();
-    calibrations_.push_back(e);
-    last_kept_calibration_ns_ = t_ns;
-    newest_slot_ = false;
-  } else if (newest_slot_) {
-    calibrations_.back() = e;
+  if (run_.calibrations.empty() || with_covariance ||
+      t_ns - run_.last_kept_calibration_ns >= kCalibrationHistoryNs) {
+    if (run_.newest_slot) run_.calibrations.pop_back();
+    run_.calibrations.push_back(e);
+    run_.last_kept_calibration_ns = t_ns;
+    run_.newest_slot = false;
+  } else if (run_.newest_slot) {
+    run_.calibrations.back() = e;
   } else {
-    calibrations_.push_back(e);
-    newest_slot_ = true;
+    run_.calibrations.push_back(e);
+    run_.newest_slot = true;
   }
 }
 
 void CameraFrontEnd::ReleaseHolds(SlidingWindowSmoother* smoother) {
   if (!options_.enabled) return;
-  smoother->RemoveFactor(hold_factor_);
-  hold_factor_ = -1;
-  extrinsic_held_ = !options_.estimate_extrinsic;
-  td_held_ = !options_.estimate_td;
-  extrinsic_held_directions_ = 0;
-  smoother->SetStaticBlockConstant(T_b_c_.data(), extrinsic_held_);
-  smoother->SetStaticBlockConstant(&td_s_, td_held_);
+  smoother->RemoveFactor(run_.hold_factor);
+  run_.hold_factor = -1;
+  run_.extrinsic_held = !options_.estimate_extrinsic;
+  run_.td_held = !options_.estimate_td;
+  run_.extrinsic_held_directions = 0;
+  smoother->SetStaticBlockConstant(T_b_c_.data(), run_.extrinsic_held);
+  smoother->SetStaticBlockConstant(&td_s_, run_.td_held);
 }
 
 void CameraFrontEnd::Finish(int64_t t_ns, SlidingWindowSmoother* smoother) {
   if (!options_.enabled) return;
   RecordCalibration(t_ns, smoother, true);
-  marker_estimates_.clear();
+  run_.marker_estimates.clear();
   std::vector<const double*> free_blocks;
-  for (const auto& l : landmarks_) {
+  for (const auto& l : run_.landmarks) {
     MarkerEstimate m;
     m.family = l->family;
     m.id = l->id;
@@ -515,7 +503,7 @@ void CameraFrontEnd::Finish(int64_t t_ns, SlidingWindowSmoother* smoother) {
       if (const std::optional<Eigen::MatrixXd> C = smoother->StaticBlockCovariance({l->pose.data()}))
         m.covariance = *C;
     }
-    marker_estimates_.push_back(m);
+    run_.marker_estimates.push_back(m);
   }
 }
 

@@ -215,16 +215,16 @@ class CameraFrontEnd {
   // At the end: the final calibration and marker covariances.
   void Finish(int64_t t_ns, SlidingWindowSmoother* smoother);
 
-  const Health& health() const { return health_; }
-  const std::vector<CameraCalibrationEstimate>& calibrations() const { return calibrations_; }
-  const std::vector<MarkerEstimate>& markers() const { return marker_estimates_; }
+  const Health& health() const { return run_.health; }
+  const std::vector<CameraCalibrationEstimate>& calibrations() const { return run_.calibrations; }
+  const std::vector<MarkerEstimate>& markers() const { return run_.marker_estimates; }
   CameraCalibrationEstimate CurrentCalibration(int64_t t_ns) const;
   // True times of the images with at least one observation (recorded unless the estimator
   // keeps no history: record_history).
-  const std::vector<int64_t>& observation_times() const { return observation_times_; }
+  const std::vector<int64_t>& observation_times() const { return run_.observation_times; }
   void set_record_history(bool record) { record_history_ = record; }
   // Per-frame detection wall times [s] (image read included).
-  const std::vector<double>& detection_times_s() const { return detection_times_s_; }
+  const std::vector<double>& detection_times_s() const { return run_.detection_times_s; }
 
  private:
   struct Landmark {
@@ -268,25 +268,29 @@ class CameraFrontEnd {
   Eigen::Matrix<double, 6, 1> extrinsic_sigma_ = Eigen::Matrix<double, 6, 1>::Zero();
   double td_sigma_s_ = 0.0;
   PoseManifold pose_manifold_;
-  std::deque<std::unique_ptr<Landmark>> landmarks_;  // stable addresses
-  std::deque<PendingFrame> pending_;
-  std::optional<int64_t> newest_stamp_ns_;
   std::map<int, std::unique_ptr<ceres::LossFunction>> losses_;
-  int nodes_since_test_ = 0;
-  std::deque<std::pair<int64_t, Eigen::MatrixXd>> recent_information_;  // per tested window
-  int nodes_since_covariance_ = 0;
-  bool extrinsic_held_ = false;
-  int extrinsic_held_directions_ = 0;  // of T_b_c's 6, held by hold_factor_
-  int64_t hold_factor_ = -1;           // the smoother's id of the partial hold, -1: none
-  bool td_held_ = false;
-  Health health_;
-  std::vector<CameraCalibrationEstimate> calibrations_;
-  int64_t last_kept_calibration_ns_ = 0;
-  bool newest_slot_ = false;  // calibrations_.back() is the newest, not a kept entry
-  std::vector<MarkerEstimate> marker_estimates_;
-  std::vector<double> detection_times_s_;
-  std::vector<int64_t> observation_times_;
   bool record_history_ = true;
+  // What one run accumulates; Initialize starts a new one.
+  struct Run {
+    Health health;
+    std::deque<std::unique_ptr<Landmark>> landmarks;  // stable addresses
+    std::deque<PendingFrame> pending;
+    std::optional<int64_t> newest_stamp_ns;
+    int nodes_since_test = 0;
+    std::deque<std::pair<int64_t, Eigen::MatrixXd>> recent_information;  // per tested window
+    int nodes_since_covariance = 0;
+    bool extrinsic_held = false;
+    int extrinsic_held_directions = 0;  // of T_b_c's 6, held by hold_factor
+    int64_t hold_factor = -1;           // the smoother's id of the partial hold, -1: none
+    bool td_held = false;
+    std::vector<CameraCalibrationEstimate> calibrations;
+    int64_t last_kept_calibration_ns = 0;
+    bool newest_slot = false;  // calibrations.back() is the newest, not a kept entry
+    std::vector<MarkerEstimate> marker_estimates;
+    std::vector<double> detection_times_s;
+    std::vector<int64_t> observation_times;
+  };
+  Run run_;
 };
 
 }  // namespace freedog
