@@ -2,7 +2,7 @@
 // §5.2.2, BodyOscillation) and then the walk (TrotGait). The second motion's clock starts
 // where the first ends; steering and foothold feedback go to the motion that is playing.
 // The handover must be continuous: the first motion must end where the second starts (body
-// and feet within 1 mm, body level), which the constructor checks.
+// and feet within 1 mm, its orientation within 1 mrad), which the constructor checks.
 #ifndef FREEDOG_DATASETS_SIM_MOTION_SEQUENCE_H_
 #define FREEDOG_DATASETS_SIM_MOTION_SEQUENCE_H_
 

@@ -37,9 +37,6 @@ struct SlipScore {
   double recall = std::nan("");
 };
 
-// An online camera calibration and marker map against the dataset's truth (estimators that
-// report them): the final estimate, its errors (NaN without truth) and its NEES, and the
-// first time after which the errors stayed within the convergence bounds.
 // An estimated (not surveyed) marker against truth/markers.yaml.
 struct MarkerError {
   std::string family;
@@ -50,6 +47,9 @@ struct MarkerError {
   double position_nees = std::nan("");  // 3-dof, with the estimate's position covariance
 };
 
+// An online camera calibration and marker map against the dataset's truth (estimators that
+// report them): the final estimate, its errors (NaN without truth) and its NEES, and the
+// first time after which the errors stayed within the convergence bounds.
 struct CameraScore {
   bool reported = false;
   Eigen::Vector3d p_b_c = Eigen::Vector3d::Zero();
