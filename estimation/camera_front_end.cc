@@ -40,10 +40,6 @@ Rigid3d InterpolatedPose(const SlidingWindowSmoother::PoseBracket& b, int64_t t_
   return Interpolate(PoseFromBlock(b.pose_a), PoseFromBlock(b.pose_b), s);
 }
 
-double RotationAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return Eigen::AngleAxisd(a.conjugate() * b).angle();
-}
-
 // The information of rows [start, start + size) after the other rows are eliminated,
 // scaled by `sigma` (an eigenvalue >= 1: that direction resolved to sigma or better).
 Eigen::MatrixXd ScaledBlockInformation(const Eigen::MatrixXd& info, int start, int size,
@@ -196,6 +192,7 @@ void CameraFrontEnd::AddFrame(const CameraFrame& frame) {
   }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run_.health.detection_time_s += elapsed;
+  ++run_.health.frames_detected;
   if (!record_history_) run_.detection_times_s.clear();
   run_.detection_times_s.push_back(elapsed);
   Queue(frame.t_ns, std::move(detections));
@@ -283,7 +280,7 @@ void CameraFrontEnd::Observe(const PendingFrame& frame, SlidingWindowSmoother* s
       // The gate: where the estimate says the marker is, in the camera.
       const Rigid3d predicted = T_w_c.Inverse() * PoseFromBlock(l->pose.data());
       const double dp = (predicted.t - pose.T_c_marker.t).norm();
-      const double dr = RotationAngle(predicted.q, pose.T_c_marker.q);
+      const double dr = predicted.q.angularDistance(pose.T_c_marker.q);
       if (dp > options_.gate_position_m || dr > options_.gate_rotation_rad) {
         if (run_.health.gated++ < 3)
           Note("marker " + d.family + " " + std::to_string(d.id) + " at " + Seconds(frame.t_stamp_ns) +
@@ -382,7 +379,7 @@ void CameraFrontEnd::AfterSolve(int64_t t_ns, SlidingWindowSmoother* smoother) {
       if (const std::optional<NodeState> oldest = smoother->NodeAt(smoother->oldest_t_ns())) {
         const Rigid3d delta = oldest->T_w_b.Inverse() * smoother->newest().T_w_b;
         moved =
-            RotationAngle(Eigen::Quaterniond::Identity(), delta.q) >= options_.excitation_min_rotation_rad ||
+            Eigen::Quaterniond::Identity().angularDistance(delta.q) >= options_.excitation_min_rotation_rad ||
             delta.t.norm() >= options_.excitation_min_translation_m;
       }
       // T_b_c: the directions resolved are estimated, the others held along them alone.
@@ -441,9 +438,8 @@ CameraCalibrationEstimate CameraFrontEnd::CurrentCalibration(int64_t t_ns) const
 void CameraFrontEnd::RecordCalibration(int64_t t_ns, SlidingWindowSmoother* smoother, bool with_covariance) {
   CameraCalibrationEstimate e = CurrentCalibration(t_ns);
   if (with_covariance) {
-    // The covariance of what is estimated: a held block is computed with the other free (it
-    // keeps its information in the prior, so it is computed freed for the moment).
-    // (and without the partial hold, which is no information).
+    // The covariance of what is estimated: a held block keeps its information in the prior,
+    // so both are freed for the moment, and the partial hold (no information) is left out.
     const bool held_e = smoother->IsStaticBlockConstant(T_b_c_.data());
     const bool held_t = smoother->IsStaticBlockConstant(&td_s_);
     smoother->SetStaticBlockConstant(T_b_c_.data(), false);
@@ -489,7 +485,6 @@ void CameraFrontEnd::Finish(int64_t t_ns, SlidingWindowSmoother* smoother) {
   if (!options_.enabled) return;
   RecordCalibration(t_ns, smoother, true);
   run_.marker_estimates.clear();
-  std::vector<const double*> free_blocks;
   for (const auto& l : run_.landmarks) {
     MarkerEstimate m;
     m.family = l->family;

@@ -172,6 +172,7 @@ class CameraFrontEnd {
     size_t markers_initialised = 0;
     size_t uncorrected = 0;         // observations without the IMU's motion inside the bracket
     double detection_time_s = 0.0;  // total wall time of image read + detection
+    size_t frames_detected = 0;     // frames read and detected here (not handed detections)
     size_t excitation_tests = 0;
     size_t extrinsic_held_tests = 0;     // tests that held T_b_c entirely
     size_t extrinsic_partial_tests = 0;  // tests that held some of its directions

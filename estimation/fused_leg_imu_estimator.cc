@@ -300,9 +300,8 @@ void FusedLegImuEstimator::Finish() {
            << " gated out, " << c.rejected_pnp << " failed PnP, " << c.markers_initialised
            << " markers initialised; " << c.excitation_tests << " excitation tests (T_b_c held in "
            << c.extrinsic_held_tests << ", td in " << c.td_held_tests << "); detection "
-           << (camera_.detection_times_s().empty()
-                   ? 0.0
-                   : 1e3 * c.detection_time_s / static_cast<double>(camera_.detection_times_s().size()))
+           << (c.frames_detected == 0 ? 0.0
+                                      : 1e3 * c.detection_time_s / static_cast<double>(c.frames_detected))
            << " ms per frame";
     health_.notes.push_back(camera.str());
   }

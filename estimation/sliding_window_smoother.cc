@@ -185,13 +185,9 @@ const SlidingWindowSmoother::StaticBlock* SlidingWindowSmoother::FindStatic(cons
 }
 
 void SlidingWindowSmoother::SetStaticBlockConstant(const double* block, bool constant) {
-  for (StaticBlock& b : static_blocks_) {
-    if (b.block == block) {
-      b.constant = constant;
-      return;
-    }
-  }
-  throw std::invalid_argument("SlidingWindowSmoother::SetStaticBlockConstant: not a static block");
+  const StaticBlock* b = FindStatic(block);
+  if (!b) throw std::invalid_argument("SlidingWindowSmoother::SetStaticBlockConstant: not a static block");
+  const_cast<StaticBlock*>(b)->constant = constant;  // found in static_blocks_, which this owns
 }
 
 bool SlidingWindowSmoother::IsStaticBlockConstant(const double* block) const {

@@ -76,6 +76,19 @@ double Percentile(std::vector<double> v, double p) {
   return v[std::min(k, v.size() - 1)];
 }
 
+// One run of `estimator` over `d`, Initialize to Finish; its wall time [s].
+double TimedRun(FusedLegImuEstimator* estimator, const EstimatorSetup& setup, const Dataset& d) {
+  const auto start = std::chrono::steady_clock::now();
+  estimator->Initialize(setup);
+  DatasetReplay replay(d);
+  Measurement m;
+  while (replay.Next(&m)) estimator->Add(m);
+  estimator->Finish();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  benchmark::DoNotOptimize(estimator->trajectory().back().p);
+  return wall_s;
+}
+
 void RunFused(benchmark::State& state, const FusedLegImuOptions& options) {
   const Dataset& d = Walk();
   const double dataset_s = 1e-9 * static_cast<double>(d.joints.back().t_ns - d.joints.front().t_ns);
@@ -84,14 +97,7 @@ void RunFused(benchmark::State& state, const FusedLegImuOptions& options) {
   size_t hits = 0, solves = 0;
   for (auto _ : state) {
     FusedLegImuEstimator estimator(options);
-    const auto start = std::chrono::steady_clock::now();
-    estimator.Initialize(Setup());
-    DatasetReplay replay(d);
-    Measurement m;
-    while (replay.Next(&m)) estimator.Add(m);
-    estimator.Finish();
-    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    benchmark::DoNotOptimize(estimator.trajectory().back().p);
+    wall_s = TimedRun(&estimator, Setup(), d);
     solve_times = estimator.solve_times_s();
     hits = estimator.fused_health().solver_time_limit_hits;
     solves = estimator.fused_health().solves;
@@ -153,14 +159,7 @@ void BM_FusedLegImuMarkersRun(benchmark::State& state, bool camera) {
   size_t hits = 0, observations = 0;
   for (auto _ : state) {
     FusedLegImuEstimator estimator(options);
-    const auto t0 = std::chrono::steady_clock::now();
-    estimator.Initialize(setup);
-    DatasetReplay replay(d);
-    Measurement m;
-    while (replay.Next(&m)) estimator.Add(m);
-    estimator.Finish();
-    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    benchmark::DoNotOptimize(estimator.trajectory().back().p);
+    wall_s = TimedRun(&estimator, setup, d);
     solve_times = estimator.solve_times_s();
     hits = estimator.fused_health().solver_time_limit_hits;
     observations = estimator.camera().health().observations;

@@ -324,6 +324,29 @@ TEST(CameraFrontEndTest, UnsurveyedMarkersAreInitialisedAndEstimated) {
   }
 }
 
+TEST(CameraFrontEndTest, CountsTheFramesItDetectsWithoutAHistory) {
+  // Online (no history) the per-frame detection times keep the newest only, while the health
+  // counts every frame read and detected, which the estimator's "ms per frame" divides by.
+  Scene scene;
+  CameraFrontEnd front(Enabled());
+  front.set_record_history(false);
+  EstimatorHealth health;
+  EstimatorSetup setup = scene.Setup(scene.T_b_c, scene.td_s, true);
+  setup.load_image = [](const CameraFrame&) { return cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 90, 90)); };
+  front.Initialize(setup, &health);
+  for (int64_t t_ns : {kFrameNs, 2 * kFrameNs, kFrameNs, 3 * kFrameNs}) {  // the third re-delivered
+    CameraFrame frame;
+    frame.t_ns = t_ns;
+    frame.file = "grey.png";
+    front.AddFrame(frame);
+  }
+  EXPECT_EQ(front.health().frames, 4u);
+  EXPECT_EQ(front.health().stale, 1u);
+  EXPECT_EQ(front.health().frames_detected, 3u);
+  EXPECT_EQ(front.detection_times_s().size(), 1u);
+  EXPECT_EQ(front.health().frames_with_markers, 0u);  // a grey image shows no marker
+}
+
 TEST(CameraFrontEndTest, RefusesASetupWithoutCameraOrMarkers) {
   CameraFrontEnd front(Enabled());
   EstimatorHealth health;
