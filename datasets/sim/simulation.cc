@@ -235,7 +235,8 @@ SimResult RunSimulation(const RobotModel& robot, const SimScenarioOptions& optio
       BodyOscillationOptions wiggle = options.oscillation;
       wiggle.foot_depth_m = options.trot.foot_depth_m;
       wiggle.rest_offset_m = motion->initial_body_position().head<2>();
-      motion = std::make_unique<MotionSequence>(std::make_unique<BodyOscillation>(robot, wiggle), std::move(motion));
+      motion = std::make_unique<MotionSequence>(std::make_unique<BodyOscillation>(robot, wiggle),
+                                                std::move(motion));
     }
   } else {
     motion = std::make_unique<BodyOscillation>(robot, options.oscillation);

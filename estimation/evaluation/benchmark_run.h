@@ -131,8 +131,8 @@ struct BenchmarkRun {
   std::vector<StampedPose> trajectory;  // the estimate, for the TUM file
   // The estimator's online camera calibration over time (empty when it has none).
   std::vector<CameraCalibrationEstimate> camera_calibrations;
-  std::vector<double> error_time_s;     // time since the start of the reference
-  std::vector<double> error_m;          // unaligned position error (the thesis's plot)
+  std::vector<double> error_time_s;  // time since the start of the reference
+  std::vector<double> error_m;       // unaligned position error (the thesis's plot)
 };
 
 // NEES of pose covariances against a reference: the error d = [p_ref - p; Log(q^-1 q_ref)]
