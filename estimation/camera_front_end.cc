@@ -59,6 +59,7 @@ bool CameraFrontEndOptions::IsValid(std::string* error) const {
   if (!(gate_position_m > 0.0) || !(gate_rotation_rad > 0.0)) return fail("the gates must be > 0");
   if (min_corners < 4) return fail("min_corners must be >= 4 (PnP)");
   if (!(max_pnp_rms_px > 0.0)) return fail("max_pnp_rms_px must be > 0");
+  if (!(stale_memory_s > 0.0) || !std::isfinite(stale_memory_s)) return fail("stale_memory_s must be > 0");
   if (!(extrinsic_position_sigma_m > 0.0) || !(extrinsic_rotation_sigma_rad > 0.0) || !(td_sigma_s > 0.0))
     return fail("the calibration prior sigmas must be > 0");
   if (excitation_every_nodes < 0 || covariance_every_nodes < 0)
@@ -206,21 +207,38 @@ void CameraFrontEnd::AddDetections(int64_t t_stamp_ns, std::vector<MarkerDetecti
 
 bool CameraFrontEnd::IsStale(int64_t t_stamp_ns, const std::string& source) {
   ++run_.health.frames;
-  if (run_.newest_stamp_ns && t_stamp_ns <= *run_.newest_stamp_ns) {
-    if (run_.health.stale++ == 0)
+  std::set<int64_t>& taken = run_.taken_stamps;
+  const bool newest = taken.empty() || t_stamp_ns > *taken.rbegin();
+  if (!newest) {
+    const int64_t memory_ns = std::llround(options_.stale_memory_s * 1e9);
+    const bool remembered = t_stamp_ns >= *taken.rbegin() - memory_ns;
+    if (!remembered || taken.count(t_stamp_ns) > 0) {
+      if (run_.health.stale++ == 0)
+        Note("camera frame " + source + " stamped " + Seconds(t_stamp_ns) +
+             (remembered ? " repeats a frame already taken: a re-delivered stale frame, dropped"
+                         : " is older than the stamps remembered (stale_memory_s): dropped as stale") +
+             " (later ones counted only)");
+      return true;
+    }
+    if (run_.health.out_of_order++ == 0)
       Note("camera frame " + source + " stamped " + Seconds(t_stamp_ns) +
-           " is not newer than the newest frame: a re-delivered stale frame, dropped (later ones counted "
-           "only)");
-    return true;
+           " arrived after the frame stamped " + Seconds(*taken.rbegin()) +
+           ": used in its place (later ones counted only)");
   }
-  run_.newest_stamp_ns = t_stamp_ns;
+  taken.insert(t_stamp_ns);
+  // Forget what is older than the memory behind the newest (the set stays a few dozen long).
+  const int64_t horizon = *taken.rbegin() - std::llround(options_.stale_memory_s * 1e9);
+  taken.erase(taken.begin(), taken.lower_bound(horizon));
   return false;
 }
 
 void CameraFrontEnd::Queue(int64_t t_stamp_ns, std::vector<MarkerDetection> detections) {
   if (detections.empty()) return;
   ++run_.health.frames_with_markers;
-  run_.pending.push_back({t_stamp_ns, std::move(detections)});
+  // In stamp order, so a late frame waits (or is observed) in its place in time.
+  const auto after = std::upper_bound(run_.pending.begin(), run_.pending.end(), t_stamp_ns,
+                                      [](int64_t t, const PendingFrame& f) { return t < f.t_stamp_ns; });
+  run_.pending.insert(after, {t_stamp_ns, std::move(detections)});
 }
 
 CameraFrontEnd::Landmark* CameraFrontEnd::FindLandmark(const std::string& family, int id) {
@@ -305,6 +323,13 @@ void CameraFrontEnd::Observe(const PendingFrame& frame, SlidingWindowSmoother* s
     m.p_t = d.corners_marker;
     for (const cv::Point2f& c : d.corners) m.pixels.emplace_back(c.x, c.y);
     m.sigma_px = options_.corner_sigma_px;
+    if (options_.use_detector_covariance && d.corner_covariances.size() == d.corners.size()) {
+      // The detector's covariance of each corner plus what no single image shows (the floor).
+      const Eigen::Matrix2d floor =
+          Eigen::Matrix2d::Identity() * options_.corner_sigma_px * options_.corner_sigma_px;
+      for (const Eigen::Matrix2d& C : d.corner_covariances)
+        m.sqrt_information.push_back(TargetPointsMeasurement::SqrtInformation(C + floor));
+    }
     CorrectInsideBracket(*bracket, t_true, &m);
     const int residuals = 2 * static_cast<int>(m.pixels.size());
     if (smoother->IsStaticBlockConstant(l->pose.data())) {
@@ -317,10 +342,11 @@ void CameraFrontEnd::Observe(const PendingFrame& frame, SlidingWindowSmoother* s
     }
     ++l->observations;
     ++run_.health.observations;
-    if (run_.observation_times.empty() || run_.observation_times.back() != t_true) {
-      if (!record_history_) run_.observation_times.clear();
-      run_.observation_times.push_back(t_true);
-    }
+    // Kept sorted (a late frame's time goes in its place).
+    std::vector<int64_t>& times = run_.observation_times;
+    if (!record_history_) times.clear();
+    const auto at = std::lower_bound(times.begin(), times.end(), t_true);
+    if (at == times.end() || *at != t_true) times.insert(at, t_true);
   }
 }
 

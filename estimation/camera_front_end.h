@@ -4,9 +4,14 @@
 // time offset td as static blocks that outlive the window, and the markers as landmarks.
 //
 //   * Frames are delivered when they arrive (a USB camera's 60 ms late, out of order with the
-//     proprioceptive stream). A frame whose stamp is not newer than the newest frame taken
-//     is a re-delivered stale one (the §5.2.3 FireWire fault: old frames with their old
-//     stamps): counted and dropped. Detection runs on arrival (timed separately); the
+//     proprioceptive stream, and now and then out of order among themselves). A frame whose
+//     stamp is one already taken is a re-delivered stale one (the §5.2.3 FireWire fault:
+//     "duplicate frames up to as old as one second (properly tagged with a timestamp as
+//     such)"): counted and dropped, since using it twice would count its information twice.
+//     A frame older than the newest but with a stamp not seen before is a late one (a bus
+//     stall): counted and used, in its place in time. The stamps taken are remembered for
+//     stale_memory_s; an older frame cannot be told apart and is dropped as stale (its time
+//     is outside any window by then). Detection runs on arrival (timed separately); the
 //     observation waits until the window holds a node after its true time t_stamp + td.
 //     The output at the IMU rate never waits for it.
 //   * The image time inside the window: the body pose at t_stamp + td is interpolated between
@@ -45,6 +50,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -73,6 +79,12 @@ struct CameraFrontEndOptions {
   // 13 / 4.2 / 2.4, 2.0 px 10 / 4.3 / 2.3: a larger sigma buys a truer covariance with a
   // larger error while markers are in view.
   double corner_sigma_px = 1.0;
+  // Add each corner's covariance from the detector (Förstner's, vision/corner_covariance.h)
+  // to corner_sigma_px² I, which then stands for what a single image cannot show (the
+  // aliasing of a moving marker, the survey). On rendered marker_walk frames the detector's
+  // sigma is a few hundredths of a pixel where the corner is clean, and grows where it is
+  // blurred, dim, or has the next band's edge in its window.
+  bool use_detector_covariance = true;
   // Cauchy loss per image at loss_scale * sqrt(2N) (N corners): an image with every corner at
   // loss_scale sigma is where down-weighting starts.
   double loss_scale = 3.0;
@@ -81,6 +93,9 @@ struct CameraFrontEndOptions {
   // and td off by 40 ms (the online calibration's start) moves a marker 1 m away by ~8 cm.
   double gate_position_m = 0.2;
   double gate_rotation_rad = 0.35;
+  // How long the stamps of the frames taken are remembered to recognise a re-delivery [s]:
+  // the FireWire driver's duplicates are "up to as old as one second" (§5.2.3).
+  double stale_memory_s = 2.0;
   // Fewest corners and largest PnP reprojection RMS [px] a detection needs to be used.
   int min_corners = 4;
   double max_pnp_rms_px = 2.0;
@@ -121,10 +136,15 @@ struct CameraFrontEndOptions {
   template <typename Visitor>
   void VisitFields(Visitor& v) {
     v.Field("enabled", enabled, "use the camera's marker detections");
-    v.Field("corner_sigma_px", corner_sigma_px, "1 sigma of a detected corner [px]");
+    v.Field("corner_sigma_px", corner_sigma_px,
+            "1 sigma of a detected corner [px] (added to the detector's)");
+    v.Field("use_detector_covariance", use_detector_covariance,
+            "add the detector's covariance of each corner to corner_sigma_px");
     v.Field("loss_scale", loss_scale, "Cauchy loss per image at this many sigma per corner");
     v.Field("gate_position_m", gate_position_m, "PnP pose gate against the prediction [m]");
     v.Field("gate_rotation_rad", gate_rotation_rad, "PnP pose gate against the prediction [rad]");
+    v.Field("stale_memory_s", stale_memory_s,
+            "stamps taken are remembered this long to spot re-deliveries [s]");
     v.Field("min_corners", min_corners, "fewest corners of a usable detection");
     v.Field("max_pnp_rms_px", max_pnp_rms_px, "largest PnP reprojection RMS of a usable detection [px]");
     v.Field("use_surveyed_poses", use_surveyed_poses,
@@ -159,10 +179,11 @@ struct CameraFrontEndOptions {
 class CameraFrontEnd {
  public:
   struct Health {
-    size_t frames = 0;      // delivered
-    size_t stale = 0;       // re-delivered old frames, dropped
-    size_t unreadable = 0;  // the image could not be read
-    size_t too_late = 0;    // true time already older than the window
+    size_t frames = 0;        // delivered
+    size_t stale = 0;         // re-delivered old frames (or older than stale_memory_s), dropped
+    size_t out_of_order = 0;  // new frames older than the newest taken: used
+    size_t unreadable = 0;    // the image could not be read
+    size_t too_late = 0;      // true time already older than the window
     size_t frames_with_markers = 0;
     size_t detections = 0;    // every detection of a marker in the map's families
     size_t unknown_ids = 0;   // detections of markers the map does not list (with a surveyed map)
@@ -239,7 +260,8 @@ class CameraFrontEnd {
     int64_t t_stamp_ns = 0;
     std::vector<MarkerDetection> detections;
   };
-  // Counts the frame; true (noted, dropped) when its stamp is not newer than the newest.
+  // Counts the frame; true (noted, dropped) when its stamp is one already taken, or older
+  // than the stamps remembered. A new stamp older than the newest is counted out of order.
   bool IsStale(int64_t t_stamp_ns, const std::string& source);
   void Queue(int64_t t_stamp_ns, std::vector<MarkerDetection> detections);
   void Observe(const PendingFrame& frame, SlidingWindowSmoother* smoother);
@@ -276,7 +298,7 @@ class CameraFrontEnd {
     Health health;
     std::deque<std::unique_ptr<Landmark>> landmarks;  // stable addresses
     std::deque<PendingFrame> pending;
-    std::optional<int64_t> newest_stamp_ns;
+    std::set<int64_t> taken_stamps;  // the last stale_memory_s of them
     int nodes_since_test = 0;
     std::deque<std::pair<int64_t, Eigen::MatrixXd>> recent_information;  // per tested window
     int nodes_since_covariance = 0;

@@ -294,12 +294,13 @@ void FusedLegImuEstimator::Finish() {
   if (camera_.enabled()) {
     const CameraFrontEnd::Health& c = camera_.health();
     std::ostringstream camera;
-    camera << "camera: " << c.frames << " frames (" << c.stale << " stale, " << c.unreadable
-           << " unreadable, " << c.too_late << " too late), " << c.frames_with_markers << " with markers, "
-           << c.detections << " detections, " << c.observations << " observations, " << c.gated
-           << " gated out, " << c.rejected_pnp << " failed PnP, " << c.markers_initialised
-           << " markers initialised; " << c.excitation_tests << " excitation tests (T_b_c held in "
-           << c.extrinsic_held_tests << ", td in " << c.td_held_tests << "); detection "
+    camera << "camera: " << c.frames << " frames (" << c.stale << " stale, " << c.out_of_order
+           << " out of order, " << c.unreadable << " unreadable, " << c.too_late << " too late), "
+           << c.frames_with_markers << " with markers, " << c.detections << " detections, " << c.observations
+           << " observations, " << c.gated << " gated out, " << c.rejected_pnp << " failed PnP, "
+           << c.markers_initialised << " markers initialised; " << c.excitation_tests
+           << " excitation tests (T_b_c held in " << c.extrinsic_held_tests << ", td in " << c.td_held_tests
+           << "); detection "
            << (c.frames_detected == 0 ? 0.0
                                       : 1e3 * c.detection_time_s / static_cast<double>(c.frames_detected))
            << " ms per frame";

@@ -4,7 +4,9 @@
 #include <vector>
 
 #include <ceres/autodiff_cost_function.h>
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include "estimation/state_blocks.h"
 #include "kinematics/rigid_transform.h"
@@ -18,6 +20,11 @@ template <typename T>
 Rigid3<T> PoseOf(const T* block) {
   return Rigid3<T>(Eigen::Map<const Eigen::Quaternion<T>>(block + 3),
                    Eigen::Map<const Eigen::Matrix<T, 3, 1>>(block));
+}
+
+// W of point k (TargetPointsMeasurement::sqrt_information).
+Eigen::Matrix2d Whitener(const TargetPointsMeasurement& m, size_t k) {
+  return m.sqrt_information.empty() ? Eigen::Matrix2d::Identity() / m.sigma_px : m.sqrt_information[k];
 }
 
 // The target frame in the camera, T_c_t = (T_w_b(s) C(s) T_b_c)^-1 T_w_t.
@@ -44,13 +51,11 @@ bool Residuals(const TargetPointsMeasurement& m, bool corrected, const T* pose_a
                T* residual) {
   // The point frame in the camera, composed once for all points.
   const Rigid3<T> T_c_t = CameraFromTarget(m, corrected, pose_a, pose_b, T_b_c, td, T_w_t);
-  const T inv_sigma = T(1.0 / m.sigma_px);
   for (size_t k = 0; k < m.p_t.size(); ++k) {
     const Eigen::Matrix<T, 3, 1> p_c = T_c_t * m.p_t[k].cast<T>();
     if (!(p_c.z() > T(kMinProjectionDepth))) return false;
-    const Eigen::Matrix<T, 2, 1> pixel = Project<T>(camera, p_c);
-    residual[2 * k] = (pixel.x() - T(m.pixels[k].x())) * inv_sigma;
-    residual[2 * k + 1] = (pixel.y() - T(m.pixels[k].y())) * inv_sigma;
+    const Eigen::Matrix<T, 2, 1> e = Project<T>(camera, p_c) - m.pixels[k].cast<T>();
+    Eigen::Map<Eigen::Matrix<T, 2, 1>>(residual + 2 * k) = Whitener(m, k).cast<T>() * e;
   }
   return true;
 }
@@ -167,16 +172,15 @@ class MarkerPointsCost final : public ceres::CostFunction {
     }
     const Mat3 R_c_m = R_c_w * R_w_m;
 
-    const double inv_sigma = 1.0 / m_.sigma_px;
     for (size_t k = 0; k < m_.p_t.size(); ++k) {
       const Eigen::Vector3d& p = m_.p_t[k];
       const Eigen::Vector3d p_c = R_c_w * (R_w_m * p + T_w_m.t - t_w_c);
       if (!(p_c.z() > kMinProjectionDepth)) return false;
       Eigen::Matrix<double, 2, 3> J_pixel;
       const Eigen::Vector2d pixel = ProjectWithJacobians(camera_, p_c, &J_pixel, nullptr);
-      residuals[2 * k] = (pixel.x() - m_.pixels[k].x()) * inv_sigma;
-      residuals[2 * k + 1] = (pixel.y() - m_.pixels[k].y()) * inv_sigma;
-      const Eigen::Matrix<double, 2, 3> G = inv_sigma * J_pixel;
+      const Eigen::Matrix2d W = Whitener(m_, k);
+      Eigen::Map<Eigen::Vector2d>(residuals + 2 * k) = W * (pixel - m_.pixels[k]);
+      const Eigen::Matrix<double, 2, 3> G = W * J_pixel;
       const Mat3 P = Hat(p_c);
       for (int b = 0; b < 3; ++b) {
         if (!jacobians[b]) continue;
@@ -199,13 +203,11 @@ class MarkerPointsCost final : public ceres::CostFunction {
 
  private:
   bool Residuals(const Rigid3d& T_c_m, double* residuals) const {
-    const double inv_sigma = 1.0 / m_.sigma_px;
     for (size_t k = 0; k < m_.p_t.size(); ++k) {
       const Eigen::Vector3d p_c = T_c_m * m_.p_t[k];
       if (!(p_c.z() > kMinProjectionDepth)) return false;
       const Eigen::Vector2d pixel = ProjectWithJacobians(camera_, p_c, nullptr, nullptr);
-      residuals[2 * k] = (pixel.x() - m_.pixels[k].x()) * inv_sigma;
-      residuals[2 * k + 1] = (pixel.y() - m_.pixels[k].y()) * inv_sigma;
+      Eigen::Map<Eigen::Vector2d>(residuals + 2 * k) = Whitener(m_, k) * (pixel - m_.pixels[k]);
     }
     return true;
   }
@@ -223,6 +225,19 @@ void CheckMeasurement(const TargetPointsMeasurement& measurement) {
     throw std::invalid_argument("MakeTargetPointsFactor: need one pixel per point, at least one point");
   if (!(measurement.t_b_minus_t_a_s > 0.0) || !(measurement.sigma_px > 0.0))
     throw std::invalid_argument("MakeTargetPointsFactor: t_b - t_a and sigma_px must be > 0");
+  if (!measurement.sqrt_information.empty()) {
+    if (measurement.sqrt_information.size() != measurement.p_t.size())
+      throw std::invalid_argument("MakeTargetPointsFactor: sqrt_information needs one matrix per point");
+    for (const Eigen::Matrix2d& W : measurement.sqrt_information) {
+      if (!W.allFinite()) throw std::invalid_argument("MakeTargetPointsFactor: non-finite sqrt_information");
+    }
+  }
+}
+
+Eigen::Matrix2d TargetPointsMeasurement::SqrtInformation(const Eigen::Matrix2d& covariance) {
+  // Σ⁻¹ = L Lᵀ (Cholesky), W = Lᵀ: WᵀW = L Lᵀ.
+  const Eigen::Matrix2d information = covariance.inverse();
+  return information.llt().matrixL().transpose();
 }
 
 ceres::CostFunction* MakeMarkerPointsFactor(const TargetPointsMeasurement& measurement,

@@ -6,7 +6,7 @@
 //   s      = (t - t_a) / (t_b - t_a)
 //   T_w_b  = Interpolate(T_w_b(a), T_w_b(b), s)  (position linearly, rotation by slerp)
 //   p_c    = T_b_c⁻¹ · T_w_b⁻¹ · T_w_r · T_r_t · p_t
-//   r      = (π(K, p_c) − z) / σ                (2 residuals per point)
+//   r      = W (π(K, p_c) − z)                   (2 residuals per point, W = I/σ or Σ^-1/2)
 //
 // with a and b the two trajectory states bracketing t (any s is evaluated, so the bracket,
 // chosen from the initial td, stays differentiable when td moves; a caller re-brackets when
@@ -51,11 +51,18 @@ enum TargetPointBlock {
 inline constexpr int kTargetPointIntrinsicsSize = 9;
 
 struct TargetPointsMeasurement {
+  // W for a pixel's covariance Σ [px²] (symmetric positive definite): the transposed
+  // Cholesky factor of Σ⁻¹.
+  static Eigen::Matrix2d SqrtInformation(const Eigen::Matrix2d& covariance);
+
   double t_stamp_minus_t_a_s = 0.0;     // image stamp minus state a's time [s]
   double t_b_minus_t_a_s = 0.0;         // state b's time minus a's [s], > 0
   std::vector<Eigen::Vector3d> p_t;     // the points in the point frame [m]
   std::vector<Eigen::Vector2d> pixels;  // observed [px], one per point
   double sigma_px = 1.0;                // 1σ per image axis [px], > 0
+  // Per point, a square root W of the pixel's information (WᵀW = Σ⁻¹ [1/px²]), the residual
+  // then W (π − z): a corner covariance from the detector. Empty: I / sigma_px for all.
+  std::vector<Eigen::Matrix2d> sqrt_information;
   // The body's motion inside the bracket beyond the interpolation between the two states, as
   // the IMU saw it (a trot sways the body at 2 Hz, which a chord between states 0.1 s apart
   // misses by millimetres and milliradians, and a td fitted through the chord is biased):
@@ -71,8 +78,8 @@ struct TargetPointsMeasurement {
 
 // 2 N residuals (point k: rows 2k, 2k+1) over the seven blocks above (autodiff). Evaluation
 // fails (returns false) when a point is at or behind the camera, so that Ceres rejects such a
-// step. Throws std::invalid_argument for no points, mismatched sizes, or a non-positive
-// interval or σ.
+// step. Throws std::invalid_argument for no points, mismatched sizes, a non-positive interval
+// or σ, or a sqrt_information of the wrong length or with a non-finite entry.
 ceres::CostFunction* MakeTargetPointsFactor(const TargetPointsMeasurement& measurement);
 
 // The same residuals for the online estimator, where the intrinsics and the rig offset are

@@ -22,6 +22,7 @@ freedog_add_library(vision
     color_band_marker.cc
     color_band_detector.cc
     color_band_corners.cc
+    corner_covariance.cc
   DEPS
     freedog::kinematics
     ${OpenCV_LIBS}

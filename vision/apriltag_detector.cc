@@ -13,6 +13,8 @@ extern "C" {
 #include <apriltag/tagStandard41h12.h>
 }
 
+#include "vision/corner_covariance.h"
+
 namespace freedog {
 
 std::string AprilTagFamilyName(AprilTagFamily family) {
@@ -115,6 +117,7 @@ std::vector<MarkerDetection> AprilTagDetector::Detect(const cv::Mat& image) cons
     d.corners_marker = {Eigen::Vector3d(-h, h, 0), Eigen::Vector3d(h, h, 0), Eigen::Vector3d(h, -h, 0),
                         Eigen::Vector3d(-h, -h, 0)};
     d.homography_rms_px = HomographyRms(d.corners_marker, d.corners);
+    d.corner_covariances = CornerCovariances(grey, d.corners);
     out.push_back(d);
   }
   apriltag_detections_destroy(detections);

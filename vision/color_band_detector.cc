@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/color_band_corners.h"
+#include "vision/corner_covariance.h"
 
 namespace freedog {
 
@@ -530,7 +531,9 @@ std::vector<MarkerDetection> ColorBandDetector::Detect(const cv::Mat& image) con
     if (o.joint_refinement) RefineCornersJointly(*c.marker, plane_points, samples, fitter, &d);
     scored.push_back({d, c.chain});
   }
-  return AcceptBestFirst(std::move(scored), static_cast<int>(blobs.size()));
+  std::vector<MarkerDetection> accepted = AcceptBestFirst(std::move(scored), static_cast<int>(blobs.size()));
+  for (MarkerDetection& d : accepted) d.corner_covariances = CornerCovariances(image, d.corners);
+  return accepted;
 }
 
 }  // namespace freedog

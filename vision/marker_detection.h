@@ -23,6 +23,9 @@ struct MarkerDetection {
   std::vector<cv::Point2f> corners;
   // The same corners in the marker frame M [m] (z = 0 on the printed face, z out of it).
   std::vector<Eigen::Vector3d> corners_marker;
+  // The covariance of each corner [px²], parallel to corners: Förstner's operator on the image
+  // about it (corner_covariance.h). Empty when the detections did not come from an image.
+  std::vector<Eigen::Matrix2d> corner_covariances;
   // RMS distance [px] of the corners from the best plane-to-image homography through them:
   // how coherently they frame a planar marker (0 for a perfect one).
   double homography_rms_px = 0.0;

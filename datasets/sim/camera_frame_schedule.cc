@@ -60,6 +60,22 @@ std::vector<CameraFrameTiming> ScheduleCameraFrames(const SimCameraOptions& opti
     stale.t_arrival_ns = arrive(f.t_arrival_ns + std::llround(0.5 * period_s * 1e9));
     frames.push_back(stale);
   }
+  // Late deliveries: a fresh frame arrives late_delay_s after it was due, behind the frames
+  // after it (its own stream, so turning it on leaves every other draw as it was).
+  const double late_probability = options.late_rate_hz / options.rate_hz;
+  if (late_probability > 0.0) {
+    RandomStream late(seed, "camera_late");
+    for (CameraFrameTiming& f : frames) {
+      if (!f.redelivered && late.Bernoulli(late_probability))
+        f.t_arrival_ns += std::llround(options.late_delay_s * 1e9);
+    }
+    std::stable_sort(frames.begin(), frames.end(),
+                     [](const CameraFrameTiming& a, const CameraFrameTiming& b) {
+                       return a.t_arrival_ns < b.t_arrival_ns;
+                     });
+    has_arrival = false;
+    for (CameraFrameTiming& f : frames) f.t_arrival_ns = arrive(f.t_arrival_ns);
+  }
   return frames;
 }
 

@@ -11,7 +11,8 @@ namespace freedog {
 // When each camera frame is exposed, what stamp it carries and when the host receives it
 // (§5.2.3). Fresh frames are exposed on the grid k / rate_hz and stamped t_exposure - td + jitter;
 // a re-delivered frame (the driver fault) repeats an earlier frame, stamp and image, at a
-// later arrival time. Rows are in arrival order and arrival times strictly increase.
+// later arrival time; a late frame (late_rate_hz) arrives after frames exposed later. Rows are
+// in arrival order and arrival times strictly increase.
 struct CameraFrameTiming {
   int source = 0;             // index of the fresh frame whose image this row carries
   int64_t t_exposure_ns = 0;  // true exposure time (the image shows the scene then)

@@ -123,7 +123,6 @@ MarkerCourse MakeMarkerCourse(const SimSceneOptions& o) {
     return m;
   };
   const double L = o.course_straight_m, R = o.course_radius_m, arc = M_PI * R;
-  const double P = MarkerCoursePerimeter(o);
   // Each box: where it stands (arc length), the course point it is turned towards, and
   // whether a corner (two marked faces, 45 degrees either side) or a face (one) looks there.
   struct Layout {

@@ -47,6 +47,9 @@ SimCamera::SimCamera(const SimCameraOptions& options, const PinholeRadtand& intr
   for (size_t i = 0; i < schedule_.size(); ++i) {
     if (!schedule_[i].redelivered) fresh_rows_.push_back(static_cast<int>(i));
   }
+  // Rendered in exposure order (a late frame's row comes after later exposures' rows).
+  std::sort(fresh_rows_.begin(), fresh_rows_.end(),
+            [&](int a, int b) { return schedule_[a].source < schedule_[b].source; });
   images_.resize(fresh_rows_.size());
 }
 

@@ -24,6 +24,10 @@ bool SimCameraOptions::IsValid(std::string* error) const {
     return fail("camera.stale_rate must be in [0, camera.rate]");
   if (!finite_nonneg(stale_min_age_s) || !(stale_max_age_s >= stale_min_age_s) || stale_max_age_s > 10.0)
     return fail("camera.stale_min_age / stale_max_age must satisfy 0 <= min <= max <= 10 s");
+  if (!finite_nonneg(late_rate_hz) || late_rate_hz > rate_hz)
+    return fail("camera.late_rate must be in [0, camera.rate]");
+  if (!finite_nonneg(late_delay_s) || late_delay_s > 2.0)
+    return fail("camera.late_delay must be in [0, 2] s");
   if (!finite_nonneg(noise_sigma) || !(gamma > 0.0) || !std::isfinite(gamma))
     return fail("camera.noise must be >= 0 and camera.gamma > 0");
   if (!finite_nonneg(nominal_focal_error) || nominal_focal_error >= 0.5 ||

@@ -40,6 +40,10 @@ struct SimCameraOptions {
   double stale_rate_hz = 0.0;
   double stale_min_age_s = 0.1;
   double stale_max_age_s = 1.0;  // "duplicate frames up to as old as one second"
+  // Late delivery (a bus or scheduler stall): rate of fresh frames handed over late_delay_s
+  // after their due arrival, so later frames overtake them [1/s] (0 = off).
+  double late_rate_hz = 0.0;
+  double late_delay_s = 0.2;
   // Sensor noise [8-bit grey levels] and display gamma of the images (PhotometricOptions).
   double noise_sigma = 1.5;
   double gamma = 1.0;

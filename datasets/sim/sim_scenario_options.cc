@@ -199,6 +199,9 @@ void SimScenarioOptions::VisitFields(Visitor& v) {
           "re-deliveries of old frames [1/s] (5.2.3 driver fault)");
   v.Field("camera.stale_min_age", camera_options.stale_min_age_s, "youngest re-delivered frame [s]");
   v.Field("camera.stale_max_age", camera_options.stale_max_age_s, "oldest re-delivered frame [s]");
+  v.Field("camera.late_rate", camera_options.late_rate_hz,
+          "fresh frames delivered late, after later ones [1/s] (a bus stall)");
+  v.Field("camera.late_delay", camera_options.late_delay_s, "how late a late frame arrives [s]");
   v.Field("camera.noise", camera_options.noise_sigma, "image noise [grey levels]");
   v.Field("camera.gamma", camera_options.gamma, "display gamma");
   v.Field("camera.nominal_focal_error", camera_options.nominal_focal_error,

@@ -4,7 +4,9 @@
 // corners through the true T_b_c at the true image time t_stamp + td with 0.3 px noise.
 #include "estimation/camera_front_end.h"
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
 #include <random>
 
 #include <ceres/autodiff_cost_function.h>
@@ -141,10 +143,13 @@ struct Scene {
 };
 
 // Runs `seconds` of the scene through a smoother and the front end. copy_every: every so
-// many frames marker 0 is seen 0.3 m to the side (a copy of its print).
+// many frames marker 0 is seen 0.3 m to the side (a copy of its print); stale_every: every
+// so many frames the one three before is re-delivered; late_every: every so many frames one
+// is delivered after the three that follow it (0.2 s late, two nodes later).
 struct WindowRun {
   WindowRun(const Scene& scene, const CameraFrontEndOptions& options, const EstimatorSetup& setup,
-            double seconds, int copy_every = 0, int stale_every = 0, bool ideal_imu = true)
+            double seconds, int copy_every = 0, int stale_every = 0, bool ideal_imu = true,
+            int late_every = 0)
       : front(options), smoother(WindowOptions()) {
     EstimatorHealth health;
     front.Initialize(setup, &health);
@@ -172,7 +177,16 @@ struct WindowRun {
           where = Rigid3d(scene.T_w_m[0].q, scene.T_w_m[0].t + Eigen::Vector3d(0.0, 0.3, 0.0));
         std::vector<MarkerDetection> seen = scene.Detect(next_frame, &rng, where);
         if (where && !seen.empty() && seen.front().id == 0) ++copies_seen;
-        front.AddDetections(next_frame, std::move(seen), "synthetic");
+        if (late_every > 0 && frames % late_every == late_every - 1) {
+          late.push_back({next_frame + 3 * kFrameNs, next_frame, std::move(seen)});
+        } else {
+          front.AddDetections(next_frame, std::move(seen), "synthetic");
+        }
+        while (!late.empty() && late.front().due_ns <= next_frame) {
+          front.AddDetections(late.front().t_stamp_ns, std::move(late.front().detections), "late");
+          late.pop_front();
+          ++late_delivered;
+        }
         if (stale_every > 0 && frames % stale_every == stale_every - 1)
           front.AddDetections(next_frame - 3 * kFrameNs, scene.Detect(next_frame - 3 * kFrameNs, &rng),
                               "stale");
@@ -201,9 +215,15 @@ struct WindowRun {
     o.max_iterations = 10;
     return o;
   }
+  struct Late {
+    int64_t due_ns, t_stamp_ns;
+    std::vector<MarkerDetection> detections;
+  };
   CameraFrontEnd front;
   SlidingWindowSmoother smoother;
   size_t copies_seen = 0;  // frames showing the copy of marker 0
+  std::deque<Late> late;
+  size_t late_delivered = 0;
 };
 
 CameraFrontEndOptions Enabled() {
@@ -302,6 +322,56 @@ TEST(CameraFrontEndTest, GatesACopyOfAMarkerAndDropsStaleFrames) {
   const CameraCalibrationEstimate e = run.front.calibrations().back();
   EXPECT_LT((e.p_b_c - scene.T_b_c.t).norm(), 3e-3);
   EXPECT_LT(std::abs(e.td_s - scene.td_s), 2e-3);
+}
+
+TEST(CameraFrontEndTest, UsesFramesDeliveredOutOfOrder) {
+  // Every 5th frame arrives 0.2 s late, after the three frames exposed after it and after two
+  // solves: a new stamp, not a re-delivery, so it is counted out of order and observed in its
+  // place. Every 11th frame is also followed by a re-delivery of the one three before, which
+  // must still be dropped as stale (its stamp was taken). The run must see every observation
+  // the on-time run sees and calibrate as well: the same 3 mm / 2 ms targets, and within
+  // 0.5 mm / 0.5 ms of the on-time run (the late observations enter two solves later, so the
+  // two runs differ by what the window's linearisation makes of that).
+  Scene scene;
+  const EstimatorSetup setup = scene.Setup(Perturbed(scene.T_b_c), -0.02, true);
+  WindowRun on_time(scene, Enabled(), setup, 10.0, 0, 11);
+  WindowRun run(scene, Enabled(), setup, 10.0, 0, 11, true, 5);
+  const CameraFrontEnd::Health& h = run.front.health();
+  EXPECT_EQ(h.out_of_order, run.late_delivered);
+  EXPECT_GE(run.late_delivered, 28u);  // 150 frames, every 5th, the last ones not yet due
+  EXPECT_EQ(h.stale, on_time.front.health().stale);
+  EXPECT_EQ(h.stale, 150u / 11u);
+  EXPECT_EQ(h.too_late, 0u);
+  // Held-back frames not yet due at the end are the only observations missing.
+  EXPECT_GE(h.observations + 2 * run.late.size(), on_time.front.health().observations);
+  EXPECT_LE(h.observations, on_time.front.health().observations);
+  const CameraCalibrationEstimate e = run.front.calibrations().back();
+  const CameraCalibrationEstimate e0 = on_time.front.calibrations().back();
+  EXPECT_LT((e.p_b_c - scene.T_b_c.t).norm(), 3e-3);
+  EXPECT_LT(std::abs(e.td_s - scene.td_s), 2e-3);
+  EXPECT_LT((e.p_b_c - e0.p_b_c).norm(), 5e-4);
+  EXPECT_LT(std::abs(e.td_s - e0.td_s), 5e-4);
+  // The observation times stay sorted for the evaluation.
+  EXPECT_TRUE(std::is_sorted(run.front.observation_times().begin(), run.front.observation_times().end()));
+}
+
+TEST(CameraFrontEndTest, ARedeliveryOlderThanTheMemoryIsStale) {
+  // Stamps are remembered for stale_memory_s: a frame older than that behind the newest cannot
+  // be told from a re-delivery and is dropped as stale; a new stamp within it is out of order.
+  Scene scene;
+  CameraFrontEndOptions o = Enabled();
+  o.stale_memory_s = 0.5;
+  CameraFrontEnd front(o);
+  EstimatorHealth health;
+  front.Initialize(scene.Setup(scene.T_b_c, scene.td_s, true), &health);
+  const int64_t s = 1000000000;
+  for (int64_t t : {s, 2 * s, 2 * s - s / 4, 2 * s - s / 4, 2 * s - 3 * s / 4, 3 * s})
+    front.AddDetections(t, {}, "t");
+  EXPECT_EQ(front.health().frames, 6u);
+  EXPECT_EQ(front.health().out_of_order, 1u);  // 1.75 s, new
+  EXPECT_EQ(front.health().stale, 2u);         // 1.75 s again, and 1.25 s (older than 0.5 s)
+  o.stale_memory_s = 0.0;
+  EXPECT_THROW(CameraFrontEnd{o}, std::invalid_argument);
 }
 
 TEST(CameraFrontEndTest, UnsurveyedMarkersAreInitialisedAndEstimated) {

@@ -185,9 +185,11 @@ TEST(TargetPointFactorTest, TheCorrectionComposesOnTheInterpolatedPose) {
 // values (T_w_m = T_w_r T_r_t), and their tangent Jacobians pass the numerical check, on a
 // short bracket (10 ms, the slerp angle 4 mrad) and a wide one (0.5 s, 0.19 rad) where the
 // SO(3) Jacobians of the slerp are far from the identity, with an IMU correction that moves
-// in rotation and position.
+// in rotation and position; and once with correlated corner covariances from a detector
+// (sqrt_information) instead of one sigma.
 struct Bracket {
   double t_a, t_b, stamp_minus_t_a, td;
+  bool correlated = false;
 };
 
 class MarkerVariantTest : public ::testing::TestWithParam<Bracket> {};
@@ -208,6 +210,17 @@ TEST_P(MarkerVariantTest, MatchesTheGeneralFactorAndChecksNumerically) {
   m.correction_p0 = Eigen::Vector3d(0.001, -0.002, 0.0005);
   m.correction_w_rate = Eigen::Vector3d(0.003, 0.0, -0.002);
   m.correction_p_rate = Eigen::Vector3d(-0.002, 0.001, 0.004);
+  if (bracket.correlated) {
+    Eigen::Matrix2d C;
+    C << 0.09, 0.05, 0.05, 0.16;  // 0.3 and 0.4 px, correlation 0.42
+    m.sqrt_information = {TargetPointsMeasurement::SqrtInformation(C),
+                          TargetPointsMeasurement::SqrtInformation(0.25 * Eigen::Matrix2d::Identity()),
+                          TargetPointsMeasurement::SqrtInformation(C.reverse())};
+    for (const Eigen::Matrix2d& W : m.sqrt_information) {
+      EXPECT_TRUE(W.isUpperTriangular());
+    }
+    EXPECT_LT((m.sqrt_information[0].transpose() * m.sqrt_information[0] - C.inverse()).norm(), 1e-9);
+  }
   Blocks blocks;
   Fill(scene, bracket.t_a, bracket.t_b, bracket.td, &blocks);
   const Rigid3d T_w_m = scene.T_w_r * scene.T_r_t;
@@ -230,6 +243,21 @@ TEST_P(MarkerVariantTest, MatchesTheGeneralFactorAndChecksNumerically) {
                     scratch.data() + 18 * kPoseSize, scratch.data() + 24 * kPoseSize};
   ASSERT_TRUE(free_marker->Evaluate(free_blocks, r_free_jac.data(), jac));
   EXPECT_LT((r_general - r_free_jac).cwiseAbs().maxCoeff(), 1e-9);
+  if (bracket.correlated) {
+    // The whitened residual is W times the raw pixel error.
+    TargetPointsMeasurement raw = m;
+    raw.sqrt_information.clear();
+    raw.sigma_px = 1.0;
+    Eigen::VectorXd r_raw(6);
+    std::unique_ptr<ceres::CostFunction> raw_cost(MakeMarkerPointsFactor(raw, scene.camera));
+    ASSERT_TRUE(raw_cost->Evaluate(free_blocks, r_raw.data(), nullptr));
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LT((r_free.segment<2>(2 * k) - m.sqrt_information[k] * r_raw.segment<2>(2 * k)).norm(), 1e-9);
+    }
+    TargetPointsMeasurement short_list = m;
+    short_list.sqrt_information.pop_back();
+    EXPECT_THROW(MakeMarkerPointsFactor(short_list, scene.camera), std::invalid_argument);
+  }
   // Central differences with h = 1e-6 on residuals of order 100: about 1e-7 relative.
   const JacobianCheck free_check =
       CheckJacobians(*free_marker, {&pose, &pose, &pose, nullptr, &pose}, free_blocks);
@@ -243,8 +271,9 @@ TEST_P(MarkerVariantTest, MatchesTheGeneralFactorAndChecksNumerically) {
 
 INSTANTIATE_TEST_SUITE_P(Brackets, MarkerVariantTest,
                          ::testing::Values(Bracket{0.5, 0.51, 0.004, 0.002}, Bracket{0.3, 0.8, 0.2, 0.01},
-                                           Bracket{0.3, 0.8, 0.49, 0.02}),
+                                           Bracket{0.3, 0.8, 0.49, 0.02}, Bracket{0.3, 0.8, 0.2, 0.01, true}),
                          [](const ::testing::TestParamInfo<Bracket>& info) {
+                           if (info.param.correlated) return std::string("wide_correlated");
                            return std::string(info.index == 0 ? "short" : "wide_") +
                                   (info.index == 0 ? "" : std::to_string(info.index));
                          });

@@ -1,7 +1,9 @@
 // The camera in the simulation loop: frame timing (td sign, jitter, the §5.2.3 re-delivery
 // fault), the calibration files, and images rendered from the pose at the true exposure time.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -87,6 +89,44 @@ TEST(SimCameraSchedule, FirewireRunsAheadAndRedeliversOldFramesWithTheirOldStamp
   const std::vector<CameraFrameTiming> again = ScheduleCameraFrames(fw, 30.0, 5);
   ASSERT_EQ(again.size(), frames.size());
   for (size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(again[i].t_stamp_ns, frames[i].t_stamp_ns);
+}
+
+TEST(SimCameraSchedule, LateFramesArriveBehindLaterOnesAndChangeNothingElse) {
+  // 3 late frames a second at 15 fps, 0.2 s late (three periods): each is overtaken by the
+  // frames exposed after it, and the stamps, exposures and the re-delivery fault's draws stay
+  // those of the schedule without the fault (late deliveries have their own random stream).
+  SimCameraOptions usb;
+  ASSERT_TRUE(CameraPreset("usb", &usb));
+  usb.stale_rate_hz = 1.0;
+  const std::vector<CameraFrameTiming> on_time = ScheduleCameraFrames(usb, 30.0, 3);
+  usb.late_rate_hz = 3.0;
+  const std::vector<CameraFrameTiming> frames = ScheduleCameraFrames(usb, 30.0, 3);
+  ASSERT_EQ(frames.size(), on_time.size());
+  auto key = [](const CameraFrameTiming& f) {
+    return std::make_tuple(f.source, f.redelivered, f.t_stamp_ns);
+  };
+  std::vector<std::tuple<int, bool, int64_t>> a, b;
+  for (const CameraFrameTiming& f : frames) a.push_back(key(f));
+  for (const CameraFrameTiming& f : on_time) b.push_back(key(f));
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);
+  int overtaken = 0;
+  int64_t newest_fresh_stamp = -1;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GT(frames[i].t_arrival_ns, frames[i - 1].t_arrival_ns);
+    }
+    if (frames[i].redelivered) continue;
+    // A fresh frame with a stamp older than a fresh one already delivered: a late one (the
+    // 3 ms stamp jitter cannot reorder frames 67 ms apart).
+    if (frames[i].t_stamp_ns < newest_fresh_stamp) ++overtaken;
+    newest_fresh_stamp = std::max(newest_fresh_stamp, frames[i].t_stamp_ns);
+  }
+  // 90 +- 9 late frames in 30 s (binomial, 450 frames at p = 0.2); two late neighbours can
+  // hide one another, so the bound below is loose.
+  EXPECT_GT(overtaken, 55);
+  EXPECT_LT(overtaken, 120);
 }
 
 // A short trot with a small firewire camera and an exaggerated latency: the images show the

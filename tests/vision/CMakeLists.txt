@@ -25,3 +25,8 @@ freedog_add_test(vision_color_band_detector_test
 freedog_add_test(vision_marker_pose_test
   SOURCES marker_pose_test.cc
   DEPS freedog::vision)
+
+# Förstner's corner covariance (the covariance the detectors report with their corners).
+freedog_add_test(vision_corner_covariance_test
+  SOURCES corner_covariance_test.cc
+  DEPS freedog::vision)
