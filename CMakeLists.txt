@@ -44,6 +44,7 @@ add_subdirectory(vision)          # freedog::vision
 add_subdirectory(datasets)        # freedog::datasets
 add_subdirectory(datasets/sim)    # freedog::sim_render, freedog::sim
 add_subdirectory(estimation)      # freedog::odometry, freedog::estimation, freedog::evaluation
+add_subdirectory(online)          # freedog::online (the wire schema, the estimator process)
 add_subdirectory(apps)
 
 include(CTest)

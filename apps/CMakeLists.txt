@@ -18,3 +18,13 @@ freedog_add_app(freedog-calibrate freedog_calibrate.cc calibrate_cli.cc calibrat
 
 freedog_add_app(freedog-bench freedog_bench.cc
   DEPS freedog::evaluation freedog::estimation freedog::sim freedog::datasets freedog::kinematics)
+
+# The online process and its replay (ZeroMQ: libzmq through pkg-config, cppzmq's header).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+
+freedog_add_app(freedog-estimator freedog_estimator.cc
+  DEPS freedog::online freedog::evaluation freedog::estimation freedog::datasets freedog::kinematics PkgConfig::ZMQ)
+
+freedog_add_app(freedog-replay freedog_replay.cc
+  DEPS freedog::online freedog::datasets freedog::kinematics PkgConfig::ZMQ)

@@ -82,8 +82,8 @@ struct CameraFrontEndOptions {
   // Add each corner's covariance from the detector (Förstner's, vision/corner_covariance.h)
   // to corner_sigma_px² I, which then stands for what a single image cannot show (the
   // aliasing of a moving marker, the survey). On rendered marker_walk frames the detector's
-  // sigma is a few hundredths of a pixel where the corner is clean, and grows where it is
-  // blurred, dim, or has the next band's edge in its window.
+  // sigma is 0.02 px in median and 0.07 px at p99, so the floor decides the weights there
+  // (seeds 0-9 move by 0.05 mm at most); it grows on blurred or dim corners.
   bool use_detector_covariance = true;
   // Cauchy loss per image at loss_scale * sqrt(2N) (N corners): an image with every corner at
   // loss_scale sigma is where down-weighting starts.

@@ -18,6 +18,8 @@ PACKAGES=(
   libapriltag-dev          # AprilTag detection (vision/)
   nlohmann-json3-dev       # results.json and the options record (header-only)
   libspng-dev libdeflate-dev # only tests/bench/bench_png.cc, timing them against our PNG encoder
+  libzmq3-dev cppzmq-dev   # the online process's transport (online/, freedog-estimator, freedog-replay)
+  libprotobuf-dev protobuf-compiler # its wire schema (online/proto/freedog.proto)
 )
 
 missing=()

@@ -105,35 +105,16 @@ void ScoreContacts(const std::vector<ContactDecision>& decisions, const std::vec
   }
 }
 
-BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_name, const RobotModel& robot,
-                          const std::string& estimator_name, Estimator& estimator,
-                          const BenchmarkOptions& options) {
-  // Estimators read robot order; a dataset in another order is mapped here, on a copy
-  // (freedog-bench maps each dataset once when it reads it, so this is a no-op there).
-  const bool in_order = InRobotOrder(recorded, robot);
-  Dataset mapped;
-  if (!in_order) {
-    mapped = recorded;
-    MapToRobotOrder(robot, &mapped);
-  }
-  const Dataset& dataset = in_order ? recorded : mapped;
-  std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument("BenchmarkOptions: " + error);
-  if (dataset.joints.empty()) {
+EstimatorSetup DatasetEstimatorSetup(const Dataset& dataset, const std::string& dataset_name,
+                                     const RobotModel& robot, const AssociationOptions& association) {
+  if (dataset.joints.empty())
     throw std::invalid_argument("dataset " + dataset_name + " has no joint samples");
-  }
-  BenchmarkRun run;
-  BenchmarkRecord& r = run.record;
-  r.dataset = dataset_name;
-  r.scenario = dataset.info.scenario;
-  r.seed = dataset.info.seed;
-  r.estimator = estimator_name;
-  const std::vector<StampedPose> reference = ReferenceTrajectory(dataset, &r.reference);
-
+  std::string source;
+  const std::vector<StampedPose> reference = ReferenceTrajectory(dataset, &source);
   // The known start: the reference interpolated at the first joint sample.
   StampedPose first_joint_time;
   first_joint_time.t_ns = dataset.joints.front().t_ns;
-  const std::vector<PosePair> start = AssociatePoses({first_joint_time}, reference, options.association);
+  const std::vector<PosePair> start = AssociatePoses({first_joint_time}, reference, association);
   if (start.empty()) {
     throw std::invalid_argument("dataset " + dataset_name +
                                 ": the reference does not cover the first joint sample");
@@ -155,6 +136,31 @@ BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_na
   setup.joint_names = dataset.joint_names;
   setup.foot_names = dataset.foot_names;
   setup.initial_pose = {start.front().t_ns, start.front().reference.t, start.front().reference.q};
+  return setup;
+}
+
+BenchmarkRun RunBenchmark(const Dataset& recorded, const std::string& dataset_name, const RobotModel& robot,
+                          const std::string& estimator_name, Estimator& estimator,
+                          const BenchmarkOptions& options) {
+  // Estimators read robot order; a dataset in another order is mapped here, on a copy
+  // (freedog-bench maps each dataset once when it reads it, so this is a no-op there).
+  const bool in_order = InRobotOrder(recorded, robot);
+  Dataset mapped;
+  if (!in_order) {
+    mapped = recorded;
+    MapToRobotOrder(robot, &mapped);
+  }
+  const Dataset& dataset = in_order ? recorded : mapped;
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("BenchmarkOptions: " + error);
+  const EstimatorSetup setup = DatasetEstimatorSetup(dataset, dataset_name, robot, options.association);
+  BenchmarkRun run;
+  BenchmarkRecord& r = run.record;
+  r.dataset = dataset_name;
+  r.scenario = dataset.info.scenario;
+  r.seed = dataset.info.seed;
+  r.estimator = estimator_name;
+  const std::vector<StampedPose> reference = ReferenceTrajectory(dataset, &r.reference);
 
   const auto wall_start = std::chrono::steady_clock::now();
   estimator.Initialize(setup);

@@ -171,6 +171,15 @@ BenchmarkRun RunBenchmark(const Dataset& dataset, const std::string& dataset_nam
                           const std::string& estimator_name, Estimator& estimator,
                           const BenchmarkOptions& options = {});
 
+// What an estimator is told about a recorded run in the robot's order: its calibration,
+// joint and foot names, markers, the camera's images, and the known start (the reference
+// interpolated at the first joint sample). freedog-bench's setup, and freedog-estimator's
+// (--setup). The setup reads images from `dataset`, which must outlive it. Throws
+// std::invalid_argument, naming the dataset, when it has no joints or its reference does not
+// cover the first joint sample.
+EstimatorSetup DatasetEstimatorSetup(const Dataset& dataset, const std::string& dataset_name,
+                                     const RobotModel& robot, const AssociationOptions& association = {});
+
 }  // namespace freedog
 
 #endif  // FREEDOG_ESTIMATION_EVALUATION_BENCHMARK_RUN_H_

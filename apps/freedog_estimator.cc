@@ -1,0 +1,172 @@
+// freedog-estimator: the online estimator process. It subscribes to sensor messages
+// (online/proto/freedog.proto: SensorMessage) on one socket, publishes the fused state and a
+// health message at 1 Hz (OutputMessage) on another, and answers commands (Command / Reply:
+// status) on a third; ZeroMQ over tcp:// or ipc://, Protocol Buffers on the wire
+// (docs/architecture.md, "The online process").
+//
+//   freedog-estimator --setup DIR [--estimator fused_leg_imu] [--set key=value ...]
+//       [--sensors ENDPOINT] [--output ENDPOINT] [--command ENDPOINT] [--exit-on-end]
+//
+// --setup DIR takes the setup of a recorded run (its calibration.yaml, the robot's joint and
+// foot order, the known start from its reference), which is what freedog-replay then plays.
+// All three sockets are bound here; senders and subscribers connect.
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <zmq.hpp>
+
+#include "datasets/dataset.h"
+#include "datasets/options_io.h"
+#include "datasets/robot_order.h"
+#include "estimation/estimator_registry.h"
+#include "estimation/evaluation/benchmark_run.h"
+#include "freedog.pb.h"
+#include "kinematics/robot_model.h"
+#include "online/estimator_process.h"
+#include "online/sensor_codec.h"
+
+using namespace freedog;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "freedog-estimator: the online estimator process (ZeroMQ + Protocol Buffers, schema "
+      "online/proto/freedog.proto)"};
+  std::string setup_dir, estimator_name = "fused_leg_imu";
+  std::vector<std::string> settings;
+  std::string sensors = "ipc:///tmp/freedog-sensors", output = "ipc:///tmp/freedog-output",
+              command = "ipc:///tmp/freedog-command";
+  bool exit_on_end = false;
+  double health_period_s = 1.0;
+  app.add_option("--setup", setup_dir,
+                 "recorded run whose setup to take (calibration, joint order, known start)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--estimator", estimator_name, "estimator (freedog-bench --help lists them)")
+      ->capture_default_str();
+  app.add_option("--set", settings,
+                 "key=value (repeatable): an option of the estimator (freedog-bench --list-options)");
+  app.add_option("--sensors", sensors, "endpoint the sensor messages arrive on (bound)")
+      ->capture_default_str();
+  app.add_option("--output", output, "endpoint the state and health are published on (bound)")
+      ->capture_default_str();
+  app.add_option("--command", command, "endpoint of the command socket (bound, request/reply)")
+      ->capture_default_str();
+  app.add_option("--health-period", health_period_s, "seconds between health messages")
+      ->capture_default_str();
+  app.add_flag("--exit-on-end", exit_on_end, "exit after a sender's end of stream (replays, tests)");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const RobotModel robot = RobotModel::LittleDog();
+    Dataset recorded = ReadDataset(setup_dir);
+    MapToRobotOrder(robot, &recorded);
+    OptionSettings options;
+    for (const std::string& text : settings) options.push_back(SettingFromText(text, "--set " + text));
+    const EstimatorSetup setup = DatasetEstimatorSetup(recorded, setup_dir, robot);
+    EstimatorProcess process(MakeEstimator(estimator_name, options), setup);
+
+    zmq::context_t context(1);
+    zmq::socket_t sensor_socket(context, zmq::socket_type::sub);
+    zmq::socket_t output_socket(context, zmq::socket_type::xpub);
+    zmq::socket_t command_socket(context, zmq::socket_type::rep);
+    // Sensor messages queue here while a solve runs; the flood policy of a bounded queue comes
+    // with the replay's flood test. 100000 messages are ~15 minutes of LittleDog's streams.
+    sensor_socket.set(zmq::sockopt::rcvhwm, 100000);
+    sensor_socket.set(zmq::sockopt::subscribe, "");
+    // Every subscription and unsubscription reaches us: the status reply counts subscribers.
+    output_socket.set(zmq::sockopt::xpub_verboser, 1);
+    output_socket.set(zmq::sockopt::sndhwm, 100000);
+    sensor_socket.bind(sensors);
+    output_socket.bind(output);
+    command_socket.bind(command);
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    std::fprintf(stderr, "freedog-estimator: %s ready; sensors %s, output %s, command %s\n",
+                 estimator_name.c_str(), sensors.c_str(), output.c_str(), command.c_str());
+
+    int subscribers = 0;
+    bool final_health_sent = false;
+    int64_t next_health_ns = MonotonicNowNs() + static_cast<int64_t>(health_period_s * 1e9);
+    const auto publish = [&](const std::string& bytes) {
+      output_socket.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+    };
+    while (!g_stop) {
+      zmq::pollitem_t items[] = {{sensor_socket.handle(), 0, ZMQ_POLLIN, 0},
+                                 {command_socket.handle(), 0, ZMQ_POLLIN, 0},
+                                 {output_socket.handle(), 0, ZMQ_POLLIN, 0}};
+      zmq::poll(items, 3, std::chrono::milliseconds(50));
+      if (items[0].revents & ZMQ_POLLIN) {
+        zmq::message_t message;
+        // Drain what is queued before the next poll.
+        while (sensor_socket.recv(message, zmq::recv_flags::dontwait)) {
+          const int64_t received = MonotonicNowNs();
+          for (const std::string& out : process.Handle(message.data(), message.size(), received))
+            publish(out);
+          if (process.finished()) break;
+        }
+      }
+      if (items[1].revents & ZMQ_POLLIN) {
+        zmq::message_t request;
+        if (command_socket.recv(request, zmq::recv_flags::none)) {
+          wire::Command cmd;
+          wire::Reply reply;
+          reply.mutable_header()->set_schema_version(kWireSchemaVersion);
+          reply.mutable_header()->set_t_sent_ns(MonotonicNowNs());
+          if (!cmd.ParseFromArray(request.data(), static_cast<int>(request.size()))) {
+            reply.set_ok(false);
+            reply.set_error("not a Command");
+          } else if (cmd.header().schema_version() != kWireSchemaVersion) {
+            reply.set_ok(false);
+            reply.set_error("unknown schema version " + std::to_string(cmd.header().schema_version()));
+          } else if (cmd.has_status()) {
+            reply.set_ok(true);
+            wire::OutputMessage health;
+            health.ParseFromString(process.HealthMessage(MonotonicNowNs()));
+            *reply.mutable_health() = health.health();
+          } else {
+            reply.set_ok(false);
+            reply.set_error("unknown command");
+          }
+          reply.set_state_subscribers(static_cast<uint32_t>(subscribers));
+          command_socket.send(zmq::buffer(reply.SerializeAsString()), zmq::send_flags::none);
+        }
+      }
+      if (items[2].revents & ZMQ_POLLIN) {
+        zmq::message_t event;
+        while (output_socket.recv(event, zmq::recv_flags::dontwait)) {
+          if (event.size() > 0) subscribers += static_cast<const uint8_t*>(event.data())[0] == 1 ? 1 : -1;
+        }
+      }
+      const int64_t now = MonotonicNowNs();
+      if (now >= next_health_ns || (process.finished() && !final_health_sent)) {
+        publish(process.HealthMessage(now));
+        next_health_ns = now + static_cast<int64_t>(health_period_s * 1e9);
+        final_health_sent = process.finished();
+      }
+      if (process.finished() && exit_on_end) break;
+    }
+    const auto& rejected = process.rejected();
+    uint64_t rejected_total = 0;
+    for (const auto& [reason, n] : rejected) rejected_total += n;
+    std::fprintf(stderr, "freedog-estimator: %llu states published, %llu messages rejected, %llu lost\n",
+                 static_cast<unsigned long long>(process.states_published()),
+                 static_cast<unsigned long long>(rejected_total),
+                 static_cast<unsigned long long>(process.lost()));
+    // Let the last messages leave before the context closes.
+    output_socket.set(zmq::sockopt::linger, 1000);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "freedog-estimator: %s\n", e.what());
+    return 1;
+  }
+}

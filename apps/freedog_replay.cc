@@ -1,0 +1,92 @@
+// freedog-replay: publishes a recorded dataset as sensor messages (online/proto/freedog.proto)
+// at R times real time, in the order a robot delivers them (datasets/replay.h: by stamp,
+// camera frames by arrival), so that freedog-estimator is always run through its real
+// transport. Camera frames are not in wire schema version 1 and are skipped (counted).
+//
+//   freedog-replay DIR [--rate R] [--to ENDPOINT] [--wait S]
+//
+// It connects to the estimator's sensor socket and waits (up to --wait seconds) until the
+// estimator has subscribed, so that no message is lost to ZeroMQ's subscription handshake;
+// it ends with an end-of-stream message.
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <zmq.hpp>
+
+#include "datasets/dataset.h"
+#include "datasets/replay.h"
+#include "datasets/robot_order.h"
+#include "kinematics/robot_model.h"
+#include "online/sensor_codec.h"
+
+using namespace freedog;
+
+int main(int argc, char** argv) {
+  CLI::App app{"freedog-replay: publish a recorded dataset to freedog-estimator at R x real time"};
+  std::string dir, to = "ipc:///tmp/freedog-sensors";
+  double rate = 1.0, wait_s = 10.0;
+  app.add_option("dataset", dir, "dataset folder")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--rate", rate, "times real time (0: as fast as possible)")->capture_default_str();
+  app.add_option("--to", to, "the estimator's sensor endpoint (connected)")->capture_default_str();
+  app.add_option("--wait", wait_s, "seconds to wait for the estimator to subscribe")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  if (!(rate >= 0.0)) {
+    std::fprintf(stderr, "freedog-replay: --rate must be >= 0\n");
+    return 2;
+  }
+  try {
+    Dataset dataset = ReadDataset(dir);
+    MapToRobotOrder(RobotModel::LittleDog(), &dataset);
+    zmq::context_t context(1);
+    zmq::socket_t socket(context, zmq::socket_type::xpub);
+    socket.set(zmq::sockopt::sndhwm, 100000);
+    socket.set(zmq::sockopt::linger, 10000);  // what is queued at the end still goes out
+    socket.connect(to);
+    // The estimator's subscription arrives as a message on an XPUB socket.
+    socket.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait_s * 1000));
+    zmq::message_t subscription;
+    if (!socket.recv(subscription, zmq::recv_flags::none)) {
+      std::fprintf(stderr, "freedog-replay: no estimator subscribed at %s within %.0f s\n", to.c_str(),
+                   wait_s);
+      return 1;
+    }
+    DatasetReplay replay(dataset);
+    Measurement m;
+    uint64_t sequence = 0, skipped_frames = 0;
+    bool have_start = false;
+    int64_t t0_data = 0;
+    const auto t0_wall = std::chrono::steady_clock::now();
+    int64_t next_report = 0;
+    while (replay.Next(&m)) {
+      if (std::holds_alternative<const CameraFrame*>(m)) {
+        ++skipped_frames;
+        continue;
+      }
+      const int64_t t = MeasurementTime(m);
+      if (!have_start) t0_data = t, have_start = true;
+      if (rate > 0.0) {
+        std::this_thread::sleep_until(t0_wall +
+                                      std::chrono::nanoseconds(static_cast<int64_t>((t - t0_data) / rate)));
+      }
+      const std::string bytes = EncodeSensorMessage(m, sequence++, MonotonicNowNs());
+      socket.send(zmq::buffer(bytes), zmq::send_flags::none);
+      if (t - t0_data >= next_report) {
+        std::fprintf(stderr, "\rfreedog-replay: %.1f s of %s", 1e-9 * static_cast<double>(t - t0_data),
+                     dir.c_str());
+        next_report += 5000000000LL;
+      }
+    }
+    socket.send(zmq::buffer(EncodeEndOfStream(sequence++, MonotonicNowNs())), zmq::send_flags::none);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_wall).count();
+    std::fprintf(
+        stderr, "\rfreedog-replay: %llu messages in %.2f s (%llu camera frames skipped: not in schema v1)\n",
+        static_cast<unsigned long long>(sequence), wall, static_cast<unsigned long long>(skipped_frames));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "freedog-replay: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,134 @@
+#include "online/estimator_process.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "estimation/fused_leg_imu_estimator.h"
+#include "freedog.pb.h"
+
+namespace freedog {
+namespace {
+
+void Set(const Eigen::Vector3d& v, wire::Vector3* out) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+}  // namespace
+
+EstimatorProcess::EstimatorProcess(std::unique_ptr<Estimator> estimator, const EstimatorSetup& setup)
+    : estimator_(std::move(estimator)),
+      num_joints_(setup.joint_names.size()),
+      num_feet_(setup.foot_names.size()) {
+  if (!estimator_) throw std::invalid_argument("EstimatorProcess: no estimator");
+  estimator_->Initialize(setup);
+}
+
+std::vector<std::string> EstimatorProcess::Handle(const void* data, size_t size, int64_t t_received_ns) {
+  std::vector<std::string> out;
+  const DecodedSensor d = DecodeSensorMessage(data, size, num_joints_, num_feet_);
+  if (d.reject != WireReject::kMalformed) {
+    // Sequence numbers of what parsed: a jump past the highest seen is what the transport
+    // lost; a number at or below it is a re-delivery or a restarted sender, not a loss.
+    if (have_sequence_ && d.sequence > max_sequence_ + 1) lost_ += d.sequence - max_sequence_ - 1;
+    if (!have_sequence_ || d.sequence > max_sequence_) max_sequence_ = d.sequence;
+    have_sequence_ = true;
+  }
+  if (d.reject != WireReject::kNone) {
+    Count(&rejected_, WireRejectName(d.reject));
+    return out;
+  }
+  if (d.end_of_stream) {
+    if (!finished_) estimator_->Finish();
+    finished_ = true;
+    return out;
+  }
+  if (finished_) {
+    Count(&rejected_, "after_end");
+    return out;
+  }
+  const OwnedMeasurement& sample = *d.sample;
+  std::string stream = StreamName(sample);
+  if (const MocapSample* m = std::get_if<MocapSample>(&sample)) stream += "/" + m->object;
+  const int64_t t_ns = MeasurementTime(AsMeasurement(sample));
+  const auto last = last_stamp_.find(stream);
+  if (last != last_stamp_.end() && t_ns <= last->second) {
+    Count(&rejected_, t_ns == last->second ? "duplicate" : "out_of_order");
+    return out;
+  }
+  last_stamp_[stream] = t_ns;
+  Count(&received_, StreamName(sample));
+  estimator_->Add(AsMeasurement(sample));
+  const std::vector<StampedPose>& trajectory = estimator_->trajectory();
+  for (; poses_published_ < trajectory.size(); ++poses_published_)
+    out.push_back(StateMessage(trajectory[poses_published_], d.t_sent_ns, t_received_ns));
+  if (!out.empty()) latencies_ms_.push_back(1e-6 * static_cast<double>(MonotonicNowNs() - t_received_ns));
+  return out;
+}
+
+std::string EstimatorProcess::StateMessage(const StampedPose& pose, int64_t input_sent_ns,
+                                           int64_t input_received_ns) {
+  wire::OutputMessage message;
+  message.mutable_header()->set_schema_version(kWireSchemaVersion);
+  message.mutable_header()->set_sequence(output_sequence_++);
+  wire::State* s = message.mutable_state();
+  s->set_t_ns(pose.t_ns);
+  Set(pose.p, s->mutable_p_w_b());
+  s->mutable_q_w_b()->set_w(pose.q.w());
+  s->mutable_q_w_b()->set_x(pose.q.x());
+  s->mutable_q_w_b()->set_y(pose.q.y());
+  s->mutable_q_w_b()->set_z(pose.q.z());
+  if (const auto* fused = dynamic_cast<const FusedLegImuEstimator*>(estimator_.get());
+      fused && fused->initialized()) {
+    const NodeState node = fused->latest_node();
+    Set(node.v_w_b, s->mutable_v_w_b());
+    Set(node.gyro_bias, s->mutable_gyro_bias());
+    Set(node.accel_bias, s->mutable_accel_bias());
+    for (size_t k = 0; k < num_feet_ && k < fused->contact_estimate().contact.size(); ++k)
+      s->add_contact(fused->contact_estimate().contact[k]);
+  }
+  s->set_input_sent_ns(input_sent_ns);
+  s->set_input_received_ns(input_received_ns);
+  ++states_;
+  message.mutable_header()->set_t_sent_ns(MonotonicNowNs());
+  return message.SerializeAsString();
+}
+
+std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
+  wire::OutputMessage message;
+  message.mutable_header()->set_schema_version(kWireSchemaVersion);
+  message.mutable_header()->set_sequence(output_sequence_++);
+  message.mutable_header()->set_t_sent_ns(t_sent_ns);
+  wire::Health* h = message.mutable_health();
+  if (!estimator_->trajectory().empty()) h->set_t_ns(estimator_->trajectory().back().t_ns);
+  for (const auto& [k, v] : received_) (*h->mutable_received())[k] = v;
+  for (const auto& [k, v] : rejected_) (*h->mutable_rejected())[k] = v;
+  // What the estimator itself rejected (its own checks behind these).
+  if (estimator_->health().rejected > 0)
+    (*h->mutable_rejected())["estimator"] = estimator_->health().rejected;
+  h->set_lost(lost_);
+  h->set_states(states_);
+  h->set_latency_p50_ms(Median(latencies_ms_));
+  h->set_latency_max_ms(
+      latencies_ms_.empty() ? 0.0 : *std::max_element(latencies_ms_.begin(), latencies_ms_.end()));
+  latencies_ms_.clear();
+  if (const auto* fused = dynamic_cast<const FusedLegImuEstimator*>(estimator_.get())) {
+    const std::vector<double>& solves = fused->solve_times_s();
+    std::vector<double> recent_ms;
+    for (size_t i = solves_reported_; i < solves.size(); ++i) recent_ms.push_back(1e3 * solves[i]);
+    solves_reported_ = solves.size();
+    h->set_solve_p50_ms(Median(recent_ms));
+    h->set_solver_budget_hits(fused->fused_health().solver_time_limit_hits);
+  }
+  h->set_finished(finished_);
+  return message.SerializeAsString();
+}
+
+}  // namespace freedog

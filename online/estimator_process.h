@@ -1,0 +1,69 @@
+// The core of freedog-estimator, apart from its sockets: sensor messages in (as received,
+// with their receive time), the fused state and health out (encoded OutputMessages, ready
+// to publish). Everything a message can get wrong is checked here and counted by reason in
+// the health message: what the codec rejects (sensor_codec.h), and per stream a stamp equal
+// to the last one (duplicate) or older (out of order); a jump in the sender's sequence
+// numbers is counted as lost. What passes goes to the estimator in arrival order, so a replay of a
+// dataset gives the estimator exactly what freedog-bench gives it.
+//
+// Output: one State per pose the estimator outputs (the fused estimator's joint tick, which
+// on LittleDog is also the IMU's 100 Hz), with the newest window node's velocity and biases
+// and the contact detector's feet.
+#ifndef FREEDOG_ONLINE_ESTIMATOR_PROCESS_H_
+#define FREEDOG_ONLINE_ESTIMATOR_PROCESS_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "estimation/estimator.h"
+#include "online/sensor_codec.h"
+
+namespace freedog {
+
+class EstimatorProcess {
+ public:
+  // Initializes `estimator` with `setup` (throws what Initialize throws).
+  EstimatorProcess(std::unique_ptr<Estimator> estimator, const EstimatorSetup& setup);
+
+  // One message from the sensor socket, received at t_received_ns (MonotonicNowNs). Returns
+  // the OutputMessages it produced (states; none for a rejected message).
+  std::vector<std::string> Handle(const void* data, size_t size, int64_t t_received_ns);
+  // The health message now (counts since the start; latency and solve time since the last
+  // call), stamped t_sent_ns.
+  std::string HealthMessage(int64_t t_sent_ns);
+
+  bool finished() const { return finished_; }
+  uint64_t states_published() const { return states_; }
+  const std::map<std::string, uint64_t>& rejected() const { return rejected_; }
+  const std::map<std::string, uint64_t>& received() const { return received_; }
+  uint64_t lost() const { return lost_; }
+  const Estimator& estimator() const { return *estimator_; }
+
+ private:
+  std::string StateMessage(const StampedPose& pose, int64_t input_sent_ns, int64_t input_received_ns);
+  void Count(std::map<std::string, uint64_t>* counts, const std::string& key) { ++(*counts)[key]; }
+
+  std::unique_ptr<Estimator> estimator_;
+  size_t num_joints_ = 0;
+  size_t num_feet_ = 0;
+  std::map<std::string, int64_t> last_stamp_;  // per stream (mocap per object)
+  std::map<std::string, uint64_t> received_;
+  std::map<std::string, uint64_t> rejected_;
+  bool have_sequence_ = false;
+  uint64_t max_sequence_ = 0;
+  uint64_t lost_ = 0;
+  uint64_t output_sequence_ = 0;
+  uint64_t states_ = 0;
+  size_t poses_published_ = 0;
+  size_t solves_reported_ = 0;
+  std::vector<double> latencies_ms_;  // since the last health message
+  bool finished_ = false;
+};
+
+}  // namespace freedog
+
+#endif  // FREEDOG_ONLINE_ESTIMATOR_PROCESS_H_

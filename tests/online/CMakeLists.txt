@@ -1,0 +1,15 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+
+# The wire codec's checks and the estimator process apart from its sockets.
+freedog_add_test(online_process_test
+  SOURCES sensor_codec_test.cc estimator_process_test.cc
+  DEPS freedog::online freedog::evaluation freedog::sim)
+
+# freedog-estimator and freedog-replay as processes, through ZeroMQ.
+freedog_add_test(online_transport_test
+  SOURCES transport_test.cc
+  DEPS freedog::online freedog::evaluation freedog::sim PkgConfig::ZMQ)
+target_compile_definitions(online_transport_test PRIVATE
+  FREEDOG_ESTIMATOR_BIN="$<TARGET_FILE:freedog-estimator>" FREEDOG_REPLAY_BIN="$<TARGET_FILE:freedog-replay>")
+add_dependencies(online_transport_test freedog-estimator freedog-replay)

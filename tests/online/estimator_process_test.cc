@@ -1,0 +1,141 @@
+// The estimator process apart from its sockets: a replay's messages give exactly
+// freedog-bench's trajectory, and bad input (duplicates, stamps going backwards, garbage, a
+// future schema version, NaN, lost messages) is rejected and counted by reason while the
+// estimate stays what the clean stream gives.
+#include "online/estimator_process.h"
+
+#include <gtest/gtest.h>
+
+#include "datasets/replay.h"
+#include "freedog.pb.h"
+#include "tests/online/short_walk.h"
+
+namespace freedog {
+namespace {
+
+// Every measurement of the walk, encoded in replay order with consecutive sequence numbers.
+std::vector<std::string> Encoded(const Dataset& d) {
+  std::vector<std::string> out;
+  DatasetReplay replay(d);
+  Measurement m;
+  uint64_t sequence = 0;
+  while (replay.Next(&m)) out.push_back(EncodeSensorMessage(m, sequence++, 0));
+  out.push_back(EncodeEndOfStream(sequence, 0));
+  return out;
+}
+
+std::unique_ptr<EstimatorProcess> Process() {
+  return std::make_unique<EstimatorProcess>(MakeEstimator("fused_leg_imu", UnlimitedBudget()),
+                                            DatasetEstimatorSetup(ShortWalk(), "short_walk", Robot()));
+}
+
+std::vector<wire::State> States(EstimatorProcess* process, const std::vector<std::string>& messages) {
+  std::vector<wire::State> states;
+  for (const std::string& bytes : messages) {
+    for (const std::string& out : process->Handle(bytes.data(), bytes.size(), MonotonicNowNs())) {
+      wire::OutputMessage message;
+      EXPECT_TRUE(message.ParseFromString(out));
+      EXPECT_TRUE(message.has_state());
+      states.push_back(message.state());
+    }
+  }
+  return states;
+}
+
+void ExpectBenchTrajectory(const std::vector<wire::State>& states) {
+  const std::vector<StampedPose>& bench = BenchTrajectory();
+  ASSERT_EQ(states.size(), bench.size());
+  for (size_t i = 0; i < bench.size(); ++i) {
+    // Bit for bit: the same measurements in the same order through the same code.
+    ASSERT_EQ(states[i].t_ns(), bench[i].t_ns) << i;
+    ASSERT_EQ(states[i].p_w_b().x(), bench[i].p.x()) << i;
+    ASSERT_EQ(states[i].p_w_b().y(), bench[i].p.y()) << i;
+    ASSERT_EQ(states[i].p_w_b().z(), bench[i].p.z()) << i;
+    ASSERT_EQ(states[i].q_w_b().w(), bench[i].q.w()) << i;
+    ASSERT_EQ(states[i].q_w_b().z(), bench[i].q.z()) << i;
+  }
+}
+
+TEST(EstimatorProcess, AReplayGivesFreedogBenchsTrajectoryBitForBit) {
+  std::unique_ptr<EstimatorProcess> process = Process();
+  const std::vector<wire::State> states = States(process.get(), Encoded(ShortWalk()));
+  ExpectBenchTrajectory(states);
+  EXPECT_TRUE(process->finished());
+  EXPECT_EQ(process->lost(), 0u);
+  EXPECT_TRUE(process->rejected().empty());
+  EXPECT_EQ(process->received().at("imu"), ShortWalk().imu.size());
+  EXPECT_EQ(process->received().at("joints"), ShortWalk().joints.size());
+  // The state carries the node's velocity (the crawl's ~1.5 cm/s forward) and the feet.
+  const wire::State& last = states.back();
+  EXPECT_EQ(last.contact_size(), 4);
+  EXPECT_LT(std::abs(last.v_w_b().x()), 0.1);
+  wire::OutputMessage health;
+  ASSERT_TRUE(health.ParseFromString(process->HealthMessage(MonotonicNowNs())));
+  EXPECT_TRUE(health.health().finished());
+  EXPECT_EQ(health.health().states(), states.size());
+}
+
+TEST(EstimatorProcess, BadInputIsCountedByReasonAndChangesNothing) {
+  std::vector<std::string> clean = Encoded(ShortWalk());
+  std::vector<std::string> faulty;
+  size_t duplicates = 0, backwards = 0, garbage = 0, future = 0, non_finite = 0;
+  for (size_t i = 0; i < clean.size(); ++i) {
+    if (i == 1000 || i == 2000) continue;  // lost in transport: the sequence numbers jump
+    faulty.push_back(clean[i]);
+    if (i + 1 == clean.size()) break;  // the end of stream last
+    if (i % 97 == 50) {
+      faulty.push_back(clean[i]);  // delivered twice
+      ++duplicates;
+    }
+    if (i % 89 == 30 && i >= 10) {
+      faulty.push_back(clean[i - 8]);  // an old one again: its stream's stamp goes back
+      ++backwards;
+    }
+    if (i % 211 == 7) {
+      faulty.push_back(clean[i].substr(0, clean[i].size() / 2));
+      ++garbage;
+    }
+    if (i % 307 == 11) {
+      wire::SensorMessage m;
+      m.ParseFromString(clean[i]);
+      m.mutable_header()->set_schema_version(9);
+      faulty.push_back(m.SerializeAsString());
+      ++future;
+    }
+    if (i % 401 == 13) {
+      wire::SensorMessage m;
+      m.ParseFromString(clean[i]);
+      if (m.has_joints()) {
+        m.mutable_joints()->set_q(0, std::nan(""));
+        faulty.push_back(m.SerializeAsString());
+        ++non_finite;
+      }
+    }
+  }
+  std::unique_ptr<EstimatorProcess> process = Process();
+  const std::vector<wire::State> states = States(process.get(), faulty);
+  const auto& r = process->rejected();
+  const auto count = [&](const char* key) { return r.count(key) ? r.at(key) : 0u; };
+  // A re-sent message repeats its stream's last stamp (a duplicate) only when it came right
+  // after its first delivery; otherwise its stamp is behind (out of order).
+  EXPECT_EQ(count("duplicate") + count("out_of_order"), duplicates + backwards);
+  EXPECT_GE(count("duplicate"), duplicates);
+  EXPECT_EQ(count("malformed"), garbage);
+  EXPECT_EQ(count("unknown_version"), future);
+  EXPECT_EQ(count("non_finite"), non_finite);
+  EXPECT_GT(duplicates * backwards * garbage * future * non_finite, 0u);
+  EXPECT_EQ(process->lost(), 2u);
+  // The two lost messages are the only difference from the clean run: the estimate ends
+  // within a millimetre of it (they are one IMU or joint sample each out of 7000).
+  const std::vector<StampedPose>& bench = BenchTrajectory();
+  ASSERT_FALSE(states.empty());
+  EXPECT_EQ(states.back().t_ns(), bench.back().t_ns);
+  EXPECT_LT(
+      (Eigen::Vector3d(states.back().p_w_b().x(), states.back().p_w_b().y(), states.back().p_w_b().z()) -
+       bench.back().p)
+          .norm(),
+      1e-3);
+}
+
+}  // namespace
+}  // namespace freedog

@@ -1,0 +1,44 @@
+// The run the online tests replay: 12 crawl steps of walk_straight, seed 0 (about 16 s),
+// without mocap (the reference is truth/body.csv), and what freedog-bench's fused_leg_imu
+// makes of it with the solver's time budget lifted (the budget makes a run depend on the
+// machine's speed; lifted, the process must reproduce the benchmark exactly).
+#ifndef FREEDOG_TESTS_ONLINE_SHORT_WALK_H_
+#define FREEDOG_TESTS_ONLINE_SHORT_WALK_H_
+
+#include "datasets/sim/sim_scenario_options.h"
+#include "datasets/sim/simulation.h"
+#include "estimation/estimator_registry.h"
+#include "estimation/evaluation/benchmark_run.h"
+#include "kinematics/robot_model.h"
+
+namespace freedog {
+
+inline const RobotModel& Robot() {
+  static const RobotModel robot = RobotModel::LittleDog();
+  return robot;
+}
+
+inline const Dataset& ShortWalk() {
+  static const Dataset dataset = [] {
+    SimScenarioOptions options = ScenarioPreset("walk_straight");
+    options.gait.steps = 12;
+    Dataset d = RunSimulation(Robot(), options, 0).dataset;
+    d.mocap.clear();
+    return d;
+  }();
+  return dataset;
+}
+
+inline OptionSettings UnlimitedBudget() { return {SettingFromText("window.max_solver_time_s=1e9", "test")}; }
+
+inline const std::vector<StampedPose>& BenchTrajectory() {
+  static const std::vector<StampedPose> trajectory = [] {
+    std::unique_ptr<Estimator> e = MakeEstimator("fused_leg_imu", UnlimitedBudget());
+    return RunBenchmark(ShortWalk(), "short_walk", Robot(), "fused_leg_imu", *e).trajectory;
+  }();
+  return trajectory;
+}
+
+}  // namespace freedog
+
+#endif  // FREEDOG_TESTS_ONLINE_SHORT_WALK_H_

@@ -1,0 +1,129 @@
+// freedog-estimator and freedog-replay as processes, through ZeroMQ over ipc://: what a
+// subscriber receives is freedog-bench's trajectory bit for bit, nothing is lost, and the
+// input-to-output latency is measured (replay's send to the subscriber's receive, both on
+// the host's monotonic clock). The figures are printed; the latency targets of the online
+// process are measured on the full walk at 1x by hand (docs/architecture.md), not here.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <zmq.hpp>
+
+#include "datasets/dataset.h"
+#include "freedog.pb.h"
+#include "online/sensor_codec.h"
+#include "tests/online/short_walk.h"
+
+namespace freedog {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TransportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("freedog_transport_test_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    WriteDataset(ShortWalk(), (root_ / "walk").string());
+    const std::string base = "ipc://" + (root_ / "").string();
+    sensors_ = base + "sensors";
+    output_ = base + "output";
+    command_ = base + "command";
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  // Asks for the status until the estimator answers with at least one output subscriber.
+  bool WaitForSubscriber(zmq::context_t& context, std::chrono::seconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < until) {
+      zmq::socket_t request(context, zmq::socket_type::req);
+      request.set(zmq::sockopt::linger, 0);
+      request.set(zmq::sockopt::rcvtimeo, 500);
+      request.connect(command_);
+      wire::Command command;
+      command.mutable_header()->set_schema_version(kWireSchemaVersion);
+      command.mutable_status();
+      request.send(zmq::buffer(command.SerializeAsString()), zmq::send_flags::none);
+      zmq::message_t answer;
+      if (request.recv(answer, zmq::recv_flags::none)) {
+        wire::Reply reply;
+        if (reply.ParseFromArray(answer.data(), static_cast<int>(answer.size())) && reply.ok() &&
+            reply.state_subscribers() >= 1)
+          return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+
+  fs::path root_;
+  std::string sensors_, output_, command_;
+};
+
+TEST_F(TransportTest, ASubscriberReceivesFreedogBenchsTrajectoryThroughTheProcesses) {
+  const std::string walk = (root_ / "walk").string();
+  const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
+  ASSERT_EQ(std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk +
+                         " --set window.max_solver_time_s=1e9 --exit-on-end" + endpoints + " > " +
+                         (root_ / "estimator.log").string() + " 2>&1 &")
+                            .c_str()),
+            0);
+  zmq::context_t context(1);
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::subscribe, "");
+  subscriber.set(zmq::sockopt::rcvhwm, 100000);
+  subscriber.set(zmq::sockopt::rcvtimeo, 20000);
+  subscriber.connect(output_);
+  ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
+  // 16 s of walk at 4x real time.
+  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 4 --to " + sensors_ + " > " +
+                         (root_ / "replay.log").string() + " 2>&1 &")
+                            .c_str()),
+            0);
+  std::vector<wire::State> states;
+  std::vector<double> latency_ms;
+  wire::Health final_health;
+  for (;;) {
+    zmq::message_t message;
+    ASSERT_TRUE(subscriber.recv(message, zmq::recv_flags::none)) << "no message for 20 s";
+    const int64_t received = MonotonicNowNs();
+    wire::OutputMessage out;
+    ASSERT_TRUE(out.ParseFromArray(message.data(), static_cast<int>(message.size())));
+    if (out.has_state()) {
+      states.push_back(out.state());
+      latency_ms.push_back(1e-6 * static_cast<double>(received - out.state().input_sent_ns()));
+    } else if (out.has_health() && out.health().finished()) {
+      final_health = out.health();
+      break;
+    }
+  }
+  const std::vector<StampedPose>& bench = BenchTrajectory();
+  ASSERT_EQ(states.size(), bench.size());
+  for (size_t i = 0; i < bench.size(); ++i) {
+    ASSERT_EQ(states[i].t_ns(), bench[i].t_ns) << i;
+    ASSERT_EQ(states[i].p_w_b().x(), bench[i].p.x()) << i;
+    ASSERT_EQ(states[i].p_w_b().y(), bench[i].p.y()) << i;
+    ASSERT_EQ(states[i].q_w_b().w(), bench[i].q.w()) << i;
+  }
+  EXPECT_EQ(final_health.lost(), 0u);
+  EXPECT_TRUE(final_health.rejected().empty());
+  EXPECT_EQ(final_health.states(), bench.size());
+  std::sort(latency_ms.begin(), latency_ms.end());
+  std::cout << "input-to-output latency at 4x: median " << latency_ms[latency_ms.size() / 2] << " ms, p99 "
+            << latency_ms[latency_ms.size() * 99 / 100] << " ms, max " << latency_ms.back() << " ms over "
+            << latency_ms.size() << " states\n";
+  // Generous: a loaded CI machine, and the solve runs inside the path every tenth tick; the
+  // target (2 ms median at 1x) is measured by hand.
+  EXPECT_LT(latency_ms[latency_ms.size() / 2], 50.0);
+}
+
+}  // namespace
+}  // namespace freedog
