@@ -20,6 +20,7 @@ PACKAGES=(
   libspng-dev libdeflate-dev # only tests/bench/bench_png.cc, timing them against our PNG encoder
   libzmq3-dev cppzmq-dev   # the online process's transport (online/, freedog-estimator, freedog-replay)
   libprotobuf-dev protobuf-compiler # its wire schema (online/proto/freedog.proto)
+  python3-zmq python3-protobuf # examples/python/freedog_subscribe.py (and its test)
 )
 
 missing=()

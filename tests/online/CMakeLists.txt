@@ -13,3 +13,7 @@ freedog_add_test(online_transport_test
 target_compile_definitions(online_transport_test PRIVATE
   FREEDOG_ESTIMATOR_BIN="$<TARGET_FILE:freedog-estimator>" FREEDOG_REPLAY_BIN="$<TARGET_FILE:freedog-replay>")
 add_dependencies(online_transport_test freedog-estimator freedog-replay)
+
+# The Python example subscriber (python3-zmq, python3-protobuf) against the processes.
+add_test(NAME Online.PythonExampleSubscriber
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_example_test.sh $<TARGET_FILE_DIR:freedog-estimator> ${PROJECT_SOURCE_DIR})
