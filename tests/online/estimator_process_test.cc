@@ -42,20 +42,6 @@ std::vector<wire::State> States(EstimatorProcess* process, const std::vector<std
   return states;
 }
 
-void ExpectBenchTrajectory(const std::vector<wire::State>& states) {
-  const std::vector<StampedPose>& bench = BenchTrajectory();
-  ASSERT_EQ(states.size(), bench.size());
-  for (size_t i = 0; i < bench.size(); ++i) {
-    // Bit for bit: the same measurements in the same order through the same code.
-    ASSERT_EQ(states[i].t_ns(), bench[i].t_ns) << i;
-    ASSERT_EQ(states[i].p_w_b().x(), bench[i].p.x()) << i;
-    ASSERT_EQ(states[i].p_w_b().y(), bench[i].p.y()) << i;
-    ASSERT_EQ(states[i].p_w_b().z(), bench[i].p.z()) << i;
-    ASSERT_EQ(states[i].q_w_b().w(), bench[i].q.w()) << i;
-    ASSERT_EQ(states[i].q_w_b().z(), bench[i].q.z()) << i;
-  }
-}
-
 TEST(EstimatorProcess, AReplayGivesFreedogBenchsTrajectoryBitForBit) {
   std::unique_ptr<EstimatorProcess> process = Process();
   const std::vector<wire::State> states = States(process.get(), Encoded(ShortWalk()));

@@ -5,10 +5,13 @@
 #ifndef FREEDOG_TESTS_ONLINE_SHORT_WALK_H_
 #define FREEDOG_TESTS_ONLINE_SHORT_WALK_H_
 
+#include <gtest/gtest.h>
+
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
 #include "estimation/estimator_registry.h"
 #include "estimation/evaluation/benchmark_run.h"
+#include "freedog.pb.h"
 #include "kinematics/robot_model.h"
 
 namespace freedog {
@@ -37,6 +40,23 @@ inline const std::vector<StampedPose>& BenchTrajectory() {
     return RunBenchmark(ShortWalk(), "short_walk", Robot(), "fused_leg_imu", *e).trajectory;
   }();
   return trajectory;
+}
+
+// The states a process published against BenchTrajectory(): the same poses bit for bit (the
+// same measurements in the same order through the same code).
+inline void ExpectBenchTrajectory(const std::vector<wire::State>& states) {
+  const std::vector<StampedPose>& bench = BenchTrajectory();
+  ASSERT_EQ(states.size(), bench.size());
+  for (size_t i = 0; i < bench.size(); ++i) {
+    ASSERT_EQ(states[i].t_ns(), bench[i].t_ns) << i;
+    ASSERT_EQ(states[i].p_w_b().x(), bench[i].p.x()) << i;
+    ASSERT_EQ(states[i].p_w_b().y(), bench[i].p.y()) << i;
+    ASSERT_EQ(states[i].p_w_b().z(), bench[i].p.z()) << i;
+    ASSERT_EQ(states[i].q_w_b().w(), bench[i].q.w()) << i;
+    ASSERT_EQ(states[i].q_w_b().x(), bench[i].q.x()) << i;
+    ASSERT_EQ(states[i].q_w_b().y(), bench[i].q.y()) << i;
+    ASSERT_EQ(states[i].q_w_b().z(), bench[i].q.z()) << i;
+  }
 }
 
 }  // namespace freedog

@@ -105,17 +105,10 @@ TEST_F(TransportTest, ASubscriberReceivesFreedogBenchsTrajectoryThroughTheProces
       break;
     }
   }
-  const std::vector<StampedPose>& bench = BenchTrajectory();
-  ASSERT_EQ(states.size(), bench.size());
-  for (size_t i = 0; i < bench.size(); ++i) {
-    ASSERT_EQ(states[i].t_ns(), bench[i].t_ns) << i;
-    ASSERT_EQ(states[i].p_w_b().x(), bench[i].p.x()) << i;
-    ASSERT_EQ(states[i].p_w_b().y(), bench[i].p.y()) << i;
-    ASSERT_EQ(states[i].q_w_b().w(), bench[i].q.w()) << i;
-  }
+  ExpectBenchTrajectory(states);
   EXPECT_EQ(final_health.lost(), 0u);
   EXPECT_TRUE(final_health.rejected().empty());
-  EXPECT_EQ(final_health.states(), bench.size());
+  EXPECT_EQ(final_health.states(), BenchTrajectory().size());
   std::sort(latency_ms.begin(), latency_ms.end());
   std::cout << "input-to-output latency at 4x: median " << latency_ms[latency_ms.size() / 2] << " ms, p99 "
             << latency_ms[latency_ms.size() * 99 / 100] << " ms, max " << latency_ms.back() << " ms over "
