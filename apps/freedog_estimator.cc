@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
   std::string sensors = "ipc:///tmp/freedog-sensors", output = "ipc:///tmp/freedog-output",
               command = "ipc:///tmp/freedog-command";
   bool exit_on_end = false;
+  std::string record_dir;
+  double segment_s = 5.0;
   double health_period_s = 1.0;
   app.add_option("--setup", setup_dir,
                  "recorded run whose setup to take (calibration, joint order, known start)")
@@ -63,6 +65,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--health-period", health_period_s, "seconds between health messages")
       ->capture_default_str();
+  app.add_option("--record", record_dir,
+                 "record every accepted sample into this folder, in segments (datasets/recording.h)");
+  app.add_option("--segment", segment_s, "seconds of robot time per recorded segment")->capture_default_str();
   app.add_flag("--exit-on-end", exit_on_end, "exit after a sender's end of stream (replays, tests)");
   CLI11_PARSE(app, argc, argv);
 
@@ -74,6 +79,12 @@ int main(int argc, char** argv) {
     for (const std::string& text : settings) options.push_back(SettingFromText(text, "--set " + text));
     const EstimatorSetup setup = DatasetEstimatorSetup(recorded, setup_dir, robot);
     EstimatorProcess process(MakeEstimator(estimator_name, options), setup);
+    if (!record_dir.empty()) {
+      Dataset header = recorded;
+      header.info.scenario = "recording";
+      header.info.notes = "recorded by freedog-estimator (setup " + setup_dir + ")";
+      process.SetRecorder(std::make_unique<RecordingWriter>(record_dir, header, segment_s));
+    }
 
     zmq::context_t context(1);
     zmq::socket_t sensor_socket(context, zmq::socket_type::sub);

@@ -5,6 +5,7 @@
 //
 //   freedog-replay DIR [--rate R] [--to ENDPOINT] [--wait S]
 //
+// DIR is a dataset or a recording freedog-estimator wrote (--record).
 // It connects to the estimator's sensor socket and waits (up to --wait seconds) until the
 // estimator has subscribed, so that no message is lost to ZeroMQ's subscription handshake;
 // it ends with an end-of-stream message.
@@ -17,6 +18,7 @@
 #include <zmq.hpp>
 
 #include "datasets/dataset.h"
+#include "datasets/recording.h"
 #include "datasets/replay.h"
 #include "datasets/robot_order.h"
 #include "kinematics/robot_model.h"
@@ -38,7 +40,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    Dataset dataset = ReadDataset(dir);
+    // A dataset, or a recording of freedog-estimator (--record): its segments joined.
+    Dataset dataset = IsRecording(dir) ? ReadRecording(dir) : ReadDataset(dir);
     MapToRobotOrder(RobotModel::LittleDog(), &dataset);
     zmq::context_t context(1);
     zmq::socket_t socket(context, zmq::socket_type::xpub);

@@ -18,6 +18,7 @@ set(_datasets_sources
   number_format.cc
   png_file.cc
   random_stream.cc
+  recording.cc
   replay.cc
   robot_order.cc
   tum_trajectory.cc

@@ -47,6 +47,7 @@ std::vector<std::string> EstimatorProcess::Handle(const void* data, size_t size,
   }
   if (d.end_of_stream) {
     if (!finished_) estimator_->Finish();
+    if (recorder_) recorder_->Finish();
     finished_ = true;
     return out;
   }
@@ -65,6 +66,7 @@ std::vector<std::string> EstimatorProcess::Handle(const void* data, size_t size,
   }
   last_stamp_[stream] = t_ns;
   Count(&received_, StreamName(sample));
+  if (recorder_) std::visit([&](const auto& s) { recorder_->Add(s); }, sample);
   estimator_->Add(AsMeasurement(sample));
   const std::vector<StampedPose>& trajectory = estimator_->trajectory();
   for (; poses_published_ < trajectory.size(); ++poses_published_)
@@ -126,6 +128,10 @@ std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
     solves_reported_ = solves.size();
     h->set_solve_p50_ms(Median(recent_ms));
     h->set_solver_budget_hits(fused->fused_health().solver_time_limit_hits);
+  }
+  if (recorder_) {
+    h->set_segments_recorded(recorder_->segments_written());
+    h->set_segments_failed(recorder_->segments_failed());
   }
   h->set_finished(finished_);
   return message.SerializeAsString();

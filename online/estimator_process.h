@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "datasets/recording.h"
 #include "estimation/estimator.h"
 #include "online/sensor_codec.h"
 
@@ -36,6 +37,10 @@ class EstimatorProcess {
   // call), stamped t_sent_ns.
   std::string HealthMessage(int64_t t_sent_ns);
 
+  // Records every sample that passes the checks (datasets/recording.h), from now on.
+  void SetRecorder(std::unique_ptr<RecordingWriter> recorder) { recorder_ = std::move(recorder); }
+  RecordingWriter* recorder() { return recorder_.get(); }
+
   bool finished() const { return finished_; }
   uint64_t states_published() const { return states_; }
   const std::map<std::string, uint64_t>& rejected() const { return rejected_; }
@@ -48,6 +53,7 @@ class EstimatorProcess {
   void Count(std::map<std::string, uint64_t>* counts, const std::string& key) { ++(*counts)[key]; }
 
   std::unique_ptr<Estimator> estimator_;
+  std::unique_ptr<RecordingWriter> recorder_;
   size_t num_joints_ = 0;
   size_t num_feet_ = 0;
   std::map<std::string, int64_t> last_stamp_;  // per stream (mocap per object)

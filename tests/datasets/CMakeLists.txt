@@ -10,6 +10,7 @@ freedog_add_test(datasets_test
     options_io_test.cc
     robot_order_test.cc
     marker_map_test.cc
+    recording_test.cc
   DEPS
     freedog::datasets
     freedog::kinematics

@@ -4,8 +4,13 @@
 // estimate stays what the clean stream gives.
 #include "online/estimator_process.h"
 
+#include <unistd.h>
+
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
+#include "datasets/recording.h"
 #include "datasets/replay.h"
 #include "freedog.pb.h"
 #include "tests/online/short_walk.h"
@@ -121,6 +126,35 @@ TEST(EstimatorProcess, BadInputIsCountedByReasonAndChangesNothing) {
        bench.back().p)
           .norm(),
       1e-3);
+}
+
+TEST(EstimatorProcess, ARecordingReplaysToTheSameStates) {
+  // What the process records (every sample that passed its checks) replayed through a new
+  // process gives the first one's states exactly: recording loses nothing, adds nothing, and
+  // keeps every number (the dataset writer's shortest round-trip digits).
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("freedog_process_recording_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::unique_ptr<EstimatorProcess> first = Process();
+  first->SetRecorder(std::make_unique<RecordingWriter>(dir.string(), ShortWalk(), 3.0));
+  const std::vector<wire::State> original = States(first.get(), Encoded(ShortWalk()));
+  EXPECT_EQ(first->recorder()->segments_written(), 6u);  // 17.5 s in 3-s segments
+  EXPECT_EQ(first->recorder()->segments_failed(), 0u);
+  const Dataset recording = ReadRecording(dir.string());
+  EXPECT_EQ(recording.joints.size(), ShortWalk().joints.size());
+  std::unique_ptr<EstimatorProcess> second = Process();
+  const std::vector<wire::State> replayed = States(second.get(), Encoded(recording));
+  ASSERT_EQ(replayed.size(), original.size());
+  for (size_t i = 0; i < original.size(); ++i) {
+    // The states without their transport fields (input send and receive times).
+    wire::State a = original[i], b = replayed[i];
+    a.clear_input_sent_ns();
+    a.clear_input_received_ns();
+    b.clear_input_sent_ns();
+    b.clear_input_received_ns();
+    ASSERT_EQ(a.SerializeAsString(), b.SerializeAsString()) << i;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <zmq.hpp>
 
 #include "datasets/dataset.h"
+#include "datasets/recording.h"
 #include "freedog.pb.h"
 #include "online/sensor_codec.h"
 #include "tests/online/short_walk.h"
@@ -116,6 +117,46 @@ TEST_F(TransportTest, ASubscriberReceivesFreedogBenchsTrajectoryThroughTheProces
   // Generous: a loaded CI machine, and the solve runs inside the path every tenth tick; the
   // target (2 ms median at 1x) is measured by hand.
   EXPECT_LT(latency_ms[latency_ms.size() / 2], 50.0);
+}
+
+TEST_F(TransportTest, ARecordingUpToAKillReadsBackAndValidates) {
+  // The estimator records in 2-s segments while the walk plays at 2x; kill -9 after 4 s of
+  // wall time (about 8 s of walk): every segment closed before the kill reads back and
+  // validates, and holds exactly the walk's first samples, in order.
+  const std::string walk = (root_ / "walk").string();
+  const std::string recording = (root_ / "recording").string();
+  const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
+  const std::string pid_file = (root_ / "estimator.pid").string();
+  ASSERT_EQ(std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk + " --record " + recording +
+                         " --segment 2" + endpoints + " > " + (root_ / "estimator.log").string() +
+                         " 2>&1 & echo $! > " + pid_file)
+                            .c_str()),
+            0);
+  zmq::context_t context(1);
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::subscribe, "");
+  subscriber.connect(output_);
+  ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
+  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 2 --to " + sensors_ + " > " +
+                         (root_ / "replay.log").string() + " 2>&1 &")
+                            .c_str()),
+            0);
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  ASSERT_EQ(std::system(("kill -9 $(cat " + pid_file + ")").c_str()), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const Dataset recorded = ReadRecording(recording);  // throws (fails the test) if invalid
+  const Dataset& walk_data = ShortWalk();
+  std::cout << "recorded before kill -9: " << RecordingSegments(recording).size() << " segments, "
+            << recorded.joints.size() << " of " << walk_data.joints.size() << " joint samples\n";
+  // At least two 2-s segments closed in 8 s of walk; the open one (and the rest) lost.
+  EXPECT_GE(recorded.joints.size(), 400u);
+  EXPECT_LT(recorded.joints.size(), walk_data.joints.size());
+  for (size_t i = 0; i < recorded.joints.size(); ++i) {
+    ASSERT_EQ(recorded.joints[i].t_ns, walk_data.joints[i].t_ns) << i;
+    ASSERT_EQ(recorded.joints[i].q, walk_data.joints[i].q) << i;
+  }
+  for (size_t i = 0; i < recorded.imu.size(); ++i)
+    ASSERT_EQ(recorded.imu[i].gyro, walk_data.imu[i].gyro) << i;
 }
 
 }  // namespace
