@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
     OptionSettings options;
     for (const std::string& text : settings) options.push_back(SettingFromText(text, "--set " + text));
     const EstimatorSetup setup = DatasetEstimatorSetup(recorded, setup_dir, robot);
-    EstimatorProcess process(MakeEstimator(estimator_name, options), setup);
+    EstimatorProcess process([&] { return MakeEstimator(estimator_name, options); }, setup);
     if (!record_dir.empty()) {
       Dataset header = recorded;
       header.info.scenario = "recording";
@@ -139,6 +139,25 @@ int main(int argc, char** argv) {
           } else if (cmd.header().schema_version() != kWireSchemaVersion) {
             reply.set_ok(false);
             reply.set_error("unknown schema version " + std::to_string(cmd.header().schema_version()));
+          } else if (cmd.has_reset()) {
+            const wire::Command::Reset& r = cmd.reset();
+            const Eigen::Quaterniond q(r.q_w_b().w(), r.q_w_b().x(), r.q_w_b().y(), r.q_w_b().z());
+            const Eigen::Vector3d p(r.p_w_b().x(), r.p_w_b().y(), r.p_w_b().z());
+            if (!p.allFinite() || !q.coeffs().allFinite() || !(q.norm() > 0.5 && q.norm() < 2.0)) {
+              reply.set_ok(false);
+              reply.set_error("reset: the pose must be finite with a unit quaternion");
+            } else {
+              try {
+                process.Reset(r.t_ns(), Rigid3d(q.normalized(), p));
+                final_health_sent = false;
+                reply.set_ok(true);
+                std::fprintf(stderr, "freedog-estimator: reset at %.3f s\n",
+                             1e-9 * static_cast<double>(r.t_ns()));
+              } catch (const std::exception& e) {
+                reply.set_ok(false);
+                reply.set_error(std::string("reset: ") + e.what());
+              }
+            }
           } else if (cmd.has_status()) {
             reply.set_ok(true);
             wire::OutputMessage health;

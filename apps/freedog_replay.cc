@@ -3,7 +3,7 @@
 // camera frames by arrival), so that freedog-estimator is always run through its real
 // transport. Camera frames are not in wire schema version 1 and are skipped (counted).
 //
-//   freedog-replay DIR [--rate R] [--to ENDPOINT] [--wait S]
+//   freedog-replay DIR [--rate R] [--to ENDPOINT] [--from T_NS] [--wait S]
 //
 // DIR is a dataset or a recording freedog-estimator wrote (--record).
 // It connects to the estimator's sensor socket and waits (up to --wait seconds) until the
@@ -30,9 +30,11 @@ int main(int argc, char** argv) {
   CLI::App app{"freedog-replay: publish a recorded dataset to freedog-estimator at R x real time"};
   std::string dir, to = "ipc:///tmp/freedog-sensors";
   double rate = 1.0, wait_s = 10.0;
+  int64_t from_ns = 0;
   app.add_option("dataset", dir, "dataset folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--rate", rate, "times real time (0: as fast as possible)")->capture_default_str();
   app.add_option("--to", to, "the estimator's sensor endpoint (connected)")->capture_default_str();
+  app.add_option("--from", from_ns, "skip the samples stamped before this time [ns] (after a reset there)");
   app.add_option("--wait", wait_s, "seconds to wait for the estimator to subscribe")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (!(rate >= 0.0)) {
@@ -69,6 +71,7 @@ int main(int argc, char** argv) {
         continue;
       }
       const int64_t t = MeasurementTime(m);
+      if (t < from_ns) continue;
       if (!have_start) t0_data = t, have_start = true;
       if (rate > 0.0) {
         std::this_thread::sleep_until(t0_wall +

@@ -23,12 +23,30 @@ double Median(std::vector<double> values) {
 
 }  // namespace
 
-EstimatorProcess::EstimatorProcess(std::unique_ptr<Estimator> estimator, const EstimatorSetup& setup)
-    : estimator_(std::move(estimator)),
+EstimatorProcess::EstimatorProcess(EstimatorFactory make_estimator, const EstimatorSetup& setup)
+    : make_estimator_(std::move(make_estimator)),
+      setup_(setup),
       num_joints_(setup.joint_names.size()),
       num_feet_(setup.foot_names.size()) {
-  if (!estimator_) throw std::invalid_argument("EstimatorProcess: no estimator");
-  estimator_->Initialize(setup);
+  if (!make_estimator_) throw std::invalid_argument("EstimatorProcess: no estimator factory");
+  estimator_ = make_estimator_();
+  if (!estimator_) throw std::invalid_argument("EstimatorProcess: the factory made no estimator");
+  estimator_->Initialize(setup_);
+}
+
+void EstimatorProcess::Reset(int64_t t_ns, const Rigid3d& T_w_b) {
+  EstimatorSetup setup = setup_;
+  setup.initial_pose = {t_ns, T_w_b.t, T_w_b.q.normalized()};
+  std::unique_ptr<Estimator> fresh = make_estimator_();
+  fresh->Initialize(setup);  // throws before anything changes
+  estimator_ = std::move(fresh);
+  setup_ = setup;
+  last_stamp_.clear();
+  reset_ns_ = t_ns;
+  poses_published_ = 0;
+  solves_reported_ = 0;
+  finished_ = false;
+  ++resets_;
 }
 
 std::vector<std::string> EstimatorProcess::Handle(const void* data, size_t size, int64_t t_received_ns) {
@@ -59,6 +77,10 @@ std::vector<std::string> EstimatorProcess::Handle(const void* data, size_t size,
   std::string stream = StreamName(sample);
   if (const MocapSample* m = std::get_if<MocapSample>(&sample)) stream += "/" + m->object;
   const int64_t t_ns = MeasurementTime(AsMeasurement(sample));
+  if (reset_ns_ && t_ns < *reset_ns_) {
+    Count(&rejected_, "before_reset");
+    return out;
+  }
   const auto last = last_stamp_.find(stream);
   if (last != last_stamp_.end() && t_ns <= last->second) {
     Count(&rejected_, t_ns == last->second ? "duplicate" : "out_of_order");
@@ -133,6 +155,7 @@ std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
     h->set_segments_recorded(recorder_->segments_written());
     h->set_segments_failed(recorder_->segments_failed());
   }
+  h->set_resets(resets_);
   h->set_finished(finished_);
   return message.SerializeAsString();
 }

@@ -14,21 +14,32 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "datasets/recording.h"
 #include "estimation/estimator.h"
+#include "kinematics/rigid_transform.h"
 #include "online/sensor_codec.h"
 
 namespace freedog {
 
 class EstimatorProcess {
  public:
-  // Initializes `estimator` with `setup` (throws what Initialize throws).
-  EstimatorProcess(std::unique_ptr<Estimator> estimator, const EstimatorSetup& setup);
+  using EstimatorFactory = std::function<std::unique_ptr<Estimator>()>;
+  // Makes the estimator and initializes it with `setup` (throws what Initialize throws); a
+  // reset makes another.
+  EstimatorProcess(EstimatorFactory make_estimator, const EstimatorSetup& setup);
+
+  // Starts again from T_w_b at t_ns (Command.Reset): a new estimator with that start; the
+  // stamp checks start afresh, samples stamped before t_ns are refused (before_reset), the
+  // counts go on. Throws what Initialize throws (the process
+  // keeps its previous estimator then).
+  void Reset(int64_t t_ns, const Rigid3d& T_w_b);
 
   // One message from the sensor socket, received at t_received_ns (MonotonicNowNs). Returns
   // the OutputMessages it produced (states; none for a rejected message).
@@ -43,6 +54,7 @@ class EstimatorProcess {
 
   bool finished() const { return finished_; }
   uint64_t states_published() const { return states_; }
+  uint64_t resets() const { return resets_; }
   const std::map<std::string, uint64_t>& rejected() const { return rejected_; }
   const std::map<std::string, uint64_t>& received() const { return received_; }
   uint64_t lost() const { return lost_; }
@@ -52,8 +64,12 @@ class EstimatorProcess {
   std::string StateMessage(const StampedPose& pose, int64_t input_sent_ns, int64_t input_received_ns);
   void Count(std::map<std::string, uint64_t>* counts, const std::string& key) { ++(*counts)[key]; }
 
+  EstimatorFactory make_estimator_;
+  EstimatorSetup setup_;
   std::unique_ptr<Estimator> estimator_;
   std::unique_ptr<RecordingWriter> recorder_;
+  uint64_t resets_ = 0;
+  std::optional<int64_t> reset_ns_;  // samples before the last reset's time are refused
   size_t num_joints_ = 0;
   size_t num_feet_ = 0;
   std::map<std::string, int64_t> last_stamp_;  // per stream (mocap per object)

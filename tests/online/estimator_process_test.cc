@@ -18,19 +18,8 @@
 namespace freedog {
 namespace {
 
-// Every measurement of the walk, encoded in replay order with consecutive sequence numbers.
-std::vector<std::string> Encoded(const Dataset& d) {
-  std::vector<std::string> out;
-  DatasetReplay replay(d);
-  Measurement m;
-  uint64_t sequence = 0;
-  while (replay.Next(&m)) out.push_back(EncodeSensorMessage(m, sequence++, 0));
-  out.push_back(EncodeEndOfStream(sequence, 0));
-  return out;
-}
-
 std::unique_ptr<EstimatorProcess> Process() {
-  return std::make_unique<EstimatorProcess>(MakeEstimator("fused_leg_imu", UnlimitedBudget()),
+  return std::make_unique<EstimatorProcess>([] { return MakeEstimator("fused_leg_imu", UnlimitedBudget()); },
                                             DatasetEstimatorSetup(ShortWalk(), "short_walk", Robot()));
 }
 
@@ -126,6 +115,44 @@ TEST(EstimatorProcess, BadInputIsCountedByReasonAndChangesNothing) {
        bench.back().p)
           .norm(),
       1e-3);
+}
+
+TEST(EstimatorProcess, AResetStartsAgainFromAKnownPose) {
+  // Half the walk, then a reset at the true pose of the 800th joint sample (8 s) and the
+  // walk from there: the same states as a process that started there, and an estimate that
+  // ends as close to the truth as one started at the beginning does (within 2 cm on this
+  // 26-cm walk, where the full run ends 0.2-0.5 cm off).
+  const int64_t t_reset = ShortWalk().joints[800].t_ns;
+  std::unique_ptr<EstimatorProcess> process = Process();
+  const std::vector<std::string> all = Encoded(ShortWalk());
+  for (size_t i = 0; i < all.size() / 2; ++i) process->Handle(all[i].data(), all[i].size(), 0);
+  process->Reset(t_reset, TruePoseAt(t_reset));
+  EXPECT_EQ(process->resets(), 1u);
+  // A sample from before the reset is refused with its reason.
+  process->Handle(all[10].data(), all[10].size(), 0);
+  EXPECT_EQ(process->rejected().at("before_reset"), 1u);
+  std::vector<wire::State> states;
+  for (const std::string& bytes : Encoded(ShortWalk(), t_reset)) {
+    for (const std::string& out : process->Handle(bytes.data(), bytes.size(), 0)) {
+      wire::OutputMessage message;
+      ASSERT_TRUE(message.ParseFromString(out));
+      states.push_back(message.state());
+      states.back().clear_input_sent_ns();
+      states.back().clear_input_received_ns();
+    }
+  }
+  const std::vector<wire::State> fresh = ProcessStates(Encoded(ShortWalk(), t_reset), t_reset);
+  ASSERT_EQ(states.size(), fresh.size());
+  ASSERT_FALSE(states.empty());
+  EXPECT_GE(states.front().t_ns(), t_reset);
+  for (size_t i = 0; i < states.size(); ++i)
+    ASSERT_EQ(states[i].SerializeAsString(), fresh[i].SerializeAsString()) << i;
+  const Rigid3d end = TruePoseAt(states.back().t_ns());
+  EXPECT_LT(
+      (Eigen::Vector3d(states.back().p_w_b().x(), states.back().p_w_b().y(), states.back().p_w_b().z()) -
+       end.t)
+          .norm(),
+      0.02);
 }
 
 TEST(EstimatorProcess, ARecordingReplaysToTheSameStates) {

@@ -5,14 +5,21 @@
 #ifndef FREEDOG_TESTS_ONLINE_SHORT_WALK_H_
 #define FREEDOG_TESTS_ONLINE_SHORT_WALK_H_
 
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
+#include "datasets/replay.h"
 #include "datasets/sim/sim_scenario_options.h"
 #include "datasets/sim/simulation.h"
 #include "estimation/estimator_registry.h"
 #include "estimation/evaluation/benchmark_run.h"
 #include "freedog.pb.h"
 #include "kinematics/robot_model.h"
+#include "online/estimator_process.h"
 
 namespace freedog {
 
@@ -40,6 +47,49 @@ inline const std::vector<StampedPose>& BenchTrajectory() {
     return RunBenchmark(ShortWalk(), "short_walk", Robot(), "fused_leg_imu", *e).trajectory;
   }();
   return trajectory;
+}
+
+// The true body pose at a joint sample's time (truth/body.csv holds every such stamp).
+inline Rigid3d TruePoseAt(int64_t t_ns) {
+  for (const BodyStateSample& b : ShortWalk().truth.body) {
+    if (b.t_ns == t_ns) return Rigid3d(b.q_w_b, b.p_w_b);
+  }
+  ADD_FAILURE() << "no truth sample at " << t_ns;
+  return Rigid3d();
+}
+
+// Every measurement of `d` stamped at or after from_ns, encoded in replay order with
+// consecutive sequence numbers, and the end of stream.
+inline std::vector<std::string> Encoded(const Dataset& d, int64_t from_ns = INT64_MIN) {
+  std::vector<std::string> out;
+  DatasetReplay replay(d);
+  Measurement m;
+  uint64_t sequence = 0;
+  while (replay.Next(&m)) {
+    if (MeasurementTime(m) >= from_ns) out.push_back(EncodeSensorMessage(m, sequence++, 0));
+  }
+  out.push_back(EncodeEndOfStream(sequence, 0));
+  return out;
+}
+
+// The states a process publishes for `messages` (without their transport fields, the
+// input's send and receive times), after a reset at (t_ns, truth) when reset_ns is set.
+inline std::vector<wire::State> ProcessStates(const std::vector<std::string>& messages,
+                                              std::optional<int64_t> reset_ns = std::nullopt) {
+  EstimatorProcess process([] { return MakeEstimator("fused_leg_imu", UnlimitedBudget()); },
+                           DatasetEstimatorSetup(ShortWalk(), "short_walk", Robot()));
+  if (reset_ns) process.Reset(*reset_ns, TruePoseAt(*reset_ns));
+  std::vector<wire::State> states;
+  for (const std::string& bytes : messages) {
+    for (const std::string& out : process.Handle(bytes.data(), bytes.size(), 0)) {
+      wire::OutputMessage message;
+      EXPECT_TRUE(message.ParseFromString(out));
+      states.push_back(message.state());
+      states.back().clear_input_sent_ns();
+      states.back().clear_input_received_ns();
+    }
+  }
+  return states;
 }
 
 // The states a process published against BenchTrajectory(): the same poses bit for bit (the

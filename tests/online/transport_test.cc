@@ -119,10 +119,11 @@ TEST_F(TransportTest, ASubscriberReceivesFreedogBenchsTrajectoryThroughTheProces
   EXPECT_LT(latency_ms[latency_ms.size() / 2], 50.0);
 }
 
-TEST_F(TransportTest, ARecordingUpToAKillReadsBackAndValidates) {
+TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
   // The estimator records in 2-s segments while the walk plays at 2x; kill -9 after 4 s of
   // wall time (about 8 s of walk): every segment closed before the kill reads back and
-  // validates, and holds exactly the walk's first samples, in order.
+  // validates, and holds exactly the walk's first samples, in order. Then a new process,
+  // reset where the recording ends, takes the rest of the walk.
   const std::string walk = (root_ / "walk").string();
   const std::string recording = (root_ / "recording").string();
   const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
@@ -137,12 +138,15 @@ TEST_F(TransportTest, ARecordingUpToAKillReadsBackAndValidates) {
   subscriber.set(zmq::sockopt::subscribe, "");
   subscriber.connect(output_);
   ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
+  const std::string replay_pid = (root_ / "replay.pid").string();
   ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 2 --to " + sensors_ + " > " +
-                         (root_ / "replay.log").string() + " 2>&1 &")
+                         (root_ / "replay.log").string() + " 2>&1 & echo $! > " + replay_pid)
                             .c_str()),
             0);
   std::this_thread::sleep_for(std::chrono::seconds(4));
   ASSERT_EQ(std::system(("kill -9 $(cat " + pid_file + ")").c_str()), 0);
+  // The robot's stream stops too (else the first replay would go on into the restarted one).
+  ASSERT_EQ(std::system(("kill -9 $(cat " + replay_pid + ")").c_str()), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const Dataset recorded = ReadRecording(recording);  // throws (fails the test) if invalid
   const Dataset& walk_data = ShortWalk();
@@ -157,6 +161,72 @@ TEST_F(TransportTest, ARecordingUpToAKillReadsBackAndValidates) {
   }
   for (size_t i = 0; i < recorded.imu.size(); ++i)
     ASSERT_EQ(recorded.imu[i].gyro, walk_data.imu[i].gyro) << i;
+
+  // Restart, reset at the true pose of the first joint sample the recording lacks, and play
+  // the walk from there: the states of a process that started there, bit for bit.
+  subscriber.close();
+  const int64_t t_resume = walk_data.joints[recorded.joints.size()].t_ns;
+  ASSERT_EQ(
+      std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk + " --exit-on-end" + endpoints +
+                   " --set window.max_solver_time_s=1e9 > " + (root_ / "restarted.log").string() + " 2>&1 &")
+                      .c_str()),
+      0);
+  zmq::socket_t again(context, zmq::socket_type::sub);
+  again.set(zmq::sockopt::subscribe, "");
+  again.set(zmq::sockopt::rcvhwm, 100000);
+  again.set(zmq::sockopt::rcvtimeo, 20000);
+  again.connect(output_);
+  ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30)))
+      << "the restarted estimator did not come up";
+  {
+    zmq::socket_t request(context, zmq::socket_type::req);
+    request.set(zmq::sockopt::rcvtimeo, 10000);
+    request.connect(command_);
+    wire::Command command;
+    command.mutable_header()->set_schema_version(kWireSchemaVersion);
+    const Rigid3d pose = TruePoseAt(t_resume);
+    wire::Command::Reset* reset = command.mutable_reset();
+    reset->set_t_ns(t_resume);
+    reset->mutable_p_w_b()->set_x(pose.t.x());
+    reset->mutable_p_w_b()->set_y(pose.t.y());
+    reset->mutable_p_w_b()->set_z(pose.t.z());
+    reset->mutable_q_w_b()->set_w(pose.q.w());
+    reset->mutable_q_w_b()->set_x(pose.q.x());
+    reset->mutable_q_w_b()->set_y(pose.q.y());
+    reset->mutable_q_w_b()->set_z(pose.q.z());
+    request.send(zmq::buffer(command.SerializeAsString()), zmq::send_flags::none);
+    zmq::message_t answer;
+    ASSERT_TRUE(request.recv(answer, zmq::recv_flags::none)) << "no reply to the reset";
+    wire::Reply reply;
+    ASSERT_TRUE(reply.ParseFromArray(answer.data(), static_cast<int>(answer.size())));
+    ASSERT_TRUE(reply.ok()) << reply.error();
+  }
+  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 0 --from " +
+                         std::to_string(t_resume) + " --to " + sensors_ + " > " +
+                         (root_ / "replay2.log").string() + " 2>&1")
+                            .c_str()),
+            0);
+  std::vector<wire::State> resumed;
+  for (;;) {
+    zmq::message_t message;
+    ASSERT_TRUE(again.recv(message, zmq::recv_flags::none)) << "no message for 20 s";
+    wire::OutputMessage out;
+    ASSERT_TRUE(out.ParseFromArray(message.data(), static_cast<int>(message.size())));
+    if (out.has_state()) {
+      resumed.push_back(out.state());
+      resumed.back().clear_input_sent_ns();
+      resumed.back().clear_input_received_ns();
+    } else if (out.has_health() && out.health().finished()) {
+      EXPECT_EQ(out.health().resets(), 1u);
+      EXPECT_EQ(out.health().lost(), 0u);
+      EXPECT_TRUE(out.health().rejected().empty()) << out.health().DebugString();
+      break;
+    }
+  }
+  const std::vector<wire::State> expected = ProcessStates(Encoded(ShortWalk(), t_resume), t_resume);
+  ASSERT_EQ(resumed.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i)
+    ASSERT_EQ(resumed[i].SerializeAsString(), expected[i].SerializeAsString()) << i;
 }
 
 }  // namespace
