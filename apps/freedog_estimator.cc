@@ -10,6 +10,7 @@
 // --setup DIR takes the setup of a recorded run (its calibration.yaml, the robot's joint and
 // foot order, the known start from its reference), which is what freedog-replay then plays.
 // All three sockets are bound here; senders and subscribers connect.
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
   std::string record_dir;
   double segment_s = 5.0;
   double health_period_s = 1.0;
+  int queue = 2000;
   app.add_option("--setup", setup_dir,
                  "recorded run whose setup to take (calibration, joint order, known start)")
       ->required()
@@ -63,6 +65,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--command", command, "endpoint of the command socket (bound, request/reply)")
       ->capture_default_str();
+  app.add_option("--queue", queue,
+                 "sensor messages queued at most (beyond: the newest dropped, counted as lost); "
+                 "2000 is 5 s of LittleDog's streams")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
   app.add_option("--health-period", health_period_s, "seconds between health messages")
       ->capture_default_str();
   app.add_option("--record", record_dir,
@@ -90,9 +97,15 @@ int main(int argc, char** argv) {
     zmq::socket_t sensor_socket(context, zmq::socket_type::sub);
     zmq::socket_t output_socket(context, zmq::socket_type::xpub);
     zmq::socket_t command_socket(context, zmq::socket_type::rep);
-    // Sensor messages queue here while a solve runs; the flood policy of a bounded queue comes
-    // with the replay's flood test. 100000 messages are ~15 minutes of LittleDog's streams.
-    sensor_socket.set(zmq::sockopt::rcvhwm, 100000);
+    // The bounded queue: sensor messages wait here (and in the sender's pipe, bounded alike)
+    // while a solve runs. Beyond it ZeroMQ drops what comes next (tail drop); the drops show
+    // as jumps in the senders' sequence numbers (health: lost). The state output never waits:
+    // it is sent without blocking, and a subscriber too slow for it loses states, not the
+    // estimator its time.
+    sensor_socket.set(zmq::sockopt::rcvhwm, queue);
+    // The kernel's socket buffer in proportion (LittleDog's messages are 100-200 bytes), so
+    // that the bound is the queue's and not a few thousand more messages in the kernel.
+    sensor_socket.set(zmq::sockopt::rcvbuf, std::max(4096, std::min(queue, 1 << 20) * 256));
     sensor_socket.set(zmq::sockopt::subscribe, "");
     // Every subscription and unsubscription reaches us: the status reply counts subscribers.
     output_socket.set(zmq::sockopt::xpub_verboser, 1);

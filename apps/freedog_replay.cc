@@ -3,12 +3,13 @@
 // camera frames by arrival), so that freedog-estimator is always run through its real
 // transport. Camera frames are not in wire schema version 1 and are skipped (counted).
 //
-//   freedog-replay DIR [--rate R] [--to ENDPOINT] [--from T_NS] [--wait S]
+//   freedog-replay DIR [--rate R] [--to ENDPOINT] [--from T_NS] [--until T_NS] [--no-end] [--wait S]
 //
 // DIR is a dataset or a recording freedog-estimator wrote (--record).
 // It connects to the estimator's sensor socket and waits (up to --wait seconds) until the
 // estimator has subscribed, so that no message is lost to ZeroMQ's subscription handshake;
 // it ends with an end-of-stream message.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -30,11 +31,24 @@ int main(int argc, char** argv) {
   CLI::App app{"freedog-replay: publish a recorded dataset to freedog-estimator at R x real time"};
   std::string dir, to = "ipc:///tmp/freedog-sensors";
   double rate = 1.0, wait_s = 10.0;
-  int64_t from_ns = 0;
+  int64_t from_ns = 0, until_ns = INT64_MAX;
+  bool no_end = false;
+  int hwm = 100000;
+  uint64_t first_sequence = 0;
   app.add_option("dataset", dir, "dataset folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--rate", rate, "times real time (0: as fast as possible)")->capture_default_str();
   app.add_option("--to", to, "the estimator's sensor endpoint (connected)")->capture_default_str();
   app.add_option("--from", from_ns, "skip the samples stamped before this time [ns] (after a reset there)");
+  app.add_option("--until", until_ns, "stop before the samples stamped at or after this time [ns]");
+  app.add_option(
+         "--hwm", hwm,
+         "messages queued for the estimator at most, beyond which ZeroMQ drops them (a robot's sensor "
+         "publisher never blocks); the default keeps a replay whole")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  app.add_option("--first-sequence", first_sequence,
+                 "sequence number of the first message (to continue another sender's stream)");
+  app.add_flag("--no-end", no_end, "do not send the end of stream (another sender goes on)");
   app.add_option("--wait", wait_s, "seconds to wait for the estimator to subscribe")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (!(rate >= 0.0)) {
@@ -47,7 +61,8 @@ int main(int argc, char** argv) {
     MapToRobotOrder(RobotModel::LittleDog(), &dataset);
     zmq::context_t context(1);
     zmq::socket_t socket(context, zmq::socket_type::xpub);
-    socket.set(zmq::sockopt::sndhwm, 100000);
+    socket.set(zmq::sockopt::sndhwm, hwm);
+    socket.set(zmq::sockopt::sndbuf, std::max(4096, std::min(hwm, 1 << 20) * 256));  // the kernel's share
     socket.set(zmq::sockopt::linger, 10000);  // what is queued at the end still goes out
     socket.connect(to);
     // The estimator's subscription arrives as a message on an XPUB socket.
@@ -60,7 +75,7 @@ int main(int argc, char** argv) {
     }
     DatasetReplay replay(dataset);
     Measurement m;
-    uint64_t sequence = 0, skipped_frames = 0;
+    uint64_t sequence = first_sequence, skipped_frames = 0;
     bool have_start = false;
     int64_t t0_data = 0;
     const auto t0_wall = std::chrono::steady_clock::now();
@@ -72,6 +87,7 @@ int main(int argc, char** argv) {
       }
       const int64_t t = MeasurementTime(m);
       if (t < from_ns) continue;
+      if (t >= until_ns) break;
       if (!have_start) t0_data = t, have_start = true;
       if (rate > 0.0) {
         std::this_thread::sleep_until(t0_wall +
@@ -85,11 +101,13 @@ int main(int argc, char** argv) {
         next_report += 5000000000LL;
       }
     }
-    socket.send(zmq::buffer(EncodeEndOfStream(sequence++, MonotonicNowNs())), zmq::send_flags::none);
+    if (!no_end)
+      socket.send(zmq::buffer(EncodeEndOfStream(sequence++, MonotonicNowNs())), zmq::send_flags::none);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_wall).count();
-    std::fprintf(
-        stderr, "\rfreedog-replay: %llu messages in %.2f s (%llu camera frames skipped: not in schema v1)\n",
-        static_cast<unsigned long long>(sequence), wall, static_cast<unsigned long long>(skipped_frames));
+    std::fprintf(stderr,
+                 "\rfreedog-replay: %llu messages in %.2f s (%llu camera frames skipped: not in schema v1)\n",
+                 static_cast<unsigned long long>(sequence - first_sequence), wall,
+                 static_cast<unsigned long long>(skipped_frames));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "freedog-replay: %s\n", e.what());

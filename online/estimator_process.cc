@@ -149,7 +149,12 @@ std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
     for (size_t i = solves_reported_; i < solves.size(); ++i) recent_ms.push_back(1e3 * solves[i]);
     solves_reported_ = solves.size();
     h->set_solve_p50_ms(Median(recent_ms));
-    h->set_solver_budget_hits(fused->fused_health().solver_time_limit_hits);
+    const FusedLegImuHealth& f = fused->fused_health();
+    h->set_solver_budget_hits(f.solver_time_limit_hits);
+    (*h->mutable_estimator_events())["imu_gaps"] = f.imu_gaps;
+    (*h->mutable_estimator_events())["encoder_jumps"] = f.encoder_jumps;
+    (*h->mutable_estimator_events())["slips_released"] = f.slips_released;
+    (*h->mutable_estimator_events())["unusable_solves"] = f.unusable_solves;
   }
   if (recorder_) {
     h->set_segments_recorded(recorder_->segments_written());

@@ -9,7 +9,10 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <string>
 #include <thread>
 
@@ -18,6 +21,7 @@
 
 #include "datasets/dataset.h"
 #include "datasets/recording.h"
+#include "datasets/replay.h"
 #include "freedog.pb.h"
 #include "online/sensor_codec.h"
 #include "tests/online/short_walk.h"
@@ -227,6 +231,214 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
   ASSERT_EQ(resumed.size(), expected.size());
   for (size_t i = 0; i < expected.size(); ++i)
     ASSERT_EQ(resumed[i].SerializeAsString(), expected[i].SerializeAsString()) << i;
+}
+
+// Reads VmRSS of a process [kB] (0 when it is gone).
+long ResidentKb(const std::string& pid) {
+  std::ifstream status("/proc/" + pid + "/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return 0;
+}
+
+std::string ReadFirstLine(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+TEST_F(TransportTest, EveryBadInputThroughTheSocketIsCountedAndTheProcessStaysUp) {
+  // The walk's first 3 s sent by the test through its own socket, with every kind of bad
+  // message mixed in at known places, four sequence numbers skipped (lost), and then 2 s of
+  // joints and feet without the IMU (a stream that stops). The process must stay up, answer,
+  // count each reason exactly, and flag the IMU gap.
+  const std::string walk = (root_ / "walk").string();
+  const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
+  const std::string pid_file = (root_ / "estimator.pid").string();
+  ASSERT_EQ(std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk + endpoints + " > " +
+                         (root_ / "estimator.log").string() + " 2>&1 & echo $! > " + pid_file)
+                            .c_str()),
+            0);
+  zmq::context_t context(1);
+  zmq::socket_t sender(context, zmq::socket_type::xpub);
+  sender.set(zmq::sockopt::sndhwm, 100000);
+  sender.set(zmq::sockopt::rcvtimeo, 20000);
+  sender.connect(sensors_);
+  zmq::message_t subscription;
+  ASSERT_TRUE(sender.recv(subscription, zmq::recv_flags::none)) << "the estimator did not subscribe";
+  const auto send = [&](const std::string& bytes) { sender.send(zmq::buffer(bytes), zmq::send_flags::none); };
+
+  std::map<std::string, uint64_t> expected;
+  uint64_t sequence = 0, accepted = 0;
+  DatasetReplay replay(ShortWalk());
+  Measurement m;
+  std::string previous;
+  int k = 0;
+  const int64_t t_dropout = ShortWalk().joints.front().t_ns + 3000000000LL;
+  const int64_t t_back = t_dropout + 2000000000LL;
+  while (replay.Next(&m) && MeasurementTime(m) < t_back) {
+    if (std::holds_alternative<const CameraFrame*>(m)) continue;
+    const bool imu = std::holds_alternative<const ImuSample*>(m);
+    if (imu && MeasurementTime(m) >= t_dropout) continue;           // the IMU stops
+    if (k == 500 || k == 501 || k == 900 || k == 1100) ++sequence;  // lost in transport
+    const std::string bytes = EncodeSensorMessage(m, sequence++, MonotonicNowNs());
+    send(bytes);
+    ++accepted;
+    ++k;
+    if (k % 150 == 7) {  // truncated
+      send(bytes.substr(0, bytes.size() / 3));
+      ++expected["malformed"];
+    }
+    if (k % 170 == 11) {  // garbage
+      send(std::string("\x0a\xff\xff\xff\xff\x0f garbage", 14));
+      ++expected["malformed"];
+    }
+    if (k % 190 == 13) {  // a future schema
+      wire::SensorMessage future;
+      future.ParseFromString(bytes);
+      future.mutable_header()->set_schema_version(7);
+      future.mutable_header()->set_sequence(sequence - 1);
+      send(future.SerializeAsString());
+      ++expected["unknown_version"];
+    }
+    if (k % 210 == 17) {  // nothing in it
+      wire::SensorMessage empty;
+      empty.mutable_header()->set_schema_version(kWireSchemaVersion);
+      empty.mutable_header()->set_sequence(sequence - 1);
+      send(empty.SerializeAsString());
+      ++expected["no_payload"];
+    }
+    if (k % 230 == 19 && std::holds_alternative<const JointSample*>(m)) {  // NaN, and a short vector
+      JointSample bad = *std::get<const JointSample*>(m);
+      bad.q[2] = std::numeric_limits<double>::infinity();
+      send(EncodeSensorMessage(&bad, sequence - 1, 0));
+      ++expected["non_finite"];
+      bad.q = bad.q.head(5).eval();
+      send(EncodeSensorMessage(&bad, sequence - 1, 0));
+      ++expected["wrong_size"];
+    }
+    if (k % 250 == 23) {  // the same message twice: a duplicate stamp
+      send(bytes);
+      ++expected["duplicate"];
+    }
+    if (k % 270 == 29 && !previous.empty()) {  // time going backwards: an older one again
+      send(previous);
+      ++expected["out_of_order"];
+    }
+    if (k % 40 == 0) previous = bytes;
+  }
+  ASSERT_GT(k, 1100);  // every skip above happened
+  // Ask until everything sent was taken off the socket.
+  wire::Health health;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  zmq::socket_t request(context, zmq::socket_type::req);
+  request.set(zmq::sockopt::rcvtimeo, 5000);
+  request.connect(command_);
+  for (;;) {
+    wire::Command command;
+    command.mutable_header()->set_schema_version(kWireSchemaVersion);
+    command.mutable_status();
+    request.send(zmq::buffer(command.SerializeAsString()), zmq::send_flags::none);
+    zmq::message_t answer;
+    ASSERT_TRUE(request.recv(answer, zmq::recv_flags::none)) << "the process stopped answering";
+    wire::Reply reply;
+    ASSERT_TRUE(reply.ParseFromArray(answer.data(), static_cast<int>(answer.size())));
+    health = reply.health();
+    uint64_t received = 0;
+    for (const auto& [stream, n] : health.received()) received += n;
+    if (received >= accepted || std::chrono::steady_clock::now() > until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  uint64_t received = 0;
+  for (const auto& [stream, n] : health.received()) received += n;
+  EXPECT_EQ(received, accepted);
+  for (const auto& [reason, n] : expected) {
+    EXPECT_EQ(health.rejected().count(reason) ? health.rejected().at(reason) : 0u, n) << reason;
+  }
+  EXPECT_EQ(health.lost(), 4u);
+  EXPECT_GE(health.estimator_events().at("imu_gaps"), 1u);
+  EXPECT_GT(health.states(), 400u);
+  // Stops on SIGTERM, cleanly.
+  ASSERT_EQ(std::system(("kill -TERM $(cat " + pid_file + ")").c_str()), 0);
+  for (int i = 0; i < 50 && ResidentKb(ReadFirstLine(pid_file)) > 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(ResidentKb(ReadFirstLine(pid_file)), 0) << "still running after SIGTERM";
+}
+
+TEST_F(TransportTest, AFloodIsCutAtTheQueueAndTheStateKeepsFlowing) {
+  // The first 8 s of the walk sent as fast as the replay goes (~100x what the estimator
+  // sustains) into a 500-message queue, then the rest at 4x: ZeroMQ drops what does not fit
+  // (counted as lost), the process's memory stays bounded, and once the flood is over every
+  // state comes, with the latency of normal running.
+  const std::string walk = (root_ / "walk").string();
+  const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
+  const std::string pid_file = (root_ / "estimator.pid").string();
+  ASSERT_EQ(
+      std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk + " --queue 500 --exit-on-end" +
+                   endpoints + " > " + (root_ / "estimator.log").string() + " 2>&1 & echo $! > " + pid_file)
+                      .c_str()),
+      0);
+  zmq::context_t context(1);
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::subscribe, "");
+  subscriber.set(zmq::sockopt::rcvhwm, 100000);
+  subscriber.set(zmq::sockopt::rcvtimeo, 20000);
+  subscriber.connect(output_);
+  ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
+  const std::string pid = ReadFirstLine(pid_file);
+  const long rss_before = ResidentKb(pid);
+  const int64_t t_split = ShortWalk().joints.front().t_ns + 8000000000LL;
+  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk +
+                         " --rate 0 --hwm 500 --no-end --until " + std::to_string(t_split) + " --to " +
+                         sensors_ + " > " + (root_ / "flood.log").string() + " 2>&1")
+                            .c_str()),
+            0);
+  const long rss_flood = ResidentKb(pid);
+  // The same sender's stream goes on (its sequence numbers continue), so what the flood cost
+  // at its end shows as a jump too.
+  size_t flood_messages = 0;
+  {
+    DatasetReplay replay(ShortWalk());
+    Measurement m;
+    while (replay.Next(&m)) flood_messages += MeasurementTime(m) < t_split ? 1 : 0;
+  }
+  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 4 --from " +
+                         std::to_string(t_split) + " --first-sequence " + std::to_string(flood_messages) +
+                         " --to " + sensors_ + " > " + (root_ / "replay.log").string() + " 2>&1 &")
+                            .c_str()),
+            0);
+  std::vector<double> latency_after_ms;
+  size_t states_after = 0;
+  wire::Health final_health;
+  for (;;) {
+    zmq::message_t message;
+    ASSERT_TRUE(subscriber.recv(message, zmq::recv_flags::none)) << "no message for 20 s";
+    const int64_t received = MonotonicNowNs();
+    wire::OutputMessage out;
+    ASSERT_TRUE(out.ParseFromArray(message.data(), static_cast<int>(message.size())));
+    if (out.has_state() && out.state().t_ns() >= t_split) {
+      ++states_after;
+      if (out.state().t_ns() >= t_split + 2000000000LL)
+        latency_after_ms.push_back(1e-6 * static_cast<double>(received - out.state().input_sent_ns()));
+    } else if (out.has_health() && out.health().finished()) {
+      final_health = out.health();
+      break;
+    }
+  }
+  size_t joints_after = 0;
+  for (const JointSample& j : ShortWalk().joints) joints_after += j.t_ns >= t_split ? 1 : 0;
+  std::sort(latency_after_ms.begin(), latency_after_ms.end());
+  ASSERT_FALSE(latency_after_ms.empty());
+  std::cout << "flood: " << final_health.lost() << " messages lost of the first 8 s, resident " << rss_before
+            << " kB before, " << rss_flood << " kB after the flood; after it " << states_after
+            << " states of " << joints_after << " joint ticks, latency median "
+            << latency_after_ms[latency_after_ms.size() / 2] << " ms\n";
+  EXPECT_GT(final_health.lost(), 1000u);         // most of 3400 messages sent within milliseconds
+  EXPECT_LT(rss_flood, rss_before + 50 * 1024);  // the queue is 500 messages of ~200 bytes
+  EXPECT_EQ(states_after, joints_after);
+  EXPECT_LT(latency_after_ms[latency_after_ms.size() / 2], 20.0);
 }
 
 }  // namespace
