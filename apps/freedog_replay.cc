@@ -36,7 +36,9 @@ int main(int argc, char** argv) {
   int hwm = 100000;
   uint64_t first_sequence = 0;
   app.add_option("dataset", dir, "dataset folder")->required()->check(CLI::ExistingDirectory);
-  app.add_option("--rate", rate, "times real time (0: as fast as possible)")->capture_default_str();
+  app.add_option("--rate", rate,
+                 "times real time (0: as fast as it sends, a flood: the estimator's queue drops what does not fit)")
+      ->capture_default_str();
   app.add_option("--to", to, "the estimator's sensor endpoint (connected)")->capture_default_str();
   app.add_option("--from", from_ns, "skip the samples stamped before this time [ns] (after a reset there)");
   app.add_option("--until", until_ns, "stop before the samples stamped at or after this time [ns]");

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# examples/python/freedog_subscribe.py against the real processes: a 16-s walk replayed as
-# fast as it goes; the Python subscriber (schema compiled by protoc for Python) must receive
-# every state, and the TUM trajectory it writes must equal freedog-bench's fused_leg_imu pose
-# for pose (to the 17 significant digits both print).
+# examples/python/freedog_subscribe.py against the real processes: a 16-s walk replayed at
+# 10x (what the estimator sustains with room to spare; --rate 0 would be a flood, which the
+# estimator's queue cuts); the Python subscriber (schema compiled by protoc for Python) must
+# receive every state, and the TUM trajectory it writes must equal freedog-bench's
+# fused_leg_imu pose for pose (to the 17 significant digits both print).
 #   python_example_test.sh BIN_DIR SOURCE_DIR
 set -euo pipefail
 bin="$1"; src="$2"
@@ -19,7 +20,7 @@ ep="ipc://$tmp/"
 subscriber=$!
 for _ in $(seq 1 300); do grep -q subscribed "$tmp/subscriber.log" && break; sleep 0.1; done
 grep -q subscribed "$tmp/subscriber.log" || { echo "subscriber did not subscribe"; cat "$tmp"/*.log; exit 1; }
-"$bin/freedog-replay" "$tmp/walk" --rate 0 --to "${ep}s" > "$tmp/replay.log" 2>&1
+"$bin/freedog-replay" "$tmp/walk" --rate 10 --to "${ep}s" > "$tmp/replay.log" 2>&1
 wait $subscriber || { echo "subscriber failed"; cat "$tmp/subscriber.log"; exit 1; }
 /usr/bin/python3 - "$tmp/online.tum" "$tmp/bench/walk/fused_leg_imu.tum" <<'PY'
 import sys

@@ -205,7 +205,7 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
     ASSERT_TRUE(reply.ParseFromArray(answer.data(), static_cast<int>(answer.size())));
     ASSERT_TRUE(reply.ok()) << reply.error();
   }
-  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 0 --from " +
+  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 10 --from " +
                          std::to_string(t_resume) + " --to " + sensors_ + " > " +
                          (root_ / "replay2.log").string() + " 2>&1")
                             .c_str()),
