@@ -24,9 +24,11 @@
 #include "datasets/robot_order.h"
 #include "estimation/estimator_registry.h"
 #include "estimation/evaluation/benchmark_run.h"
+#include "estimation/fused_leg_imu_estimator.h"
 #include "freedog.pb.h"
 #include "kinematics/robot_model.h"
 #include "online/estimator_process.h"
+#include "online/live_view.h"
 #include "online/sensor_codec.h"
 
 using namespace freedog;
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
               command = "ipc:///tmp/freedog-command";
   bool exit_on_end = false;
   std::string record_dir;
+  int live_view_port = 8765;
   double segment_s = 5.0;
   double health_period_s = 1.0;
   int queue = 2000;
@@ -72,6 +75,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 10000000));
   app.add_option("--health-period", health_period_s, "seconds between health messages")
       ->capture_default_str();
+  app.add_option("--live-view-port", live_view_port,
+                 "TCP port of the Foxglove live view on 127.0.0.1 (0: any free port, -1: no live view); "
+                 "open ws://127.0.0.1:PORT in Foxglove")
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 65535));
   app.add_option("--record", record_dir,
                  "record every accepted sample into this folder, in segments (datasets/recording.h)");
   app.add_option("--segment", segment_s, "seconds of robot time per recorded segment")->capture_default_str();
@@ -91,6 +99,20 @@ int main(int argc, char** argv) {
       header.info.scenario = "recording";
       header.info.notes = "recorded by freedog-estimator (setup " + setup_dir + ")";
       process.SetRecorder(std::make_unique<RecordingWriter>(record_dir, header, segment_s));
+    }
+
+    std::unique_ptr<LiveView> live_view;
+    if (live_view_port >= 0) {
+      live_view = std::make_unique<LiveView>(static_cast<uint16_t>(live_view_port), robot);
+      process.SetStateObserver(
+          [&live_view](const wire::State& state, const JointSample* joints, Estimator* e) {
+            std::optional<Eigen::Matrix<double, 6, 6>> covariance;
+            if (live_view->CovarianceDue(state.t_ns())) {
+              if (auto* fused = dynamic_cast<FusedLegImuEstimator*>(e))
+                covariance = fused->LatestPoseCovariance();
+            }
+            live_view->Publish(state, joints, covariance);
+          });
     }
 
     zmq::context_t context(1);
@@ -115,8 +137,9 @@ int main(int argc, char** argv) {
     command_socket.bind(command);
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
-    std::fprintf(stderr, "freedog-estimator: %s ready; sensors %s, output %s, command %s\n",
-                 estimator_name.c_str(), sensors.c_str(), output.c_str(), command.c_str());
+    const std::string view = live_view ? "ws://127.0.0.1:" + std::to_string(live_view->port()) : "off";
+    std::fprintf(stderr, "freedog-estimator: %s ready; sensors %s, output %s, command %s, live view %s\n",
+                 estimator_name.c_str(), sensors.c_str(), output.c_str(), command.c_str(), view.c_str());
 
     int subscribers = 0;
     bool final_health_sent = false;
@@ -181,6 +204,11 @@ int main(int argc, char** argv) {
             reply.set_error("unknown command");
           }
           reply.set_state_subscribers(static_cast<uint32_t>(subscribers));
+          if (live_view) {
+            reply.set_live_view_port(live_view->port());
+            reply.set_live_view_clients(static_cast<uint32_t>(live_view->server().clients()));
+            reply.set_live_view_subscriptions(static_cast<uint32_t>(live_view->server().subscriptions()));
+          }
           command_socket.send(zmq::buffer(reply.SerializeAsString()), zmq::send_flags::none);
         }
       }

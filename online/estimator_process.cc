@@ -42,6 +42,7 @@ void EstimatorProcess::Reset(int64_t t_ns, const Rigid3d& T_w_b) {
   estimator_ = std::move(fresh);
   setup_ = setup;
   last_stamp_.clear();
+  latest_joints_.reset();
   reset_ns_ = t_ns;
   poses_published_ = 0;
   solves_reported_ = 0;
@@ -90,6 +91,7 @@ std::vector<std::string> EstimatorProcess::Handle(const void* data, size_t size,
   Count(&received_, StreamName(sample));
   if (recorder_) std::visit([&](const auto& s) { recorder_->Add(s); }, sample);
   estimator_->Add(AsMeasurement(sample));
+  if (const JointSample* j = std::get_if<JointSample>(&sample)) latest_joints_ = *j;
   const std::vector<StampedPose>& trajectory = estimator_->trajectory();
   for (; poses_published_ < trajectory.size(); ++poses_published_)
     out.push_back(StateMessage(trajectory[poses_published_], d.t_sent_ns, t_received_ns));
@@ -122,7 +124,11 @@ std::string EstimatorProcess::StateMessage(const StampedPose& pose, int64_t inpu
   s->set_input_received_ns(input_received_ns);
   ++states_;
   message.mutable_header()->set_t_sent_ns(MonotonicNowNs());
-  return message.SerializeAsString();
+  std::string bytes = message.SerializeAsString();
+  // The observer (the live view) after the state is encoded: it never delays it by more than
+  // its own queueing.
+  if (observer_) observer_(*s, latest_joints_ ? &*latest_joints_ : nullptr, estimator_.get());
+  return bytes;
 }
 
 std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {

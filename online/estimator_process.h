@@ -23,6 +23,7 @@
 
 #include "datasets/recording.h"
 #include "estimation/estimator.h"
+#include "freedog.pb.h"
 #include "kinematics/rigid_transform.h"
 #include "online/sensor_codec.h"
 
@@ -48,6 +49,11 @@ class EstimatorProcess {
   // call), stamped t_sent_ns.
   std::string HealthMessage(int64_t t_sent_ns);
 
+  // Called with every state published, the newest joint sample (nullptr before the first) and
+  // the estimator (for what the observer computes itself, such as a covariance).
+  using StateObserver = std::function<void(const wire::State&, const JointSample*, Estimator*)>;
+  void SetStateObserver(StateObserver observer) { observer_ = std::move(observer); }
+
   // Records every sample that passes the checks (datasets/recording.h), from now on.
   void SetRecorder(std::unique_ptr<RecordingWriter> recorder) { recorder_ = std::move(recorder); }
   RecordingWriter* recorder() { return recorder_.get(); }
@@ -68,6 +74,8 @@ class EstimatorProcess {
   EstimatorSetup setup_;
   std::unique_ptr<Estimator> estimator_;
   std::unique_ptr<RecordingWriter> recorder_;
+  StateObserver observer_;
+  std::optional<JointSample> latest_joints_;
   uint64_t resets_ = 0;
   std::optional<int64_t> reset_ns_;  // samples before the last reset's time are refused
   size_t num_joints_ = 0;

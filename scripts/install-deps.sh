@@ -21,6 +21,8 @@ PACKAGES=(
   libzmq3-dev cppzmq-dev   # the online process's transport (online/, freedog-estimator, freedog-replay)
   libprotobuf-dev protobuf-compiler # its wire schema (online/proto/freedog.proto)
   python3-zmq python3-protobuf # examples/python/freedog_subscribe.py (and its test)
+  clang libclang-rt-14-dev # libFuzzer harnesses (scripts/fuzz.sh; their corpus re-run is a test)
+  libwebsocketpp-dev libasio-dev # the Foxglove live view (online/foxglove_server.cc)
 )
 
 missing=()
@@ -30,13 +32,22 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
+# node and npm for the Foxglove client test (Debian's, unless the machine has its own).
+command -v node > /dev/null || missing+=(nodejs)
+command -v npm > /dev/null || missing+=(npm)
+
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The Foxglove WebSocket client the live-view test drives, exactly as its lockfile says.
+client="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/online/foxglove_client"
+if [ ! -d "$client/node_modules/@foxglove/ws-protocol" ]; then
+  echo "install-deps: npm ci in $client"
+  (cd "$client" && npm ci --no-audit --no-fund --loglevel=error)
+fi

@@ -17,3 +17,12 @@ add_dependencies(online_transport_test freedog-estimator freedog-replay)
 # The Python example subscriber (python3-zmq, python3-protobuf) against the processes.
 add_test(NAME Online.PythonExampleSubscriber
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_example_test.sh $<TARGET_FILE_DIR:freedog-estimator> ${PROJECT_SOURCE_DIR})
+
+# The libFuzzer harnesses (fuzz/, built with clang by scripts/fuzz.sh) re-run over their
+# committed corpora: every input a fuzzing run kept, and the regressions of what it found.
+add_test(NAME Fuzz.CorporaStillPass COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 0)
+set_tests_properties(Fuzz.CorporaStillPass PROPERTIES ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz" TIMEOUT 600)
+
+# The Foxglove live view with a real client (node, @foxglove/ws-protocol from the lockfile).
+add_test(NAME Online.FoxgloveLiveViewWithARealClient
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_live_view_test.sh $<TARGET_FILE_DIR:freedog-estimator> ${PROJECT_SOURCE_DIR})

@@ -13,7 +13,7 @@ trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$tmp"' EXIT
 "$bin/freedog-bench" "$tmp/walk" --estimators fused_leg_imu --no-plots \
     --set estimator.fused_leg_imu.window.max_solver_time_s=1e9 --out "$tmp/bench" > "$tmp/bench.log" 2>&1
 ep="ipc://$tmp/"
-"$bin/freedog-estimator" --setup "$tmp/walk" --set window.max_solver_time_s=1e9 --exit-on-end \
+"$bin/freedog-estimator" --setup "$tmp/walk" --set window.max_solver_time_s=1e9 --exit-on-end --live-view-port -1 \
     --sensors "${ep}s" --output "${ep}o" --command "${ep}c" > "$tmp/estimator.log" 2>&1 &
 /usr/bin/python3 "$src/examples/python/freedog_subscribe.py" --output "${ep}o" --command "${ep}c" \
     --until-finished --timeout 30 --every 1000000 --tum "$tmp/online.tum" > "$tmp/subscriber.log" 2>&1 &

@@ -31,6 +31,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Reads VmRSS of a process [kB] (0 when it is gone).
+long ResidentKb(const std::string& pid) {
+  std::ifstream status("/proc/" + pid + "/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return 0;
+}
+
+std::string ReadFirstLine(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
 class TransportTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -69,30 +85,49 @@ class TransportTest : public ::testing::Test {
     return false;
   }
 
+  // Starts freedog-estimator on the walk in the background with `args`; returns its pid.
+  std::string StartEstimator(const std::string& args, const std::string& log = "estimator") {
+    const fs::path pid_file = root_ / (log + ".pid");
+    const std::string command = std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + Walk() +
+                                " --live-view-port 0 " + args + " --sensors " + sensors_ + " --output " +
+                                output_ + " --command " + command_ + " > " +
+                                (root_ / (log + ".log")).string() + " 2>&1 & echo $! > " + pid_file.string();
+    EXPECT_EQ(std::system(command.c_str()), 0);
+    return ReadFirstLine(pid_file);
+  }
+  // Runs freedog-replay on the walk with `args` to the estimator's sensor socket: waits for
+  // it and returns "0" on success, or in the background returns its pid.
+  std::string Replay(const std::string& args, bool background, const std::string& log = "replay") {
+    const fs::path pid_file = root_ / (log + ".pid");
+    const std::string command = std::string(FREEDOG_REPLAY_BIN) + " " + Walk() + " " + args + " --to " +
+                                sensors_ + " > " + (root_ / (log + ".log")).string() + " 2>&1" +
+                                (background ? " & echo $! > " + pid_file.string() : std::string());
+    const int status = std::system(command.c_str());
+    if (!background) return std::to_string(status);
+    EXPECT_EQ(status, 0);
+    return ReadFirstLine(pid_file);
+  }
+  // A subscriber of the estimator's output, connected and counted by the estimator.
+  zmq::socket_t Subscribe(zmq::context_t& context) {
+    zmq::socket_t subscriber(context, zmq::socket_type::sub);
+    subscriber.set(zmq::sockopt::subscribe, "");
+    subscriber.set(zmq::sockopt::rcvhwm, 100000);
+    subscriber.set(zmq::sockopt::rcvtimeo, 20000);
+    subscriber.connect(output_);
+    EXPECT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
+    return subscriber;
+  }
+  std::string Walk() const { return (root_ / "walk").string(); }
+
   fs::path root_;
   std::string sensors_, output_, command_;
 };
 
 TEST_F(TransportTest, ASubscriberReceivesFreedogBenchsTrajectoryThroughTheProcesses) {
-  const std::string walk = (root_ / "walk").string();
-  const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
-  ASSERT_EQ(std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk +
-                         " --set window.max_solver_time_s=1e9 --exit-on-end" + endpoints + " > " +
-                         (root_ / "estimator.log").string() + " 2>&1 &")
-                            .c_str()),
-            0);
+  StartEstimator("--set window.max_solver_time_s=1e9 --exit-on-end");
   zmq::context_t context(1);
-  zmq::socket_t subscriber(context, zmq::socket_type::sub);
-  subscriber.set(zmq::sockopt::subscribe, "");
-  subscriber.set(zmq::sockopt::rcvhwm, 100000);
-  subscriber.set(zmq::sockopt::rcvtimeo, 20000);
-  subscriber.connect(output_);
-  ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
-  // 16 s of walk at 4x real time.
-  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 4 --to " + sensors_ + " > " +
-                         (root_ / "replay.log").string() + " 2>&1 &")
-                            .c_str()),
-            0);
+  zmq::socket_t subscriber = Subscribe(context);
+  Replay("--rate 4", true);  // 16 s of walk at 4x real time
   std::vector<wire::State> states;
   std::vector<double> latency_ms;
   wire::Health final_health;
@@ -128,29 +163,15 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
   // wall time (about 8 s of walk): every segment closed before the kill reads back and
   // validates, and holds exactly the walk's first samples, in order. Then a new process,
   // reset where the recording ends, takes the rest of the walk.
-  const std::string walk = (root_ / "walk").string();
   const std::string recording = (root_ / "recording").string();
-  const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
-  const std::string pid_file = (root_ / "estimator.pid").string();
-  ASSERT_EQ(std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk + " --record " + recording +
-                         " --segment 2" + endpoints + " > " + (root_ / "estimator.log").string() +
-                         " 2>&1 & echo $! > " + pid_file)
-                            .c_str()),
-            0);
+  const std::string estimator = StartEstimator("--record " + recording + " --segment 2");
   zmq::context_t context(1);
-  zmq::socket_t subscriber(context, zmq::socket_type::sub);
-  subscriber.set(zmq::sockopt::subscribe, "");
-  subscriber.connect(output_);
-  ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
-  const std::string replay_pid = (root_ / "replay.pid").string();
-  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 2 --to " + sensors_ + " > " +
-                         (root_ / "replay.log").string() + " 2>&1 & echo $! > " + replay_pid)
-                            .c_str()),
-            0);
+  zmq::socket_t subscriber = Subscribe(context);
+  const std::string replay = Replay("--rate 2", true);
   std::this_thread::sleep_for(std::chrono::seconds(4));
-  ASSERT_EQ(std::system(("kill -9 $(cat " + pid_file + ")").c_str()), 0);
+  ASSERT_EQ(std::system(("kill -9 " + estimator).c_str()), 0);
   // The robot's stream stops too (else the first replay would go on into the restarted one).
-  ASSERT_EQ(std::system(("kill -9 $(cat " + replay_pid + ")").c_str()), 0);
+  ASSERT_EQ(std::system(("kill -9 " + replay).c_str()), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const Dataset recorded = ReadRecording(recording);  // throws (fails the test) if invalid
   const Dataset& walk_data = ShortWalk();
@@ -170,18 +191,8 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
   // the walk from there: the states of a process that started there, bit for bit.
   subscriber.close();
   const int64_t t_resume = walk_data.joints[recorded.joints.size()].t_ns;
-  ASSERT_EQ(
-      std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk + " --exit-on-end" + endpoints +
-                   " --set window.max_solver_time_s=1e9 > " + (root_ / "restarted.log").string() + " 2>&1 &")
-                      .c_str()),
-      0);
-  zmq::socket_t again(context, zmq::socket_type::sub);
-  again.set(zmq::sockopt::subscribe, "");
-  again.set(zmq::sockopt::rcvhwm, 100000);
-  again.set(zmq::sockopt::rcvtimeo, 20000);
-  again.connect(output_);
-  ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30)))
-      << "the restarted estimator did not come up";
+  StartEstimator("--exit-on-end --set window.max_solver_time_s=1e9", "restarted");
+  zmq::socket_t again = Subscribe(context);
   {
     zmq::socket_t request(context, zmq::socket_type::req);
     request.set(zmq::sockopt::rcvtimeo, 10000);
@@ -205,11 +216,7 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
     ASSERT_TRUE(reply.ParseFromArray(answer.data(), static_cast<int>(answer.size())));
     ASSERT_TRUE(reply.ok()) << reply.error();
   }
-  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 10 --from " +
-                         std::to_string(t_resume) + " --to " + sensors_ + " > " +
-                         (root_ / "replay2.log").string() + " 2>&1")
-                            .c_str()),
-            0);
+  ASSERT_EQ(Replay("--rate 10 --from " + std::to_string(t_resume), false, "replay2"), "0");
   std::vector<wire::State> resumed;
   for (;;) {
     zmq::message_t message;
@@ -233,34 +240,12 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
     ASSERT_EQ(resumed[i].SerializeAsString(), expected[i].SerializeAsString()) << i;
 }
 
-// Reads VmRSS of a process [kB] (0 when it is gone).
-long ResidentKb(const std::string& pid) {
-  std::ifstream status("/proc/" + pid + "/status");
-  for (std::string line; std::getline(status, line);) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
-  }
-  return 0;
-}
-
-std::string ReadFirstLine(const fs::path& file) {
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-
 TEST_F(TransportTest, EveryBadInputThroughTheSocketIsCountedAndTheProcessStaysUp) {
   // The walk's first 3 s sent by the test through its own socket, with every kind of bad
   // message mixed in at known places, four sequence numbers skipped (lost), and then 2 s of
   // joints and feet without the IMU (a stream that stops). The process must stay up, answer,
   // count each reason exactly, and flag the IMU gap.
-  const std::string walk = (root_ / "walk").string();
-  const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
-  const std::string pid_file = (root_ / "estimator.pid").string();
-  ASSERT_EQ(std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk + endpoints + " > " +
-                         (root_ / "estimator.log").string() + " 2>&1 & echo $! > " + pid_file)
-                            .c_str()),
-            0);
+  const std::string pid = StartEstimator("");
   zmq::context_t context(1);
   zmq::socket_t sender(context, zmq::socket_type::xpub);
   sender.set(zmq::sockopt::sndhwm, 100000);
@@ -361,10 +346,10 @@ TEST_F(TransportTest, EveryBadInputThroughTheSocketIsCountedAndTheProcessStaysUp
   EXPECT_GE(health.estimator_events().at("imu_gaps"), 1u);
   EXPECT_GT(health.states(), 400u);
   // Stops on SIGTERM, cleanly.
-  ASSERT_EQ(std::system(("kill -TERM $(cat " + pid_file + ")").c_str()), 0);
-  for (int i = 0; i < 50 && ResidentKb(ReadFirstLine(pid_file)) > 0; ++i)
+  ASSERT_EQ(std::system(("kill -TERM " + pid).c_str()), 0);
+  for (int i = 0; i < 50 && ResidentKb(pid) > 0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  EXPECT_EQ(ResidentKb(ReadFirstLine(pid_file)), 0) << "still running after SIGTERM";
+  EXPECT_EQ(ResidentKb(pid), 0) << "still running after SIGTERM";
 }
 
 TEST_F(TransportTest, AFloodIsCutAtTheQueueAndTheStateKeepsFlowing) {
@@ -372,29 +357,12 @@ TEST_F(TransportTest, AFloodIsCutAtTheQueueAndTheStateKeepsFlowing) {
   // sustains) into a 500-message queue, then the rest at 4x: ZeroMQ drops what does not fit
   // (counted as lost), the process's memory stays bounded, and once the flood is over every
   // state comes, with the latency of normal running.
-  const std::string walk = (root_ / "walk").string();
-  const std::string endpoints = " --sensors " + sensors_ + " --output " + output_ + " --command " + command_;
-  const std::string pid_file = (root_ / "estimator.pid").string();
-  ASSERT_EQ(
-      std::system((std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + walk + " --queue 500 --exit-on-end" +
-                   endpoints + " > " + (root_ / "estimator.log").string() + " 2>&1 & echo $! > " + pid_file)
-                      .c_str()),
-      0);
+  const std::string pid = StartEstimator("--queue 500 --exit-on-end");
   zmq::context_t context(1);
-  zmq::socket_t subscriber(context, zmq::socket_type::sub);
-  subscriber.set(zmq::sockopt::subscribe, "");
-  subscriber.set(zmq::sockopt::rcvhwm, 100000);
-  subscriber.set(zmq::sockopt::rcvtimeo, 20000);
-  subscriber.connect(output_);
-  ASSERT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
-  const std::string pid = ReadFirstLine(pid_file);
+  zmq::socket_t subscriber = Subscribe(context);
   const long rss_before = ResidentKb(pid);
   const int64_t t_split = ShortWalk().joints.front().t_ns + 8000000000LL;
-  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk +
-                         " --rate 0 --hwm 500 --no-end --until " + std::to_string(t_split) + " --to " +
-                         sensors_ + " > " + (root_ / "flood.log").string() + " 2>&1")
-                            .c_str()),
-            0);
+  ASSERT_EQ(Replay("--rate 0 --hwm 500 --no-end --until " + std::to_string(t_split), false, "flood"), "0");
   const long rss_flood = ResidentKb(pid);
   // The same sender's stream goes on (its sequence numbers continue), so what the flood cost
   // at its end shows as a jump too.
@@ -404,11 +372,8 @@ TEST_F(TransportTest, AFloodIsCutAtTheQueueAndTheStateKeepsFlowing) {
     Measurement m;
     while (replay.Next(&m)) flood_messages += MeasurementTime(m) < t_split ? 1 : 0;
   }
-  ASSERT_EQ(std::system((std::string(FREEDOG_REPLAY_BIN) + " " + walk + " --rate 4 --from " +
-                         std::to_string(t_split) + " --first-sequence " + std::to_string(flood_messages) +
-                         " --to " + sensors_ + " > " + (root_ / "replay.log").string() + " 2>&1 &")
-                            .c_str()),
-            0);
+  Replay("--rate 4 --from " + std::to_string(t_split) + " --first-sequence " + std::to_string(flood_messages),
+         true);
   std::vector<double> latency_after_ms;
   size_t states_after = 0;
   wire::Health final_health;
