@@ -11,6 +11,7 @@
 // foot order, the known start from its reference), which is what freedog-replay then plays.
 // All three sockets are bound here; senders and subscribers connect.
 #include <algorithm>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -151,7 +152,12 @@ int main(int argc, char** argv) {
       zmq::pollitem_t items[] = {{sensor_socket.handle(), 0, ZMQ_POLLIN, 0},
                                  {command_socket.handle(), 0, ZMQ_POLLIN, 0},
                                  {output_socket.handle(), 0, ZMQ_POLLIN, 0}};
-      zmq::poll(items, 3, std::chrono::milliseconds(50));
+      try {
+        zmq::poll(items, 3, std::chrono::milliseconds(50));
+      } catch (const zmq::error_t& e) {
+        if (e.num() == EINTR) continue;  // a signal: the loop's condition decides
+        throw;
+      }
       if (items[0].revents & ZMQ_POLLIN) {
         zmq::message_t message;
         // Drain what is queued before the next poll.

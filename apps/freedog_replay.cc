@@ -1,7 +1,7 @@
 // freedog-replay: publishes a recorded dataset as sensor messages (online/proto/freedog.proto)
 // at R times real time, in the order a robot delivers them (datasets/replay.h: by stamp,
 // camera frames by arrival), so that freedog-estimator is always run through its real
-// transport. Camera frames are not in wire schema version 1 and are skipped (counted).
+// transport. Camera frames go with their PNG (CameraImage), when they arrive.
 //
 //   freedog-replay DIR [--rate R] [--to ENDPOINT] [--from T_NS] [--until T_NS] [--no-end] [--wait S]
 //
@@ -12,10 +12,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <zmq.hpp>
 
 #include "datasets/dataset.h"
@@ -27,6 +31,21 @@
 
 using namespace freedog;
 
+namespace {
+
+// The PNG of a dataset frame: its file's bytes, or its pixels encoded.
+std::string PngBytes(const FrameImage& image) {
+  if (!image.source_png.empty()) {
+    std::ifstream in(image.source_png, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::vector<uint8_t> encoded;
+  if (image.pixels.empty() || !cv::imencode(".png", image.pixels, encoded)) return std::string();
+  return std::string(encoded.begin(), encoded.end());
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"freedog-replay: publish a recorded dataset to freedog-estimator at R x real time"};
   std::string dir, to = "ipc:///tmp/freedog-sensors";
@@ -36,8 +55,9 @@ int main(int argc, char** argv) {
   int hwm = 100000;
   uint64_t first_sequence = 0;
   app.add_option("dataset", dir, "dataset folder")->required()->check(CLI::ExistingDirectory);
-  app.add_option("--rate", rate,
-                 "times real time (0: as fast as it sends, a flood: the estimator's queue drops what does not fit)")
+  app.add_option(
+         "--rate", rate,
+         "times real time (0: as fast as it sends, a flood: the estimator's queue drops what does not fit)")
       ->capture_default_str();
   app.add_option("--to", to, "the estimator's sensor endpoint (connected)")->capture_default_str();
   app.add_option("--from", from_ns, "skip the samples stamped before this time [ns] (after a reset there)");
@@ -83,10 +103,6 @@ int main(int argc, char** argv) {
     const auto t0_wall = std::chrono::steady_clock::now();
     int64_t next_report = 0;
     while (replay.Next(&m)) {
-      if (std::holds_alternative<const CameraFrame*>(m)) {
-        ++skipped_frames;
-        continue;
-      }
       const int64_t t = MeasurementTime(m);
       if (t < from_ns) continue;
       if (t >= until_ns) break;
@@ -95,7 +111,20 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_until(t0_wall +
                                       std::chrono::nanoseconds(static_cast<int64_t>((t - t0_data) / rate)));
       }
-      const std::string bytes = EncodeSensorMessage(m, sequence++, MonotonicNowNs());
+      std::string bytes;
+      if (const CameraFrame* const* frame = std::get_if<const CameraFrame*>(&m)) {
+        // The frame's PNG as stored (a simulated dataset in memory is encoded here).
+        const size_t k = static_cast<size_t>(*frame - dataset.frames.data());
+        std::string png;
+        if (k < dataset.frame_images.size()) png = PngBytes(dataset.frame_images[k]);
+        if (png.empty()) {
+          ++skipped_frames;
+          continue;
+        }
+        bytes = EncodeCameraImage(**frame, png, sequence++, MonotonicNowNs());
+      } else {
+        bytes = EncodeSensorMessage(m, sequence++, MonotonicNowNs());
+      }
       socket.send(zmq::buffer(bytes), zmq::send_flags::none);
       if (t - t0_data >= next_report) {
         std::fprintf(stderr, "\rfreedog-replay: %.1f s of %s", 1e-9 * static_cast<double>(t - t0_data),
@@ -107,7 +136,7 @@ int main(int argc, char** argv) {
       socket.send(zmq::buffer(EncodeEndOfStream(sequence++, MonotonicNowNs())), zmq::send_flags::none);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_wall).count();
     std::fprintf(stderr,
-                 "\rfreedog-replay: %llu messages in %.2f s (%llu camera frames skipped: not in schema v1)\n",
+                 "\rfreedog-replay: %llu messages in %.2f s (%llu camera frames without an image skipped)\n",
                  static_cast<unsigned long long>(sequence - first_sequence), wall,
                  static_cast<unsigned long long>(skipped_frames));
     return 0;

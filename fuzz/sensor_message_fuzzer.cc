@@ -34,7 +34,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Require(static_cast<size_t>(f->force.size()) == kFeet && f->force.allFinite());
   }
   // Re-encoded, it decodes to the same sample.
-  const std::string again = EncodeSensorMessage(AsMeasurement(*d.sample), d.sequence, d.t_sent_ns);
+  const CameraImageSample* image = std::get_if<CameraImageSample>(&*d.sample);
+  if (image) Require(!image->png.empty() && image->frame.file.size() <= 256);
+  const std::string again = image ? EncodeCameraImage(image->frame, image->png, d.sequence, d.t_sent_ns)
+                                  : EncodeSensorMessage(AsMeasurement(*d.sample), d.sequence, d.t_sent_ns);
   const DecodedSensor e = DecodeSensorMessage(again.data(), again.size(), kJoints, kFeet);
   Require(e.reject == WireReject::kNone && e.sample.has_value() && e.sample->index() == d.sample->index());
   Require(MeasurementTime(AsMeasurement(*e.sample)) == MeasurementTime(AsMeasurement(*d.sample)));

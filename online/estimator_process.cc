@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <type_traits>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "estimation/fused_leg_imu_estimator.h"
 #include "freedog.pb.h"
@@ -29,6 +32,14 @@ EstimatorProcess::EstimatorProcess(EstimatorFactory make_estimator, const Estima
       num_joints_(setup.joint_names.size()),
       num_feet_(setup.foot_names.size()) {
   if (!make_estimator_) throw std::invalid_argument("EstimatorProcess: no estimator factory");
+  // Images come over the wire: a frame's pixels are the PNG of the message being handled.
+  setup_.load_image = [this](const CameraFrame&) -> cv::Mat {
+    if (!current_png_ || current_png_->empty()) return cv::Mat();
+    const cv::Mat bytes(1, static_cast<int>(current_png_->size()), CV_8UC1,
+                        const_cast<char*>(current_png_->data()));
+    return cv::imdecode(bytes, cv::IMREAD_COLOR);  // empty when not a decodable image: counted
+  };
+  setup_.frame_detections = nullptr;
   estimator_ = make_estimator_();
   if (!estimator_) throw std::invalid_argument("EstimatorProcess: the factory made no estimator");
   estimator_->Initialize(setup_);
@@ -82,15 +93,28 @@ std::vector<std::string> EstimatorProcess::Handle(const void* data, size_t size,
     Count(&rejected_, "before_reset");
     return out;
   }
-  const auto last = last_stamp_.find(stream);
-  if (last != last_stamp_.end() && t_ns <= last->second) {
-    Count(&rejected_, t_ns == last->second ? "duplicate" : "out_of_order");
-    return out;
+  const CameraImageSample* image = std::get_if<CameraImageSample>(&sample);
+  // Camera frames come late and out of order by nature, and a re-delivered one repeats its
+  // stamp: the camera front end sorts that out (and counts it), not the stream check.
+  if (!image) {
+    const auto last = last_stamp_.find(stream);
+    if (last != last_stamp_.end() && t_ns <= last->second) {
+      Count(&rejected_, t_ns == last->second ? "duplicate" : "out_of_order");
+      return out;
+    }
+    last_stamp_[stream] = t_ns;
   }
-  last_stamp_[stream] = t_ns;
   Count(&received_, StreamName(sample));
-  if (recorder_) std::visit([&](const auto& s) { recorder_->Add(s); }, sample);
+  if (recorder_) {
+    std::visit(
+        [&](const auto& s) {
+          if constexpr (!std::is_same_v<std::decay_t<decltype(s)>, CameraImageSample>) recorder_->Add(s);
+        },
+        sample);
+  }
+  current_png_ = image ? &image->png : nullptr;
   estimator_->Add(AsMeasurement(sample));
+  current_png_ = nullptr;
   if (const JointSample* j = std::get_if<JointSample>(&sample)) latest_joints_ = *j;
   const std::vector<StampedPose>& trajectory = estimator_->trajectory();
   for (; poses_published_ < trajectory.size(); ++poses_published_)

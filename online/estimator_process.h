@@ -6,6 +6,10 @@
 // numbers is counted as lost. What passes goes to the estimator in arrival order, so a replay of a
 // dataset gives the estimator exactly what freedog-bench gives it.
 //
+// Camera images (CameraImage) go to the estimator as frames whose pixels are the message's
+// PNG, decoded when the estimator asks (its camera front end, for the marker estimators; the
+// others ignore frames). They are not recorded yet (a recording holds the other streams).
+//
 // Output: one State per pose the estimator outputs (the fused estimator's joint tick, which
 // on LittleDog is also the IMU's 100 Hz), with the newest window node's velocity and biases
 // and the contact detector's feet.
@@ -76,6 +80,7 @@ class EstimatorProcess {
   std::unique_ptr<RecordingWriter> recorder_;
   StateObserver observer_;
   std::optional<JointSample> latest_joints_;
+  const std::string* current_png_ = nullptr;  // the image of the frame being handled
   uint64_t resets_ = 0;
   std::optional<int64_t> reset_ns_;  // samples before the last reset's time are refused
   size_t num_joints_ = 0;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 #include "freedog.pb.h"
 
@@ -55,11 +56,19 @@ DecodedSensor Reject(DecodedSensor d, WireReject reason, std::string detail) {
 }  // namespace
 
 Measurement AsMeasurement(const OwnedMeasurement& sample) {
-  return std::visit([](const auto& s) -> Measurement { return &s; }, sample);
+  return std::visit(
+      [](const auto& s) -> Measurement {
+        if constexpr (std::is_same_v<std::decay_t<decltype(s)>, CameraImageSample>) {
+          return &s.frame;
+        } else {
+          return &s;
+        }
+      },
+      sample);
 }
 
 const char* StreamName(const OwnedMeasurement& sample) {
-  static const char* const kNames[] = {"imu", "joints", "feet", "mocap"};
+  static const char* const kNames[] = {"imu", "joints", "feet", "mocap", "camera"};
   return kNames[sample.index()];
 }
 
@@ -154,6 +163,16 @@ DecodedSensor DecodeSensorMessage(const void* data, size_t size, size_t num_join
       d.sample = s;
       return d;
     }
+    case wire::SensorMessage::kImage: {
+      const wire::CameraImage& m = message.image();
+      if (m.png().empty()) return Reject(d, WireReject::kWrongSize, "a camera image without pixels");
+      CameraImageSample s;
+      s.frame.t_ns = m.t_ns();
+      s.frame.file = m.file().substr(0, 256);
+      s.png = m.png();
+      d.sample = std::move(s);
+      return d;
+    }
     case wire::SensorMessage::kEnd:
       d.end_of_stream = true;
       return d;
@@ -202,7 +221,7 @@ struct Encoder {
     FromEigen(s->q, m->mutable_q());
   }
   void operator()(const CameraFrame*) const {
-    throw std::invalid_argument("EncodeSensorMessage: camera frames are not in wire schema version 1");
+    throw std::invalid_argument("EncodeSensorMessage: a camera frame needs its image (EncodeCameraImage)");
   }
 };
 
@@ -211,6 +230,16 @@ struct Encoder {
 std::string EncodeSensorMessage(const Measurement& measurement, uint64_t sequence, int64_t t_sent_ns) {
   wire::SensorMessage message = WithHeader(sequence, t_sent_ns);
   std::visit(Encoder{&message}, measurement);
+  return message.SerializeAsString();
+}
+
+std::string EncodeCameraImage(const CameraFrame& frame, const std::string& png, uint64_t sequence,
+                              int64_t t_sent_ns) {
+  wire::SensorMessage message = WithHeader(sequence, t_sent_ns);
+  wire::CameraImage* m = message.mutable_image();
+  m->set_t_ns(frame.t_ns);
+  m->set_file(frame.file);
+  m->set_png(png);
   return message.SerializeAsString();
 }
 

@@ -18,10 +18,17 @@ namespace freedog {
 
 inline constexpr uint32_t kWireSchemaVersion = 1;
 
+// A camera frame with its image as it came over the wire (the frame's PNG bytes).
+struct CameraImageSample {
+  CameraFrame frame;
+  std::string png;
+};
+
 // A sample owned by the receiver (a Measurement points into one: AsMeasurement).
-using OwnedMeasurement = std::variant<ImuSample, JointSample, FootForceSample, MocapSample>;
+using OwnedMeasurement =
+    std::variant<ImuSample, JointSample, FootForceSample, MocapSample, CameraImageSample>;
 Measurement AsMeasurement(const OwnedMeasurement& sample);
-// "imu", "joints", "feet", "mocap": the stream names of counters and notes.
+// "imu", "joints", "feet", "mocap", "camera": the stream names of counters and notes.
 const char* StreamName(const OwnedMeasurement& sample);
 
 enum class WireReject {
@@ -30,7 +37,7 @@ enum class WireReject {
   kUnknownVersion,  // header.schema_version is not one this build reads
   kNoPayload,       // a message with nothing in it
   kNonFinite,       // a NaN or infinite field
-  kWrongSize,       // a joint or foot vector of another length than the robot's
+  kWrongSize,       // a joint or foot vector of another length than the robot's, an empty image
 };
 // "malformed", "unknown_version", "no_payload", "non_finite", "wrong_size".
 const char* WireRejectName(WireReject reject);
@@ -47,9 +54,12 @@ struct DecodedSensor {
 // Decodes one SensorMessage. num_joints and num_feet are the robot's (0 feet: any length).
 DecodedSensor DecodeSensorMessage(const void* data, size_t size, size_t num_joints, size_t num_feet);
 
-// One measurement as a SensorMessage. Camera frames are not in schema version 1: throws
-// std::invalid_argument for them.
+// One measurement as a SensorMessage. A camera frame needs its image: throws
+// std::invalid_argument for one (EncodeCameraImage).
 std::string EncodeSensorMessage(const Measurement& measurement, uint64_t sequence, int64_t t_sent_ns);
+// A camera frame and its PNG bytes as a SensorMessage.
+std::string EncodeCameraImage(const CameraFrame& frame, const std::string& png, uint64_t sequence,
+                              int64_t t_sent_ns);
 std::string EncodeEndOfStream(uint64_t sequence, int64_t t_sent_ns);
 
 // The host's monotonic clock [ns] (CLOCK_MONOTONIC: shared by every process of the host).

@@ -69,7 +69,19 @@ TEST(SensorCodec, EverySampleSurvivesARoundTripBitForBit) {
   EXPECT_FALSE(d.sample.has_value());
 
   CameraFrame frame;
-  EXPECT_THROW(EncodeSensorMessage(&frame, 0, 0), std::invalid_argument);
+  frame.t_ns = 66666667;
+  frame.file = "000001.png";
+  EXPECT_THROW(EncodeSensorMessage(&frame, 0, 0), std::invalid_argument);  // needs its image
+  const std::string png("\x89PNG\r\n\x1a\n not really, but bytes", 30);
+  d = Decode(EncodeCameraImage(frame, png, 13, 0));
+  ASSERT_EQ(d.reject, WireReject::kNone) << d.detail;
+  const CameraImageSample& image = std::get<CameraImageSample>(*d.sample);
+  EXPECT_EQ(image.frame.t_ns, frame.t_ns);
+  EXPECT_EQ(image.frame.file, frame.file);
+  EXPECT_EQ(image.png, png);
+  EXPECT_EQ(std::get<const CameraFrame*>(AsMeasurement(*d.sample)), &image.frame);
+  EXPECT_STREQ(StreamName(*d.sample), "camera");
+  EXPECT_EQ(Decode(EncodeCameraImage(frame, "", 14, 0)).reject, WireReject::kWrongSize);
 }
 
 TEST(SensorCodec, RejectsWhatAnEstimatorMustNotSeeWithItsReason) {

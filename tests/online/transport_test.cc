@@ -22,6 +22,8 @@
 #include "datasets/dataset.h"
 #include "datasets/recording.h"
 #include "datasets/replay.h"
+#include "datasets/sim/sim_scenario_options.h"
+#include "datasets/sim/simulation.h"
 #include "freedog.pb.h"
 #include "online/sensor_codec.h"
 #include "tests/online/short_walk.h"
@@ -86,22 +88,24 @@ class TransportTest : public ::testing::Test {
   }
 
   // Starts freedog-estimator on the walk in the background with `args`; returns its pid.
-  std::string StartEstimator(const std::string& args, const std::string& log = "estimator") {
+  std::string StartEstimator(const std::string& args, const std::string& log = "estimator",
+                             const std::string& dataset = "") {
     const fs::path pid_file = root_ / (log + ".pid");
-    const std::string command = std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + Walk() +
-                                " --live-view-port 0 " + args + " --sensors " + sensors_ + " --output " +
-                                output_ + " --command " + command_ + " > " +
-                                (root_ / (log + ".log")).string() + " 2>&1 & echo $! > " + pid_file.string();
+    const std::string command =
+        std::string(FREEDOG_ESTIMATOR_BIN) + " --setup " + (dataset.empty() ? Walk() : dataset) +
+        " --live-view-port 0 " + args + " --sensors " + sensors_ + " --output " + output_ + " --command " +
+        command_ + " > " + (root_ / (log + ".log")).string() + " 2>&1 & echo $! > " + pid_file.string();
     EXPECT_EQ(std::system(command.c_str()), 0);
     return ReadFirstLine(pid_file);
   }
   // Runs freedog-replay on the walk with `args` to the estimator's sensor socket: waits for
   // it and returns "0" on success, or in the background returns its pid.
-  std::string Replay(const std::string& args, bool background, const std::string& log = "replay") {
+  std::string Replay(const std::string& args, bool background, const std::string& log = "replay",
+                     const std::string& dataset = "") {
     const fs::path pid_file = root_ / (log + ".pid");
-    const std::string command = std::string(FREEDOG_REPLAY_BIN) + " " + Walk() + " " + args + " --to " +
-                                sensors_ + " > " + (root_ / (log + ".log")).string() + " 2>&1" +
-                                (background ? " & echo $! > " + pid_file.string() : std::string());
+    const std::string command = std::string(FREEDOG_REPLAY_BIN) + " " + (dataset.empty() ? Walk() : dataset) +
+                                " " + args + " --to " + sensors_ + " > " + (root_ / (log + ".log")).string() +
+                                " 2>&1" + (background ? " & echo $! > " + pid_file.string() : std::string());
     const int status = std::system(command.c_str());
     if (!background) return std::to_string(status);
     EXPECT_EQ(status, 0);
@@ -404,6 +408,60 @@ TEST_F(TransportTest, AFloodIsCutAtTheQueueAndTheStateKeepsFlowing) {
   EXPECT_LT(rss_flood, rss_before + 50 * 1024);  // the queue is 500 messages of ~200 bytes
   EXPECT_EQ(states_after, joints_after);
   EXPECT_LT(latency_after_ms[latency_after_ms.size() / 2], 20.0);
+}
+
+TEST_F(TransportTest, CameraImagesOverTheWireGiveFreedogBenchsMarkerEstimate) {
+  // The camera path: a 22-s marker walk (the preset's wiggle, then 12 s of trot past box 0)
+  // replayed at 4x with every frame's PNG on the wire, in arrival order; the process runs
+  // fused_leg_imu_markers and must publish freedog-bench's trajectory of the same dataset.
+  // Not to the bit here: the same measurements, images and order go in, but the window's
+  // blocks sit at other addresses in another process, and orderings keyed by them change the
+  // order of floating-point sums (two freedog-bench runs agree to the bit; the process and
+  // the bench first differ by 1e-13 m at 1.1 s, at most 9e-11 m over the run). 1 nm bounds it.
+  SimScenarioOptions options = ScenarioPreset("marker_walk");
+  options.trot.cycles = 24;
+  const std::string dir = (root_ / "markers").string();
+  WriteDataset(RunSimulation(Robot(), options, 3).dataset, dir);
+  const Dataset d = ReadDataset(dir);
+  std::unique_ptr<Estimator> e = MakeEstimator("fused_leg_imu_markers", UnlimitedBudget());
+  const std::vector<StampedPose> bench =
+      RunBenchmark(d, "markers", Robot(), "fused_leg_imu_markers", *e).trajectory;
+
+  StartEstimator("--estimator fused_leg_imu_markers --set window.max_solver_time_s=1e9 --exit-on-end",
+                 "estimator", dir);
+  zmq::context_t context(1);
+  zmq::socket_t subscriber = Subscribe(context);
+  Replay("--rate 4", true, "replay", dir);
+  std::vector<wire::State> states;
+  wire::Health final_health;
+  for (;;) {
+    zmq::message_t message;
+    ASSERT_TRUE(subscriber.recv(message, zmq::recv_flags::none)) << "no message for 20 s";
+    wire::OutputMessage out;
+    ASSERT_TRUE(out.ParseFromArray(message.data(), static_cast<int>(message.size())));
+    if (out.has_state()) states.push_back(out.state());
+    if (out.has_health() && out.health().finished()) {
+      final_health = out.health();
+      break;
+    }
+  }
+  EXPECT_EQ(final_health.lost(), 0u);
+  EXPECT_EQ(final_health.received().at("camera"), d.frames.size());
+  ASSERT_EQ(states.size(), bench.size());
+  double worst_m = 0.0, worst_rad = 0.0;
+  for (size_t i = 0; i < bench.size(); ++i) {
+    ASSERT_EQ(states[i].t_ns(), bench[i].t_ns) << i;
+    const Eigen::Vector3d p(states[i].p_w_b().x(), states[i].p_w_b().y(), states[i].p_w_b().z());
+    const Eigen::Quaterniond q(states[i].q_w_b().w(), states[i].q_w_b().x(), states[i].q_w_b().y(),
+                               states[i].q_w_b().z());
+    worst_m = std::max(worst_m, (p - bench[i].p).norm());
+    worst_rad = std::max(worst_rad, q.angularDistance(bench[i].q));
+  }
+  std::cout << "camera path: " << states.size() << " states, " << final_health.received().at("camera")
+            << " images; largest difference from freedog-bench " << worst_m << " m, " << worst_rad
+            << " rad\n";
+  EXPECT_LT(worst_m, 1e-9);
+  EXPECT_LT(worst_rad, 1e-9);
 }
 
 }  // namespace
