@@ -200,6 +200,16 @@ int main(int argc, char** argv) {
                 reply.set_error(std::string("reset: ") + e.what());
               }
             }
+          } else if (cmd.has_load_calibration()) {
+            try {
+              process.LoadCalibration(cmd.load_calibration().path());
+              reply.set_ok(true);
+              std::fprintf(stderr, "freedog-estimator: calibration %s loaded for the next reset\n",
+                           cmd.load_calibration().path().c_str());
+            } catch (const std::exception& e) {
+              reply.set_ok(false);
+              reply.set_error(std::string("load_calibration: ") + e.what());
+            }
           } else if (cmd.has_status()) {
             reply.set_ok(true);
             wire::OutputMessage health;

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "datasets/calibration.h"
 #include "estimation/fused_leg_imu_estimator.h"
 #include "freedog.pb.h"
 
@@ -43,6 +44,11 @@ EstimatorProcess::EstimatorProcess(EstimatorFactory make_estimator, const Estima
   estimator_ = make_estimator_();
   if (!estimator_) throw std::invalid_argument("EstimatorProcess: the factory made no estimator");
   estimator_->Initialize(setup_);
+}
+
+void EstimatorProcess::LoadCalibration(const std::string& path) {
+  setup_.calibration = ReadCalibrationYaml(path, path);  // throws DatasetError, loses nothing
+  ++calibrations_loaded_;
 }
 
 void EstimatorProcess::Reset(int64_t t_ns, const Rigid3d& T_w_b) {
@@ -144,6 +150,15 @@ std::string EstimatorProcess::StateMessage(const StampedPose& pose, int64_t inpu
     for (size_t k = 0; k < num_feet_ && k < fused->contact_estimate().contact.size(); ++k)
       s->add_contact(fused->contact_estimate().contact[k]);
   }
+  // The pose covariance where the estimator computed one for this very pose (the newest
+  // node's, every covariance_every_nodes nodes: 1 Hz by default).
+  if (const std::vector<StampedPoseCovariance>* covariances = estimator_->pose_covariances();
+      covariances && !covariances->empty() && covariances->back().t_ns == pose.t_ns) {
+    const Eigen::Matrix<double, 6, 6>& C = covariances->back().covariance;
+    for (int r = 0; r < 6; ++r) {
+      for (int c = 0; c < 6; ++c) s->add_covariance(C(r, c));
+    }
+  }
   s->set_input_sent_ns(input_sent_ns);
   s->set_input_received_ns(input_received_ns);
   ++states_;
@@ -163,6 +178,14 @@ std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
   wire::Health* h = message.mutable_health();
   if (!estimator_->trajectory().empty()) h->set_t_ns(estimator_->trajectory().back().t_ns);
   for (const auto& [k, v] : received_) (*h->mutable_received())[k] = v;
+  // Input rates since the last health message, on the host's clock.
+  if (last_health_ns_ > 0 && t_sent_ns > last_health_ns_) {
+    const double seconds = 1e-9 * static_cast<double>(t_sent_ns - last_health_ns_);
+    for (const auto& [k, v] : received_)
+      (*h->mutable_rates_hz())[k] = static_cast<double>(v - received_at_last_health_[k]) / seconds;
+  }
+  last_health_ns_ = t_sent_ns;
+  received_at_last_health_ = received_;
   for (const auto& [k, v] : rejected_) (*h->mutable_rejected())[k] = v;
   // What the estimator itself rejected (its own checks behind these).
   if (estimator_->health().rejected > 0)
@@ -191,6 +214,7 @@ std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
     h->set_segments_failed(recorder_->segments_failed());
   }
   h->set_resets(resets_);
+  h->set_calibrations_loaded(calibrations_loaded_);
   h->set_finished(finished_);
   return message.SerializeAsString();
 }

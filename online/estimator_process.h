@@ -62,6 +62,12 @@ class EstimatorProcess {
   void SetRecorder(std::unique_ptr<RecordingWriter> recorder) { recorder_ = std::move(recorder); }
   RecordingWriter* recorder() { return recorder_.get(); }
 
+  // Reads calibration.yaml at `path` for the next reset (Command.LoadCalibration): the running
+  // estimate goes on with the calibration it started with. Throws DatasetError naming the
+  // file, line and field of a bad file; nothing changes then.
+  void LoadCalibration(const std::string& path);
+  const EstimatorSetup& setup() const { return setup_; }
+
   bool finished() const { return finished_; }
   uint64_t states_published() const { return states_; }
   uint64_t resets() const { return resets_; }
@@ -82,6 +88,9 @@ class EstimatorProcess {
   std::optional<JointSample> latest_joints_;
   const std::string* current_png_ = nullptr;  // the image of the frame being handled
   uint64_t resets_ = 0;
+  uint64_t calibrations_loaded_ = 0;
+  int64_t last_health_ns_ = 0;
+  std::map<std::string, uint64_t> received_at_last_health_;
   std::optional<int64_t> reset_ns_;  // samples before the last reset's time are refused
   size_t num_joints_ = 0;
   size_t num_feet_ = 0;

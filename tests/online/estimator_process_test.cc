@@ -6,10 +6,14 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
+#include "datasets/calibration.h"
+#include "datasets/dataset_error.h"
 #include "datasets/recording.h"
 #include "datasets/replay.h"
 #include "freedog.pb.h"
@@ -46,6 +50,18 @@ TEST(EstimatorProcess, AReplayGivesFreedogBenchsTrajectoryBitForBit) {
   EXPECT_EQ(process->received().at("imu"), ShortWalk().imu.size());
   EXPECT_EQ(process->received().at("joints"), ShortWalk().joints.size());
   // The state carries the node's velocity (the crawl's ~1.5 cm/s forward) and the feet.
+  // The covariance rides on the states where the estimator computed it (every 10th node).
+  size_t with_covariance = 0;
+  for (const wire::State& s : states) {
+    if (s.covariance_size() == 0) continue;
+    ASSERT_EQ(s.covariance_size(), 36);
+    ++with_covariance;
+    EXPECT_GT(s.covariance(0), 0.0);
+    // Row-major and symmetric (to the round-off of the marginal's inversion).
+    EXPECT_NEAR(s.covariance(1), s.covariance(6), 1e-6 * std::sqrt(s.covariance(0) * s.covariance(7)));
+  }
+  EXPECT_EQ(with_covariance, process->estimator().pose_covariances()->size());
+  EXPECT_GE(with_covariance, 15u);  // 17.5 s at one a second
   const wire::State& last = states.back();
   EXPECT_EQ(last.contact_size(), 4);
   EXPECT_LT(std::abs(last.v_w_b().x()), 0.1);
@@ -145,14 +161,44 @@ TEST(EstimatorProcess, AResetStartsAgainFromAKnownPose) {
   ASSERT_EQ(states.size(), fresh.size());
   ASSERT_FALSE(states.empty());
   EXPECT_GE(states.front().t_ns(), t_reset);
-  for (size_t i = 0; i < states.size(); ++i)
-    ASSERT_EQ(states[i].SerializeAsString(), fresh[i].SerializeAsString()) << i;
+  for (size_t i = 0; i < states.size(); ++i) ExpectSameState(states[i], fresh[i], i);
   const Rigid3d end = TruePoseAt(states.back().t_ns());
   EXPECT_LT(
       (Eigen::Vector3d(states.back().p_w_b().x(), states.back().p_w_b().y(), states.back().p_w_b().z()) -
        end.t)
           .norm(),
       0.02);
+}
+
+TEST(EstimatorProcess, ALoadedCalibrationIsCheckedAndTakesEffectAtTheNextReset) {
+  // A bad file is refused with its line and field, and nothing changes; a good one becomes
+  // the setup of the next reset, not of the running estimate.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("freedog_process_calibration_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  Calibration changed = ShortWalk().calibration;
+  changed.noise["gyro_noise_density"] = 3.3e-4;
+  WriteCalibrationYaml(changed, (dir / "good.yaml").string());
+  std::ofstream(dir / "bad.yaml") << "imu:\n  T_b_i:\n    translation: [0, 0]\n";
+  std::unique_ptr<EstimatorProcess> process = Process();
+  try {
+    process->LoadCalibration((dir / "bad.yaml").string());
+    ADD_FAILURE() << "a bad calibration was taken";
+  } catch (const DatasetError& e) {
+    EXPECT_GT(e.line(), 0) << e.what();
+    EXPECT_FALSE(e.field().empty()) << e.what();
+  }
+  EXPECT_EQ(process->setup().calibration.noise.count("gyro_noise_density") ? 1 : 0,
+            ShortWalk().calibration.noise.count("gyro_noise_density"));
+  process->LoadCalibration((dir / "good.yaml").string());
+  EXPECT_EQ(process->setup().calibration.noise.at("gyro_noise_density"), 3.3e-4);
+  const int64_t t = ShortWalk().joints[100].t_ns;
+  process->Reset(t, TruePoseAt(t));
+  EXPECT_EQ(process->setup().calibration.noise.at("gyro_noise_density"), 3.3e-4);
+  wire::OutputMessage health;
+  ASSERT_TRUE(health.ParseFromString(process->HealthMessage(MonotonicNowNs())));
+  EXPECT_EQ(health.health().calibrations_loaded(), 1u);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(EstimatorProcess, ARecordingReplaysToTheSameStates) {
@@ -179,7 +225,7 @@ TEST(EstimatorProcess, ARecordingReplaysToTheSameStates) {
     a.clear_input_received_ns();
     b.clear_input_sent_ns();
     b.clear_input_received_ns();
-    ASSERT_EQ(a.SerializeAsString(), b.SerializeAsString()) << i;
+    ExpectSameState(a, b, i);
   }
   std::filesystem::remove_all(dir);
 }

@@ -5,6 +5,7 @@
 #ifndef FREEDOG_TESTS_ONLINE_SHORT_WALK_H_
 #define FREEDOG_TESTS_ONLINE_SHORT_WALK_H_
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -90,6 +91,21 @@ inline std::vector<wire::State> ProcessStates(const std::vector<std::string>& me
     }
   }
   return states;
+}
+
+// Two runs' states alike: every field to the bit but the covariance, which ceres::Covariance
+// computes to round-off that depends on where the window's blocks were allocated (a reset
+// process and a fresh one differ there at round-off), compared to 1e-9 relative.
+inline void ExpectSameState(const wire::State& a, const wire::State& b, size_t i) {
+  wire::State x = a, y = b;
+  x.clear_covariance();
+  y.clear_covariance();
+  ASSERT_EQ(x.SerializeAsString(), y.SerializeAsString()) << "state " << i;
+  ASSERT_EQ(a.covariance_size(), b.covariance_size()) << "state " << i;
+  for (int k = 0; k < a.covariance_size(); ++k) {
+    const double scale = std::sqrt(std::abs(a.covariance(7 * (k / 6)) * a.covariance(7 * (k % 6))));
+    ASSERT_NEAR(a.covariance(k), b.covariance(k), 1e-9 * scale) << "state " << i << " entry " << k;
+  }
 }
 
 // The states a process published against BenchTrajectory(): the same poses bit for bit (the

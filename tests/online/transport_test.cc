@@ -240,8 +240,7 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
   }
   const std::vector<wire::State> expected = ProcessStates(Encoded(ShortWalk(), t_resume), t_resume);
   ASSERT_EQ(resumed.size(), expected.size());
-  for (size_t i = 0; i < expected.size(); ++i)
-    ASSERT_EQ(resumed[i].SerializeAsString(), expected[i].SerializeAsString()) << i;
+  for (size_t i = 0; i < expected.size(); ++i) ExpectSameState(resumed[i], expected[i], i);
 }
 
 TEST_F(TransportTest, EveryBadInputThroughTheSocketIsCountedAndTheProcessStaysUp) {
