@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -121,6 +122,27 @@ class TransportTest : public ::testing::Test {
     EXPECT_TRUE(WaitForSubscriber(context, std::chrono::seconds(30))) << "the estimator did not come up";
     return subscriber;
   }
+  // Receives the output until a health message says finished, handing each state and its
+  // receive time [ns, monotonic] to on_state; returns that health (a test failure after 20 s
+  // without a message, or a message that does not parse).
+  wire::Health ReceiveUntilFinished(zmq::socket_t& subscriber,
+                                    const std::function<void(const wire::State&, int64_t)>& on_state) {
+    for (;;) {
+      zmq::message_t message;
+      if (!subscriber.recv(message, zmq::recv_flags::none)) {
+        ADD_FAILURE() << "no message for 20 s";
+        return wire::Health();
+      }
+      const int64_t received = MonotonicNowNs();
+      wire::OutputMessage out;
+      if (!out.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
+        ADD_FAILURE() << "not an OutputMessage";
+        return wire::Health();
+      }
+      if (out.has_state()) on_state(out.state(), received);
+      if (out.has_health() && out.health().finished()) return out.health();
+    }
+  }
   std::string Walk() const { return (root_ / "walk").string(); }
 
   fs::path root_;
@@ -134,21 +156,11 @@ TEST_F(TransportTest, ASubscriberReceivesFreedogBenchsTrajectoryThroughTheProces
   Replay("--rate 4", true);  // 16 s of walk at 4x real time
   std::vector<wire::State> states;
   std::vector<double> latency_ms;
-  wire::Health final_health;
-  for (;;) {
-    zmq::message_t message;
-    ASSERT_TRUE(subscriber.recv(message, zmq::recv_flags::none)) << "no message for 20 s";
-    const int64_t received = MonotonicNowNs();
-    wire::OutputMessage out;
-    ASSERT_TRUE(out.ParseFromArray(message.data(), static_cast<int>(message.size())));
-    if (out.has_state()) {
-      states.push_back(out.state());
-      latency_ms.push_back(1e-6 * static_cast<double>(received - out.state().input_sent_ns()));
-    } else if (out.has_health() && out.health().finished()) {
-      final_health = out.health();
-      break;
-    }
-  }
+  const wire::Health final_health =
+      ReceiveUntilFinished(subscriber, [&](const wire::State& s, int64_t received) {
+        states.push_back(s);
+        latency_ms.push_back(1e-6 * static_cast<double>(received - s.input_sent_ns()));
+      });
   ExpectBenchTrajectory(states);
   EXPECT_EQ(final_health.lost(), 0u);
   EXPECT_TRUE(final_health.rejected().empty());
@@ -222,22 +234,14 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
   }
   ASSERT_EQ(Replay("--rate 10 --from " + std::to_string(t_resume), false, "replay2"), "0");
   std::vector<wire::State> resumed;
-  for (;;) {
-    zmq::message_t message;
-    ASSERT_TRUE(again.recv(message, zmq::recv_flags::none)) << "no message for 20 s";
-    wire::OutputMessage out;
-    ASSERT_TRUE(out.ParseFromArray(message.data(), static_cast<int>(message.size())));
-    if (out.has_state()) {
-      resumed.push_back(out.state());
-      resumed.back().clear_input_sent_ns();
-      resumed.back().clear_input_received_ns();
-    } else if (out.has_health() && out.health().finished()) {
-      EXPECT_EQ(out.health().resets(), 1u);
-      EXPECT_EQ(out.health().lost(), 0u);
-      EXPECT_TRUE(out.health().rejected().empty()) << out.health().DebugString();
-      break;
-    }
-  }
+  const wire::Health health = ReceiveUntilFinished(again, [&](const wire::State& s, int64_t) {
+    resumed.push_back(s);
+    resumed.back().clear_input_sent_ns();
+    resumed.back().clear_input_received_ns();
+  });
+  EXPECT_EQ(health.resets(), 1u);
+  EXPECT_EQ(health.lost(), 0u);
+  EXPECT_TRUE(health.rejected().empty()) << health.DebugString();
   const std::vector<wire::State> expected = ProcessStates(Encoded(ShortWalk(), t_resume), t_resume);
   ASSERT_EQ(resumed.size(), expected.size());
   for (size_t i = 0; i < expected.size(); ++i) ExpectSameState(resumed[i], expected[i], i);
@@ -379,22 +383,13 @@ TEST_F(TransportTest, AFloodIsCutAtTheQueueAndTheStateKeepsFlowing) {
          true);
   std::vector<double> latency_after_ms;
   size_t states_after = 0;
-  wire::Health final_health;
-  for (;;) {
-    zmq::message_t message;
-    ASSERT_TRUE(subscriber.recv(message, zmq::recv_flags::none)) << "no message for 20 s";
-    const int64_t received = MonotonicNowNs();
-    wire::OutputMessage out;
-    ASSERT_TRUE(out.ParseFromArray(message.data(), static_cast<int>(message.size())));
-    if (out.has_state() && out.state().t_ns() >= t_split) {
-      ++states_after;
-      if (out.state().t_ns() >= t_split + 2000000000LL)
-        latency_after_ms.push_back(1e-6 * static_cast<double>(received - out.state().input_sent_ns()));
-    } else if (out.has_health() && out.health().finished()) {
-      final_health = out.health();
-      break;
-    }
-  }
+  const wire::Health final_health =
+      ReceiveUntilFinished(subscriber, [&](const wire::State& s, int64_t received) {
+        if (s.t_ns() < t_split) return;
+        ++states_after;
+        if (s.t_ns() >= t_split + 2000000000LL)
+          latency_after_ms.push_back(1e-6 * static_cast<double>(received - s.input_sent_ns()));
+      });
   size_t joints_after = 0;
   for (const JointSample& j : ShortWalk().joints) joints_after += j.t_ns >= t_split ? 1 : 0;
   std::sort(latency_after_ms.begin(), latency_after_ms.end());
@@ -432,18 +427,8 @@ TEST_F(TransportTest, CameraImagesOverTheWireGiveFreedogBenchsMarkerEstimate) {
   zmq::socket_t subscriber = Subscribe(context);
   Replay("--rate 4", true, "replay", dir);
   std::vector<wire::State> states;
-  wire::Health final_health;
-  for (;;) {
-    zmq::message_t message;
-    ASSERT_TRUE(subscriber.recv(message, zmq::recv_flags::none)) << "no message for 20 s";
-    wire::OutputMessage out;
-    ASSERT_TRUE(out.ParseFromArray(message.data(), static_cast<int>(message.size())));
-    if (out.has_state()) states.push_back(out.state());
-    if (out.has_health() && out.health().finished()) {
-      final_health = out.health();
-      break;
-    }
-  }
+  const wire::Health final_health =
+      ReceiveUntilFinished(subscriber, [&](const wire::State& s, int64_t) { states.push_back(s); });
   EXPECT_EQ(final_health.lost(), 0u);
   EXPECT_EQ(final_health.received().at("camera"), d.frames.size());
   ASSERT_EQ(states.size(), bench.size());
