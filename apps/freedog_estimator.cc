@@ -103,16 +103,24 @@ int main(int argc, char** argv) {
     }
 
     std::unique_ptr<LiveView> live_view;
+    struct PendingView {
+      wire::State state;
+      std::optional<JointSample> joints;
+      std::optional<Eigen::Matrix<double, 6, 6>> covariance;
+    };
+    std::vector<PendingView> pending_view;
     if (live_view_port >= 0) {
       live_view = std::make_unique<LiveView>(static_cast<uint16_t>(live_view_port), robot);
+      // The live view's work waits until the states of a message are published: it never
+      // delays them. Its covariance is the one the estimator computed for that state.
       process.SetStateObserver(
-          [&live_view](const wire::State& state, const JointSample* joints, Estimator* e) {
-            std::optional<Eigen::Matrix<double, 6, 6>> covariance;
-            if (live_view->CovarianceDue(state.t_ns())) {
-              if (auto* fused = dynamic_cast<FusedLegImuEstimator*>(e))
-                covariance = fused->LatestPoseCovariance();
-            }
-            live_view->Publish(state, joints, covariance);
+          [&pending_view](const wire::State& state, const JointSample* joints, Estimator* e) {
+            PendingView v{state, std::nullopt, std::nullopt};
+            if (joints) v.joints = *joints;
+            if (const std::vector<StampedPoseCovariance>* c = e->pose_covariances();
+                c && !c->empty() && c->back().t_ns == state.t_ns())
+              v.covariance = c->back().covariance;
+            pending_view.push_back(std::move(v));
           });
     }
 
@@ -165,6 +173,9 @@ int main(int argc, char** argv) {
           const int64_t received = MonotonicNowNs();
           for (const std::string& out : process.Handle(message.data(), message.size(), received))
             publish(out);
+          for (const PendingView& v : pending_view)
+            live_view->Publish(v.state, v.joints ? &*v.joints : nullptr, v.covariance);
+          pending_view.clear();
           if (process.finished()) break;
         }
       }
@@ -213,7 +224,7 @@ int main(int argc, char** argv) {
           } else if (cmd.has_status()) {
             reply.set_ok(true);
             wire::OutputMessage health;
-            health.ParseFromString(process.HealthMessage(MonotonicNowNs()));
+            health.ParseFromString(process.HealthMessage(MonotonicNowNs(), false));
             *reply.mutable_health() = health.health();
           } else {
             reply.set_ok(false);

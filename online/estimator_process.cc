@@ -170,7 +170,7 @@ std::string EstimatorProcess::StateMessage(const StampedPose& pose, int64_t inpu
   return bytes;
 }
 
-std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
+std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns, bool end_period) {
   wire::OutputMessage message;
   message.mutable_header()->set_schema_version(kWireSchemaVersion);
   message.mutable_header()->set_sequence(output_sequence_++);
@@ -184,8 +184,10 @@ std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
     for (const auto& [k, v] : received_)
       (*h->mutable_rates_hz())[k] = static_cast<double>(v - received_at_last_health_[k]) / seconds;
   }
-  last_health_ns_ = t_sent_ns;
-  received_at_last_health_ = received_;
+  if (end_period) {
+    last_health_ns_ = t_sent_ns;
+    received_at_last_health_ = received_;
+  }
   for (const auto& [k, v] : rejected_) (*h->mutable_rejected())[k] = v;
   // What the estimator itself rejected (its own checks behind these).
   if (estimator_->health().rejected > 0)
@@ -195,12 +197,12 @@ std::string EstimatorProcess::HealthMessage(int64_t t_sent_ns) {
   h->set_latency_p50_ms(Median(latencies_ms_));
   h->set_latency_max_ms(
       latencies_ms_.empty() ? 0.0 : *std::max_element(latencies_ms_.begin(), latencies_ms_.end()));
-  latencies_ms_.clear();
+  if (end_period) latencies_ms_.clear();
   if (const auto* fused = dynamic_cast<const FusedLegImuEstimator*>(estimator_.get())) {
     const std::vector<double>& solves = fused->solve_times_s();
     std::vector<double> recent_ms;
     for (size_t i = solves_reported_; i < solves.size(); ++i) recent_ms.push_back(1e3 * solves[i]);
-    solves_reported_ = solves.size();
+    if (end_period) solves_reported_ = solves.size();
     h->set_solve_p50_ms(Median(recent_ms));
     const FusedLegImuHealth& f = fused->fused_health();
     h->set_solver_budget_hits(f.solver_time_limit_hits);

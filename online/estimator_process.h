@@ -49,9 +49,10 @@ class EstimatorProcess {
   // One message from the sensor socket, received at t_received_ns (MonotonicNowNs). Returns
   // the OutputMessages it produced (states; none for a rejected message).
   std::vector<std::string> Handle(const void* data, size_t size, int64_t t_received_ns);
-  // The health message now (counts since the start; latency and solve time since the last
-  // call), stamped t_sent_ns.
-  std::string HealthMessage(int64_t t_sent_ns);
+  // The health message now (counts since the start; rates, latency and solve time since the
+  // last period's end), stamped t_sent_ns. end_period: the 1-Hz message, which starts the
+  // next period; false for a status reply, which only looks.
+  std::string HealthMessage(int64_t t_sent_ns, bool end_period = true);
 
   // Called with every state published, the newest joint sample (nullptr before the first) and
   // the estimator (for what the observer computes itself, such as a covariance).

@@ -3,7 +3,8 @@
 // a pose per 0.1 s of robot time, the last 600, sent at 2 Hz), the stance feet (/footholds,
 // foxglove.SceneUpdate: a sphere per foot in contact, from the joint angles through the
 // robot's kinematics and the estimated pose, at 10 Hz) and the pose's position covariance
-// (/covariance, foxglove.SceneUpdate: the 3-sigma ellipsoid, at 1 Hz), all in frame "world".
+// (/covariance, foxglove.SceneUpdate: the 3-sigma ellipsoid, whenever the estimator computed
+// the covariance, 1 Hz at most), all in frame "world".
 #ifndef FREEDOG_ONLINE_LIVE_VIEW_H_
 #define FREEDOG_ONLINE_LIVE_VIEW_H_
 
@@ -28,15 +29,14 @@ class LiveView {
   uint16_t port() const { return server_->port(); }
   const FoxgloveServer& server() const { return *server_; }
 
-  // After each state: its joints (nullptr when none yet) and, when the caller computed it,
-  // the 6x6 [dp (W); dphi (B)] covariance of the pose.
+  // After each state: its joints (nullptr when none yet) and, when the estimator computed
+  // one for this state, the 6x6 [dp (W); dphi (B)] covariance of the pose (shown at 1 Hz at
+  // most).
   void Publish(const wire::State& state, const JointSample* joints,
                const std::optional<Eigen::Matrix<double, 6, 6>>& covariance);
-  // Whether a covariance is due at robot time t_ns (1 Hz), so that the caller computes one
-  // only then.
-  bool CovarianceDue(int64_t t_ns) const { return t_ns >= next_covariance_ns_; }
 
  private:
+  bool CovarianceDue(int64_t t_ns) const { return t_ns >= next_covariance_ns_; }
   std::unique_ptr<FoxgloveServer> server_;
   const RobotModel& robot_;
   std::deque<std::pair<int64_t, wire::State>> trajectory_;
