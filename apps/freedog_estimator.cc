@@ -31,6 +31,7 @@
 #include "online/estimator_process.h"
 #include "online/live_view.h"
 #include "online/sensor_codec.h"
+#include "online/wire_eigen.h"
 
 using namespace freedog;
 
@@ -194,8 +195,8 @@ int main(int argc, char** argv) {
             reply.set_error("unknown schema version " + std::to_string(cmd.header().schema_version()));
           } else if (cmd.has_reset()) {
             const wire::Command::Reset& r = cmd.reset();
-            const Eigen::Quaterniond q(r.q_w_b().w(), r.q_w_b().x(), r.q_w_b().y(), r.q_w_b().z());
-            const Eigen::Vector3d p(r.p_w_b().x(), r.p_w_b().y(), r.p_w_b().z());
+            const Eigen::Quaterniond q = ToEigen(r.q_w_b());
+            const Eigen::Vector3d p = ToEigen(r.p_w_b());
             if (!p.allFinite() || !q.coeffs().allFinite() || !(q.norm() > 0.5 && q.norm() < 2.0)) {
               reply.set_ok(false);
               reply.set_error("reset: the pose must be finite with a unit quaternion");

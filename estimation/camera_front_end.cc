@@ -208,9 +208,9 @@ void CameraFrontEnd::AddDetections(int64_t t_stamp_ns, std::vector<MarkerDetecti
 bool CameraFrontEnd::IsStale(int64_t t_stamp_ns, const std::string& source) {
   ++run_.health.frames;
   std::set<int64_t>& taken = run_.taken_stamps;
+  const int64_t memory_ns = std::llround(options_.stale_memory_s * 1e9);
   const bool newest = taken.empty() || t_stamp_ns > *taken.rbegin();
   if (!newest) {
-    const int64_t memory_ns = std::llround(options_.stale_memory_s * 1e9);
     const bool remembered = t_stamp_ns >= *taken.rbegin() - memory_ns;
     if (!remembered || taken.count(t_stamp_ns) > 0) {
       if (run_.health.stale++ == 0)
@@ -227,8 +227,7 @@ bool CameraFrontEnd::IsStale(int64_t t_stamp_ns, const std::string& source) {
   }
   taken.insert(t_stamp_ns);
   // Forget what is older than the memory behind the newest (the set stays a few dozen long).
-  const int64_t horizon = *taken.rbegin() - std::llround(options_.stale_memory_s * 1e9);
-  taken.erase(taken.begin(), taken.lower_bound(horizon));
+  taken.erase(taken.begin(), taken.lower_bound(*taken.rbegin() - memory_ns));
   return false;
 }
 

@@ -9,15 +9,10 @@
 #include "datasets/calibration.h"
 #include "estimation/fused_leg_imu_estimator.h"
 #include "freedog.pb.h"
+#include "online/wire_eigen.h"
 
 namespace freedog {
 namespace {
-
-void Set(const Eigen::Vector3d& v, wire::Vector3* out) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
 
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
@@ -121,7 +116,7 @@ std::vector<std::string> EstimatorProcess::Handle(const void* data, size_t size,
   current_png_ = image ? &image->png : nullptr;
   estimator_->Add(AsMeasurement(sample));
   current_png_ = nullptr;
-  if (const JointSample* j = std::get_if<JointSample>(&sample)) latest_joints_ = *j;
+  if (const JointSample* j = std::get_if<JointSample>(&sample); j && observer_) latest_joints_ = *j;
   const std::vector<StampedPose>& trajectory = estimator_->trajectory();
   for (; poses_published_ < trajectory.size(); ++poses_published_)
     out.push_back(StateMessage(trajectory[poses_published_], d.t_sent_ns, t_received_ns));
@@ -136,17 +131,14 @@ std::string EstimatorProcess::StateMessage(const StampedPose& pose, int64_t inpu
   message.mutable_header()->set_sequence(output_sequence_++);
   wire::State* s = message.mutable_state();
   s->set_t_ns(pose.t_ns);
-  Set(pose.p, s->mutable_p_w_b());
-  s->mutable_q_w_b()->set_w(pose.q.w());
-  s->mutable_q_w_b()->set_x(pose.q.x());
-  s->mutable_q_w_b()->set_y(pose.q.y());
-  s->mutable_q_w_b()->set_z(pose.q.z());
+  FromEigen(pose.p, s->mutable_p_w_b());
+  FromEigen(pose.q, s->mutable_q_w_b());
   if (const auto* fused = dynamic_cast<const FusedLegImuEstimator*>(estimator_.get());
       fused && fused->initialized()) {
     const NodeState node = fused->latest_node();
-    Set(node.v_w_b, s->mutable_v_w_b());
-    Set(node.gyro_bias, s->mutable_gyro_bias());
-    Set(node.accel_bias, s->mutable_accel_bias());
+    FromEigen(node.v_w_b, s->mutable_v_w_b());
+    FromEigen(node.gyro_bias, s->mutable_gyro_bias());
+    FromEigen(node.accel_bias, s->mutable_accel_bias());
     for (size_t k = 0; k < num_feet_ && k < fused->contact_estimate().contact.size(); ++k)
       s->add_contact(fused->contact_estimate().contact[k]);
   }

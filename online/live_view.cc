@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "kinematics/leg_kinematics.h"
+#include "online/wire_eigen.h"
 
 namespace freedog {
 namespace {
@@ -16,10 +17,8 @@ nlohmann::json Point(const Eigen::Vector3d& p) { return {{"x", p.x()}, {"y", p.y
 nlohmann::json Orientation(const Eigen::Quaterniond& q) {
   return {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}};
 }
-Eigen::Vector3d Position(const wire::State& s) { return {s.p_w_b().x(), s.p_w_b().y(), s.p_w_b().z()}; }
-Eigen::Quaterniond Rotation(const wire::State& s) {
-  return Eigen::Quaterniond(s.q_w_b().w(), s.q_w_b().x(), s.q_w_b().y(), s.q_w_b().z());
-}
+Eigen::Vector3d Position(const wire::State& s) { return ToEigen(s.p_w_b()); }
+Eigen::Quaterniond Rotation(const wire::State& s) { return ToEigen(s.q_w_b()); }
 nlohmann::json Pose(const wire::State& s) {
   return {{"position", Point(Position(s))}, {"orientation", Orientation(Rotation(s))}};
 }

@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "freedog.pb.h"
+#include "online/wire_eigen.h"
 
 namespace freedog {
 namespace {
@@ -29,19 +30,7 @@ Eigen::VectorXd ToVector(const Repeated& values) {
   for (int i = 0; i < values.size(); ++i) out[i] = values[i];
   return out;
 }
-Eigen::Vector3d ToEigen(const wire::Vector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-void FromEigen(const Eigen::Vector3d& v, wire::Vector3* out) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-void FromEigen(const Eigen::Quaterniond& q, wire::Quaternion* out) {
-  out->set_w(q.w());
-  out->set_x(q.x());
-  out->set_y(q.y());
-  out->set_z(q.z());
-}
-void FromEigen(const Eigen::VectorXd& v, google::protobuf::RepeatedField<double>* out) {
+void FromVector(const Eigen::VectorXd& v, google::protobuf::RepeatedField<double>* out) {
   out->Reserve(static_cast<int>(v.size()));
   for (Eigen::Index i = 0; i < v.size(); ++i) out->Add(v[i]);
 }
@@ -111,8 +100,7 @@ DecodedSensor DecodeSensorMessage(const void* data, size_t size, size_t num_join
       s.gyro = ToEigen(m.gyro());
       s.accel = ToEigen(m.accel());
       if (m.has_orientation()) {
-        const wire::Quaternion& q = m.orientation();
-        s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+        s.orientation = ToEigen(m.orientation());
       }
       d.sample = s;
       return d;
@@ -159,7 +147,7 @@ DecodedSensor DecodeSensorMessage(const void* data, size_t size, size_t num_join
       s.t_ns = m.t_ns();
       s.object = m.object();
       s.p = ToEigen(m.p());
-      s.q = Eigen::Quaterniond(m.q().w(), m.q().x(), m.q().y(), m.q().z());
+      s.q = ToEigen(m.q());
       d.sample = s;
       return d;
     }
@@ -204,14 +192,14 @@ struct Encoder {
   void operator()(const JointSample* s) const {
     wire::Joints* m = message->mutable_joints();
     m->set_t_ns(s->t_ns);
-    FromEigen(s->q, m->mutable_q());
-    FromEigen(s->dq, m->mutable_dq());
-    FromEigen(s->tau, m->mutable_tau());
+    FromVector(s->q, m->mutable_q());
+    FromVector(s->dq, m->mutable_dq());
+    FromVector(s->tau, m->mutable_tau());
   }
   void operator()(const FootForceSample* s) const {
     wire::FootForce* m = message->mutable_feet();
     m->set_t_ns(s->t_ns);
-    FromEigen(s->force, m->mutable_force());
+    FromVector(s->force, m->mutable_force());
   }
   void operator()(const MocapSample* s) const {
     wire::Mocap* m = message->mutable_mocap();

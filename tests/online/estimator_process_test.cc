@@ -3,6 +3,7 @@
 // future schema version, NaN, lost messages) is rejected and counted by reason while the
 // estimate stays what the clean stream gives.
 #include "online/estimator_process.h"
+#include "online/wire_eigen.h"
 
 #include <unistd.h>
 
@@ -126,11 +127,7 @@ TEST(EstimatorProcess, BadInputIsCountedByReasonAndChangesNothing) {
   const std::vector<StampedPose>& bench = BenchTrajectory();
   ASSERT_FALSE(states.empty());
   EXPECT_EQ(states.back().t_ns(), bench.back().t_ns);
-  EXPECT_LT(
-      (Eigen::Vector3d(states.back().p_w_b().x(), states.back().p_w_b().y(), states.back().p_w_b().z()) -
-       bench.back().p)
-          .norm(),
-      1e-3);
+  EXPECT_LT((ToEigen(states.back().p_w_b()) - bench.back().p).norm(), 1e-3);
 }
 
 TEST(EstimatorProcess, AResetStartsAgainFromAKnownPose) {
@@ -163,11 +160,7 @@ TEST(EstimatorProcess, AResetStartsAgainFromAKnownPose) {
   EXPECT_GE(states.front().t_ns(), t_reset);
   for (size_t i = 0; i < states.size(); ++i) ExpectSameState(states[i], fresh[i], i);
   const Rigid3d end = TruePoseAt(states.back().t_ns());
-  EXPECT_LT(
-      (Eigen::Vector3d(states.back().p_w_b().x(), states.back().p_w_b().y(), states.back().p_w_b().z()) -
-       end.t)
-          .norm(),
-      0.02);
+  EXPECT_LT((ToEigen(states.back().p_w_b()) - end.t).norm(), 0.02);
 }
 
 TEST(EstimatorProcess, ALoadedCalibrationIsCheckedAndTakesEffectAtTheNextReset) {

@@ -27,6 +27,7 @@
 #include "datasets/sim/simulation.h"
 #include "freedog.pb.h"
 #include "online/sensor_codec.h"
+#include "online/wire_eigen.h"
 #include "tests/online/short_walk.h"
 
 namespace freedog {
@@ -218,13 +219,8 @@ TEST_F(TransportTest, AKillLeavesAValidRecordingAndARestartResumesFromAReset) {
     const Rigid3d pose = TruePoseAt(t_resume);
     wire::Command::Reset* reset = command.mutable_reset();
     reset->set_t_ns(t_resume);
-    reset->mutable_p_w_b()->set_x(pose.t.x());
-    reset->mutable_p_w_b()->set_y(pose.t.y());
-    reset->mutable_p_w_b()->set_z(pose.t.z());
-    reset->mutable_q_w_b()->set_w(pose.q.w());
-    reset->mutable_q_w_b()->set_x(pose.q.x());
-    reset->mutable_q_w_b()->set_y(pose.q.y());
-    reset->mutable_q_w_b()->set_z(pose.q.z());
+    FromEigen(pose.t, reset->mutable_p_w_b());
+    FromEigen(pose.q, reset->mutable_q_w_b());
     request.send(zmq::buffer(command.SerializeAsString()), zmq::send_flags::none);
     zmq::message_t answer;
     ASSERT_TRUE(request.recv(answer, zmq::recv_flags::none)) << "no reply to the reset";
@@ -435,9 +431,8 @@ TEST_F(TransportTest, CameraImagesOverTheWireGiveFreedogBenchsMarkerEstimate) {
   double worst_m = 0.0, worst_rad = 0.0;
   for (size_t i = 0; i < bench.size(); ++i) {
     ASSERT_EQ(states[i].t_ns(), bench[i].t_ns) << i;
-    const Eigen::Vector3d p(states[i].p_w_b().x(), states[i].p_w_b().y(), states[i].p_w_b().z());
-    const Eigen::Quaterniond q(states[i].q_w_b().w(), states[i].q_w_b().x(), states[i].q_w_b().y(),
-                               states[i].q_w_b().z());
+    const Eigen::Vector3d p = ToEigen(states[i].p_w_b());
+    const Eigen::Quaterniond q = ToEigen(states[i].q_w_b());
     worst_m = std::max(worst_m, (p - bench[i].p).norm());
     worst_rad = std::max(worst_rad, q.angularDistance(bench[i].q));
   }
